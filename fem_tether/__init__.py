@@ -1,0 +1,1 @@
+"""fem-tether: cable FEM, perturbation theory, Galerkin flow model and Exudyn cross-checks for tethers."""

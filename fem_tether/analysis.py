@@ -1,0 +1,46 @@
+"""The plug-in interface between the pipeline and each analysis.
+
+Every analysis (``modal``, ``perturbation``, ``transient``, ``stability``,
+``exudyn``) is a pure function
+
+    run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput
+
+registered in ``fem_tether.pipeline.ANALYSES``. ``previous`` holds the outputs of
+the analyses that ran before it for the same case (e.g. ``previous["modal"]``), so
+later analyses can compare with earlier ones without solving twice.
+Figures are written by a separate function of the plotting layer,
+``write_figures(case, output, directory) -> list[Path]``, never by ``run``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from fem_tether.checks import Check
+
+
+@dataclass(frozen=True)
+class AnalysisOutput:
+    """What one analysis contributes to a case's results.
+
+    Parameters
+    ----------
+    name : str
+        Analysis name (``"modal"``, ...).
+    results : mapping
+        A nested fragment of results.json, e.g.
+        ``{"modal": {"in_plane": {"fem": {"omega": [...]}}}}``; the pipeline
+        deep-merges the fragments of all analyses. JSON-ready (lists, floats).
+    checks : tuple of Check
+    timing : float [s]
+        Wall time of the solve itself (no figures, no file writing).
+    data : Any
+        The rich result object (arrays, equilibrium, ...) for figures and report.
+    """
+
+    name: str
+    results: Mapping[str, Any]
+    checks: tuple[Check, ...] = ()
+    timing: float = 0.0
+    data: Any = field(default=None, compare=False)

@@ -1,0 +1,260 @@
+"""Problem data: frozen dataclasses describing one tether case.
+
+Everything is SI. These objects carry data only; the physics lives in pure
+functions elsewhere (``tension``, ``fem``, ``perturbation``, ``galerkin`` ...).
+``fem_tether.cases`` builds them from TOML files and validates them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Literal, Mapping
+
+#: Standard gravitational parameter of the Earth [m^3/s^2] (contract default).
+GM_EARTH = 3.986004418e14
+
+Boundary = Literal["fixed", "free"]
+
+
+@dataclass(frozen=True)
+class Tether:
+    """Material data of the tether, per unstretched length.
+
+    Parameters
+    ----------
+    length : float [m]
+        Unstretched length L.
+    mass_per_length : float [kg/m]
+        rho_T (rho_0 of the paper), per unstretched length.
+    axial_stiffness : float [N]
+        EA; cable law T = EA * (|dr/ds| - 1).
+    bending_stiffness : float [N m^2]
+        EI >= 0 (0: a perfectly flexible cable, ends moment-free).
+    damping_ratio : float [-]
+        zeta >= 0, used by the transient and stability analyses only.
+    """
+
+    length: float
+    mass_per_length: float
+    axial_stiffness: float
+    bending_stiffness: float = 0.0
+    damping_ratio: float = 0.0
+
+    @property
+    def mass(self) -> float:
+        """Tether mass M_T = rho_T * L [kg]."""
+        return self.mass_per_length * self.length
+
+
+@dataclass(frozen=True)
+class UniformTension:
+    """Uniform tension T (``tension.model = "uniform"``).
+
+    Parameters
+    ----------
+    value : float [N]
+        T (for a fluid line: T_EFF).
+    boundary : {"fixed", "free"}
+        ``fixed``: ends held transversely, supports L(1 + T/EA) apart.
+        ``free``: an end mass at each end, pulled outward by a dead load T.
+    end_mass : float or None [kg]
+        Mass at each end (``free`` only).
+    """
+
+    value: float
+    boundary: Boundary = "fixed"
+    end_mass: float | None = None
+
+    model = "uniform"
+
+
+@dataclass(frozen=True)
+class RotatingTension:
+    """Tether spinning at ``spin_rate`` about its pinned inner end (eq. 13).
+
+    Parameters
+    ----------
+    spin_rate : float [rad/s]
+        Omega > 0, about the global z axis.
+    end_mass : float [kg]
+        M_E at the tip (0 only with ``boundary = "free"``).
+    boundary : {"fixed", "free"}
+        ``fixed`` holds the tip transversely; ``free`` lets the end mass move.
+    """
+
+    spin_rate: float
+    end_mass: float
+    boundary: Boundary = "fixed"
+
+    model = "rotating"
+
+
+@dataclass(frozen=True)
+class GravityGradientTension:
+    """Radial tether in circular orbit between two end masses (eqs. 16-18).
+
+    Parameters
+    ----------
+    lower_mass : float [kg]
+        M_1, held at ``lower_radius``.
+    upper_mass : float [kg]
+        M_2, above M_1, in radial equilibrium.
+    lower_radius : float [m]
+        r_1 (from the Earth's centre).
+    gm : float [m^3/s^2]
+        Gravitational parameter.
+    orbit_rate : float or None [rad/s]
+        Omega; None: the rate at which the whole system is in equilibrium
+        (eq. 16 with stretch), see ``fem_tether.tension.equilibrium_orbit_rate``.
+    boundary : {"fixed"}
+        Both ends held transversely (``free`` is not defined yet).
+    """
+
+    lower_mass: float
+    upper_mass: float
+    lower_radius: float
+    gm: float = GM_EARTH
+    orbit_rate: float | None = None
+    boundary: Boundary = "fixed"
+
+    model = "gravity_gradient"
+
+
+TensionModel = UniformTension | RotatingTension | GravityGradientTension
+
+
+@dataclass(frozen=True)
+class Fluid:
+    """Fluid conveyed by the tether (``uniform`` tension only), eq. (28).
+
+    Parameters
+    ----------
+    mass_per_length : float [kg/m]
+        rho_F > 0.
+    velocity : float [m/s]
+        Mean speed c_0 >= 0.
+    pulsation_amplitude : float [-]
+        mu in [0, 1): c(t) = c_0 (1 + mu cos(lambda t)).
+    pulsation_frequency : float [rad/s]
+        lambda (> 0 when mu > 0).
+    """
+
+    mass_per_length: float
+    velocity: float
+    pulsation_amplitude: float = 0.0
+    pulsation_frequency: float = 0.0
+
+
+@dataclass(frozen=True)
+class Transient:
+    """Transient (time-history) settings of the Galerkin model.
+
+    Parameters
+    ----------
+    duration : float [s]
+    initial_midspan : float [m]
+        In-plane initial deflection a sin(pi s / L), released at rest.
+    initial_midspan_out : float [m]
+        The same out of plane.
+    modes : int
+        Galerkin modes per plane.
+    method : str
+        ``"DOP853"``, ``"Radau"``, ``"RK45"`` (scipy ``solve_ivp``) or
+        ``"rk4"`` (fixed-step classical Runge-Kutta, the paper's).
+    rtol, atol : float [-], [m]
+        Tolerances of the adaptive methods.
+    steps_per_cycle : int
+        Steps per period 2 pi / omega_1 of the fixed-step ``rk4`` method.
+    samples : int
+        Number of output samples, 500..5000 (``t`` from 0 to duration inclusive).
+    """
+
+    duration: float
+    initial_midspan: float
+    modes: int
+    initial_midspan_out: float = 0.0
+    method: str = "DOP853"
+    rtol: float = 1e-10
+    atol: float = 1e-13
+    steps_per_cycle: int = 6000
+    samples: int = 2000
+
+
+@dataclass(frozen=True)
+class Solver:
+    """FEM discretisation and output size.
+
+    Parameters
+    ----------
+    modes : int
+        Frequencies reported per plane (1..100).
+    elements : int or None
+        Number of finite elements (None: default that meets the accuracy target).
+    order : int or None
+        Lagrange order p of each element (None: default).
+    """
+
+    modes: int = 6
+    elements: int | None = None
+    order: int | None = None
+
+
+@dataclass(frozen=True)
+class ExudynSettings:
+    """Settings of the Exudyn cross-check (``[exudyn]`` table, all optional).
+
+    Parameters
+    ----------
+    elements : int
+        ANCF cable elements.
+    step_size : float or None [s]
+        Time step of the generalized-alpha integrator (None: automatic).
+    """
+
+    elements: int = 16
+    step_size: float | None = None
+
+
+def _frozen_mapping(d: Mapping[str, float] | None = None) -> Mapping[str, float]:
+    return MappingProxyType(dict(d or {}))
+
+
+@dataclass(frozen=True)
+class Case:
+    """One validated case.
+
+    Parameters
+    ----------
+    name : str
+        Folder-safe name.
+    tether : Tether
+    tension : UniformTension | RotatingTension | GravityGradientTension
+    analyses : tuple of str
+        Analyses to run, in the order ``modal``, ``perturbation``,
+        ``transient``, ``stability``, ``exudyn``.
+    description : str
+    fluid : Fluid or None
+    transient : Transient or None
+    solver : Solver
+    exudyn : ExudynSettings
+    tolerances : mapping of str to float
+        Overrides of check tolerances, by check name.
+    source : str or None
+        The file it came from.
+    sha256 : str or None
+        SHA-256 of the file's bytes (provenance).
+    """
+
+    name: str
+    tether: Tether
+    tension: TensionModel
+    analyses: tuple[str, ...] = ("modal",)
+    description: str = ""
+    fluid: Fluid | None = None
+    transient: Transient | None = None
+    solver: Solver = field(default_factory=Solver)
+    exudyn: ExudynSettings = field(default_factory=ExudynSettings)
+    tolerances: Mapping[str, float] = field(default_factory=_frozen_mapping)
+    source: str | None = None
+    sha256: str | None = None
