@@ -1,0 +1,413 @@
+"""Case files (TOML) -> validated, frozen :class:`~fem_tether.model.Case` objects.
+
+All validation and its messages live here. Every problem in a file is collected
+and reported at once in a :class:`~fem_tether.errors.CaseError`; each message
+names the file, the key, the value, what was expected and its unit.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import math
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+from fem_tether.errors import CaseError
+from fem_tether.model import (
+    GM_EARTH,
+    Case,
+    ExudynSettings,
+    Fluid,
+    GravityGradientTension,
+    RotatingTension,
+    Solver,
+    Tether,
+    Transient,
+    UniformTension,
+)
+
+#: Analyses in the order the pipeline runs them.
+ANALYSIS_ORDER = ("modal", "perturbation", "transient", "stability", "exudyn")
+TENSION_MODELS = ("uniform", "rotating", "gravity_gradient")
+TRANSIENT_METHODS = ("DOP853", "RK45", "Radau", "rk4")
+
+MAX_ELEMENTS = 10_000
+MAX_ORDER = 20
+MAX_GALERKIN_MODES = 64
+MAX_EXUDYN_ELEMENTS = 1_000
+MAX_STEPS_PER_CYCLE = 1_000_000
+_NAME_RE = re.compile(r"^[a-z0-9_-]+$")
+_CHECK_NAME_RE = re.compile(r"^(modal|perturbation|transient|stability|exudyn)(\.[A-Za-z0-9_]+)+$")
+
+
+@dataclass(frozen=True)
+class _Key:
+    """Schema of one case-file key."""
+
+    kind: str  # "float", "int", "str", "strlist"
+    unit: str
+    check: Callable[[Any], bool] | None = None
+    expect: str = ""  # human text for the range, e.g. "> 0"
+    required: bool = False
+    choices: tuple[str, ...] = ()
+
+
+def _pos(x):
+    return x > 0
+
+
+def _nonneg(x):
+    return x >= 0
+
+
+def _between(lo, hi):
+    return lambda x: lo <= x <= hi
+
+
+_CASE_KEYS = {
+    "name": _Key("str", "-", required=True),
+    "description": _Key("str", "-"),
+    "analyses": _Key("strlist", "-", choices=ANALYSIS_ORDER),
+}
+_TETHER_KEYS = {
+    "length": _Key("float", "m", _pos, "> 0", required=True),
+    "mass_per_length": _Key("float", "kg/m", _pos, "> 0", required=True),
+    "axial_stiffness": _Key("float", "N", _pos, "> 0", required=True),
+    "bending_stiffness": _Key("float", "N m^2", _nonneg, ">= 0"),
+    "damping_ratio": _Key("float", "-", _nonneg, ">= 0"),
+}
+_BOUNDARY = _Key("str", "-", choices=("fixed", "free"))
+_MODEL = _Key("str", "-", required=True, choices=TENSION_MODELS)
+_TENSION_KEYS = {
+    "uniform": {
+        "model": _MODEL,
+        "boundary": _BOUNDARY,
+        "value": _Key("float", "N", _pos, "> 0", required=True),
+        "end_mass": _Key("float", "kg", _pos, "> 0"),
+    },
+    "rotating": {
+        "model": _MODEL,
+        "boundary": _BOUNDARY,
+        "spin_rate": _Key("float", "rad/s", _pos, "> 0", required=True),
+        "end_mass": _Key("float", "kg", _nonneg, ">= 0", required=True),
+    },
+    "gravity_gradient": {
+        "model": _MODEL,
+        "boundary": _BOUNDARY,
+        "lower_mass": _Key("float", "kg", _pos, "> 0", required=True),
+        "upper_mass": _Key("float", "kg", _pos, "> 0", required=True),
+        "lower_radius": _Key("float", "m", _pos, "> 0", required=True),
+        "gm": _Key("float", "m^3/s^2", _pos, "> 0"),
+        "orbit_rate": _Key("float", "rad/s", _pos, "> 0"),
+    },
+}
+_FLUID_KEYS = {
+    "mass_per_length": _Key("float", "kg/m", _pos, "> 0", required=True),
+    "velocity": _Key("float", "m/s", _nonneg, ">= 0", required=True),
+    "pulsation_amplitude": _Key("float", "-", lambda x: 0 <= x < 1, "in [0, 1)"),
+    "pulsation_frequency": _Key("float", "rad/s", _nonneg, ">= 0"),
+}
+_TRANSIENT_KEYS = {
+    "duration": _Key("float", "s", _pos, "> 0", required=True),
+    "initial_midspan": _Key("float", "m", required=True),
+    "initial_midspan_out": _Key("float", "m"),
+    "modes": _Key("int", "-", _between(1, MAX_GALERKIN_MODES), f"in 1..{MAX_GALERKIN_MODES}",
+                  required=True),
+    "method": _Key("str", "-", choices=TRANSIENT_METHODS),
+    "rtol": _Key("float", "-", lambda x: 1e-14 <= x < 1, "in [1e-14, 1)"),
+    "atol": _Key("float", "m", _pos, "> 0"),
+    "steps_per_cycle": _Key("int", "-", _between(10, MAX_STEPS_PER_CYCLE),
+                            f"in 10..{MAX_STEPS_PER_CYCLE}"),
+    "samples": _Key("int", "-", _between(500, 5000), "in 500..5000"),
+}
+_SOLVER_KEYS = {
+    "modes": _Key("int", "-", _between(1, 100), "in 1..100"),
+    "elements": _Key("int", "-", _between(1, MAX_ELEMENTS), f"in 1..{MAX_ELEMENTS}"),
+    "order": _Key("int", "-", _between(1, MAX_ORDER), f"in 1..{MAX_ORDER}"),
+}
+_EXUDYN_KEYS = {
+    "elements": _Key("int", "-", _between(1, MAX_EXUDYN_ELEMENTS), f"in 1..{MAX_EXUDYN_ELEMENTS}"),
+    "step_size": _Key("float", "s", _pos, "> 0"),
+}
+_TABLES = ("case", "tether", "tension", "fluid", "transient", "solver", "tolerances", "exudyn")
+
+
+def applicable_analyses(tension_model: str, has_fluid: bool) -> tuple[str, ...]:
+    """Analyses the contract defines for a kind of case, in pipeline order."""
+    out = ["modal"]
+    if tension_model in ("rotating", "gravity_gradient"):
+        out.append("perturbation")
+    if tension_model == "uniform" and has_fluid:
+        out += ["transient", "stability"]
+    out.append("exudyn")
+    return tuple(out)
+
+
+class _Collector:
+    """Collects error messages of one file."""
+
+    def __init__(self, source: str):
+        self.source = source
+        self.messages: list[str] = []
+
+    def error(self, where: str, text: str) -> None:
+        self.messages.append(f"{self.source}: {where}: {text}")
+
+
+def _fmt(value: Any) -> str:
+    return repr(value) if isinstance(value, str) else str(value)
+
+
+def _read_table(
+    col: _Collector,
+    data: dict,
+    table: str,
+    schema: dict[str, _Key],
+    context: str = "",
+) -> dict[str, Any]:
+    """Type- and range-check one table; return the accepted values."""
+    out: dict[str, Any] = {}
+    raw = data.get(table, {})
+    if not isinstance(raw, dict):
+        col.error(f"[{table}]", f"expected a table, got {_fmt(raw)}")
+        return out
+    for key, value in raw.items():
+        where = f"{table}.{key} = {_fmt(value)}"
+        spec = schema.get(key)
+        if spec is None:
+            valid = ", ".join(sorted(schema))
+            hint = difflib.get_close_matches(key, list(schema), n=1)
+            did = f" (did you mean '{hint[0]}'?)" if hint else ""
+            col.error(f"{table}.{key}", f"unknown key{context}{did}; valid keys: {valid}")
+            continue
+        unit = f" [{spec.unit}]" if spec.unit != "-" else ""
+        if spec.kind == "float":
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                col.error(where, f"expected a number{unit}")
+                continue
+            value = float(value)
+            if not math.isfinite(value):
+                col.error(where, f"expected a finite number{unit}")
+                continue
+        elif spec.kind == "int":
+            if isinstance(value, bool) or not isinstance(value, int):
+                col.error(where, f"expected an integer {spec.expect}".rstrip())
+                continue
+        elif spec.kind == "str":
+            if not isinstance(value, str):
+                col.error(where, "expected a string")
+                continue
+            if spec.choices and value not in spec.choices:
+                col.error(where, f"expected one of {', '.join(spec.choices)}")
+                continue
+        elif spec.kind == "strlist":
+            if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+                col.error(where, "expected a list of strings")
+                continue
+            bad = [v for v in value if v not in spec.choices]
+            if bad:
+                col.error(where, f"unknown {', '.join(map(repr, bad))}; expected a subset of "
+                          f"{', '.join(spec.choices)}")
+                continue
+            if len(set(value)) != len(value):
+                col.error(where, "lists an analysis twice")
+                continue
+        if spec.check is not None and not spec.check(value):
+            col.error(where, f"expected {spec.expect}{unit}")
+            continue
+        out[key] = value
+    for key, spec in schema.items():
+        if spec.required and key not in raw:
+            unit = f" [{spec.unit}]" if spec.unit != "-" else ""
+            col.error(f"{table}.{key}", f"missing required key{context} ({spec.kind}{unit})")
+    return out
+
+
+def parse_case(data: dict, source: str = "<case>", sha256: str | None = None) -> Case:
+    """Validate a parsed TOML document and build a :class:`Case`.
+
+    Raises
+    ------
+    CaseError
+        With every problem found, each naming file, key, value, expectation and unit.
+    """
+    col = _Collector(source)
+    for table in data:
+        if table not in _TABLES:
+            hint = difflib.get_close_matches(table, _TABLES, n=1)
+            did = f" (did you mean [{hint[0]}]?)" if hint else ""
+            col.error(f"[{table}]", f"unknown table{did}; valid tables: {', '.join(_TABLES)}")
+
+    case_t = _read_table(col, data, "case", _CASE_KEYS)
+    if "name" in case_t and not _NAME_RE.match(case_t["name"]):
+        col.error(f"case.name = {_fmt(case_t['name'])}",
+                  "expected lowercase letters, digits, '-' or '_' (it becomes a folder name)")
+    tether_t = _read_table(col, data, "tether", _TETHER_KEYS)
+    if "tether" not in data:
+        col.error("[tether]", "missing required table")
+
+    tension_raw = data.get("tension")
+    tension = None
+    model_name = None
+    if not isinstance(tension_raw, dict):
+        col.error("[tension]", "missing required table (with tension.model = "
+                  + " | ".join(TENSION_MODELS) + ")")
+    else:
+        model_name = tension_raw.get("model")
+        if model_name not in TENSION_MODELS:
+            col.error(f"tension.model = {_fmt(model_name)}",
+                      f"expected one of {', '.join(TENSION_MODELS)}")
+            model_name = None
+        else:
+            ctx = f" for tension.model = '{model_name}'"
+            tt = _read_table(col, data, "tension", _TENSION_KEYS[model_name], ctx)
+            tension = _build_tension(col, model_name, tt)
+
+    fluid = None
+    if "fluid" in data:
+        ft = _read_table(col, data, "fluid", _FLUID_KEYS)
+        if model_name is not None and model_name != "uniform":
+            col.error("[fluid]", f"a [fluid] table is allowed only with tension.model = "
+                      f"'uniform', not '{model_name}'")
+        mu = ft.get("pulsation_amplitude", 0.0)
+        lam = ft.get("pulsation_frequency", 0.0)
+        if mu > 0 and lam <= 0:
+            col.error(f"fluid.pulsation_frequency = {lam}",
+                      f"expected > 0 [rad/s] when fluid.pulsation_amplitude = {mu} > 0")
+        if all(k in ft for k in ("mass_per_length", "velocity")):
+            fluid = Fluid(**ft)
+
+    analyses_given = case_t.get("analyses")
+    applicable = applicable_analyses(model_name, fluid is not None) if model_name else ANALYSIS_ORDER
+    if analyses_given is not None:
+        for a in analyses_given:
+            if model_name and a not in applicable:
+                what = f"tension.model = '{model_name}'" + (" with a [fluid]" if fluid else "")
+                col.error(f"case.analyses = {analyses_given}",
+                          f"'{a}' does not apply to {what}; applicable: {', '.join(applicable)}")
+        analyses = tuple(a for a in ANALYSIS_ORDER if a in analyses_given)
+    else:
+        analyses = tuple(a for a in applicable if a != "exudyn")
+
+    transient = None
+    if "transient" in data:
+        tr = _read_table(col, data, "transient", _TRANSIENT_KEYS)
+        if fluid is None and "exudyn" not in analyses:
+            col.error("[transient]", "the [transient] table is used only by a fluid line "
+                      "(analyses 'transient', 'stability') or by the 'exudyn' analysis")
+        if all(k in tr for k in ("duration", "initial_midspan", "modes")):
+            transient = Transient(**tr)
+    for needs in ("transient", "stability"):
+        if needs in analyses and "transient" not in data:
+            col.error(f"case.analyses includes '{needs}'",
+                      "it needs a [transient] table (duration [s], initial_midspan [m], modes)")
+    if analyses_given is None and fluid is not None and "transient" not in data:
+        analyses = tuple(a for a in analyses if a not in ("transient", "stability"))
+
+    solver = Solver(**_read_table(col, data, "solver", _SOLVER_KEYS))
+    exudyn = ExudynSettings(**_read_table(col, data, "exudyn", _EXUDYN_KEYS))
+    if "exudyn" in data and "exudyn" not in analyses:
+        col.error("[exudyn]", "the [exudyn] table needs 'exudyn' in case.analyses")
+
+    tolerances = {}
+    tol_raw = data.get("tolerances", {})
+    if isinstance(tol_raw, dict):
+        for key, value in tol_raw.items():
+            where = f"tolerances.{_fmt(key)} = {_fmt(value)}"
+            if not _CHECK_NAME_RE.match(key):
+                col.error(where, "expected a check name such as "
+                          "'modal.in_plane.fem.omega_1.vs_exact' (quote dotted names)")
+            elif isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value) or value <= 0:
+                col.error(where, "expected a finite relative tolerance > 0 [-]")
+            else:
+                tolerances[key] = float(value)
+    else:
+        col.error("[tolerances]", "expected a table of check name = relative tolerance")
+
+    if col.messages:
+        raise CaseError(col.messages)
+    try:
+        tether = Tether(**tether_t)
+    except TypeError:  # pragma: no cover - guarded by required keys above
+        raise CaseError(col.messages) from None
+    return Case(
+        name=case_t["name"],
+        description=case_t.get("description", ""),
+        tether=tether,
+        tension=tension,
+        analyses=analyses,
+        fluid=fluid,
+        transient=transient,
+        solver=solver,
+        exudyn=exudyn,
+        tolerances=tolerances,
+        source=source,
+        sha256=sha256,
+    )
+
+
+def _build_tension(col: _Collector, model: str, tt: dict):
+    boundary = tt.get("boundary", "fixed")
+    values = {k: v for k, v in tt.items() if k != "model"}
+    if model == "uniform":
+        if boundary == "free" and "end_mass" not in tt:
+            col.error("tension.end_mass", "missing; required with tension.boundary = 'free' "
+                      "(the mass at each end, > 0 [kg])")
+            return None
+        if boundary == "fixed" and "end_mass" in tt:
+            col.error(f"tension.end_mass = {tt['end_mass']}",
+                      "applies only with tension.boundary = 'free' (ends held transversely "
+                      "carry no end mass)")
+            return None
+        return UniformTension(**values) if "value" in tt else None
+    if model == "rotating":
+        if tt.get("end_mass") == 0.0 and boundary != "free":
+            col.error("tension.end_mass = 0.0",
+                      "expected > 0 [kg] with tension.boundary = 'fixed' (a zero end mass is "
+                      "allowed only with boundary = 'free': the tension then vanishes at the tip)")
+            return None
+        if "spin_rate" in tt and "end_mass" in tt:
+            return RotatingTension(**values)
+        return None
+    # gravity gradient
+    if boundary == "free":
+        col.error("tension.boundary = 'free'",
+                  "not defined yet for tension.model = 'gravity_gradient' (it brings rigid "
+                  "libration and orbital drift); use 'fixed'")
+        return None
+    if all(k in tt for k in ("lower_mass", "upper_mass", "lower_radius")):
+        values.setdefault("gm", GM_EARTH)
+        return GravityGradientTension(**values)
+    return None
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate one case file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A TOML case file (see the contract for its keys).
+
+    Raises
+    ------
+    CaseError
+        Unreadable file, TOML syntax error, or any invalid key (all reported at once).
+    """
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise CaseError(f"{path}: cannot read the case file: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise CaseError(f"{path}: not a UTF-8 text file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{path}: TOML syntax error: {exc}") from None
+    return parse_case(data, source=str(path), sha256=hashlib.sha256(raw).hexdigest())

@@ -1,0 +1,154 @@
+"""Command line: ``fem-tether run | check | report | list``. No physics here."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+from fem_tether import __version__
+from fem_tether.cases import load_case
+from fem_tether.errors import CaseError
+from fem_tether.pipeline import (
+    EXIT_BAD_INPUT,
+    EXIT_NO_SOLUTION,
+    EXIT_OK,
+    run_case,
+    worst_exit_code,
+)
+from fem_tether.resources import bundled_case_paths
+
+
+def _err(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _resolve(spec: str) -> Path:
+    """A case argument: a file path, or the name of a bundled case."""
+    path = Path(spec)
+    if path.exists() or path.suffix == ".toml":
+        return path
+    for bundled in bundled_case_paths():
+        if bundled.stem == spec:
+            return bundled
+    return path
+
+
+def _load_all(specs: list[str]):
+    """Load every case; return (cases, exit code of the loading)."""
+    cases, code = [], EXIT_OK
+    for spec in specs:
+        try:
+            cases.append(load_case(_resolve(spec)))
+        except CaseError as exc:
+            for message in exc.messages:
+                _err(f"error: {message}")
+            code = EXIT_BAD_INPUT
+    return cases, code
+
+
+def _cmd_run(args) -> int:
+    cases, code = _load_all(args.cases)
+    codes = [code] if code else []
+    names = [c.name for c in cases]
+    for c in {n for n in names if names.count(n) > 1}:
+        _err(f"error: two case files have case.name = {c!r}; their outputs would overwrite "
+             "each other in --out")
+        return EXIT_BAD_INPUT
+    for case in cases:
+        start = time.perf_counter()
+        result = run_case(case, out_dir=Path(args.out), figures=not args.no_figures,
+                          progress=_err if args.verbose else (lambda m: None))
+        wall = time.perf_counter() - start
+        codes.append(result.exit_code)
+        if result.exit_code == EXIT_NO_SOLUTION:
+            _err(f"error: {result.error} (nothing written for this case)")
+            continue
+        failed = result.failed_checks
+        n = len(result.checks)
+        status = "FAILED" if failed else "ok"
+        print(f"{case.name}: {status}: {n - len(failed)}/{n} checks passed "
+              f"({wall:.2f} s) -> {Path(args.out) / case.name / 'results.json'}")
+        for c in failed:
+            print(f"  FAIL {c['name']}: value {c['value']:.10g}, reference "
+                  f"{c['reference']:.10g}, error {c['rel_error']:.3g} > tolerance "
+                  f"{c['tolerance']:.3g}")
+    return worst_exit_code(codes)
+
+
+def _cmd_check(args) -> int:
+    cases, code = _load_all(args.cases)
+    for case in cases:
+        print(f"{case.source}: ok: case {case.name!r}, tension.model = "
+              f"{case.tension.model!r}, analyses: {', '.join(case.analyses)}")
+    return code
+
+
+def _cmd_list(args) -> int:
+    for path in bundled_case_paths():
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+            desc = data.get("case", {}).get("description", "")
+        except tomllib.TOMLDecodeError:
+            desc = "(unreadable)"
+        print(f"{path.stem:32s} {desc}")
+    return EXIT_OK
+
+
+def _cmd_report(args) -> int:
+    from fem_tether.report import build_report
+
+    paths = None
+    if args.cases:
+        paths = [_resolve(s) for s in args.cases]
+    outcome = build_report(paths, Path(args.out))
+    return outcome.exit_code
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="fem-tether",
+        description="Tether vibration: nonlinear cable FEM, the Engelstad & Lovell (1987) "
+        "perturbation and Galerkin models, and Exudyn cross-checks.",
+        epilog="Exit codes: 0 all verification checks passed; 1 a verification check failed; "
+        "2 bad input; 3 no solution.",
+    )
+    parser.add_argument("--version", action="version", version=f"fem-tether {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("run", help="solve cases; writes OUT/<case.name>/results.json (+ figures)")
+    p.add_argument("cases", nargs="+", metavar="CASE", help="case file (.toml) or bundled case name")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--no-figures", action="store_true", help="write results.json only")
+    p.add_argument("-v", "--verbose", action="store_true", help="progress lines on stderr")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("check", help="validate case files only, solve nothing")
+    p.add_argument("cases", nargs="+", metavar="CASE")
+    p.set_defaults(func=_cmd_check)
+
+    p = sub.add_parser("report", help="validation report (no CASE: every bundled case)")
+    p.add_argument("cases", nargs="*", metavar="CASE")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.set_defaults(func=_cmd_report)
+
+    p = sub.add_parser("list", help="bundled cases with one-line descriptions")
+    p.set_defaults(func=_cmd_list)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code (see ``fem-tether --help``)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:
+        _err("interrupted")
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""Result objects -> results.json (the contract), provenance, atomic writes."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import platform
+import subprocess
+import tempfile
+from importlib import metadata
+from pathlib import Path
+from typing import Any, Mapping
+
+SCHEMA_VERSION = 1
+
+
+def _version(dist: str) -> str:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return ""
+
+
+def git_revision() -> str:
+    """Git SHA of the source tree the package runs from ('' when not a checkout)."""
+    here = Path(__file__).resolve().parent.parent
+    if not (here / ".git").exists():
+        return ""
+    try:
+        out = subprocess.run(
+            ["git", "-C", str(here), "rev-parse", "HEAD"],
+            capture_output=True, text=True, timeout=10, check=False,
+        )
+        sha = out.stdout.strip()
+        if not sha:
+            return ""
+        dirty = subprocess.run(
+            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True, text=True, timeout=10, check=False,
+        ).stdout.strip()
+        return sha + ("-dirty" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        return ""
+
+
+def provenance(case_sha256: str | None) -> dict[str, str]:
+    """The contract's provenance block (plus scipy, matplotlib and the machine)."""
+    return {
+        "version": _version("fem-tether") or _package_version(),
+        "git": git_revision(),
+        "case_sha256": case_sha256 or "",
+        "python": platform.python_version(),
+        "numpy": _version("numpy"),
+        "scipy": _version("scipy"),
+        "matplotlib": _version("matplotlib"),
+        "exudyn": _version("exudyn"),
+        "machine": f"{platform.system()} {platform.machine()}",
+    }
+
+
+def _package_version() -> str:
+    from fem_tether import __version__
+
+    return __version__
+
+
+def deep_merge(target: dict, fragment: Mapping[str, Any]) -> dict:
+    """Merge nested ``fragment`` into ``target`` in place; a leaf written twice is an error."""
+    for key, value in fragment.items():
+        if isinstance(value, Mapping) and isinstance(target.get(key), dict):
+            deep_merge(target[key], value)
+        elif key in target:
+            raise ValueError(f"results key {key!r} written by two analyses")
+        else:
+            target[key] = _plain(value)
+    return target
+
+
+def _plain(value: Any) -> Any:
+    """Convert numpy scalars/arrays and tuples to JSON-ready Python objects."""
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"non-finite number {value} in results")
+    return value
+
+
+def to_json(results: Mapping[str, Any]) -> str:
+    """Serialise results; NaN or inf anywhere is a bug, refused."""
+    return json.dumps(_plain(results), indent=1, allow_nan=False) + "\n"
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
