@@ -1,0 +1,686 @@
+"""Exudyn multibody models of a tether case, and their runs.
+
+The independent engine of the cross-checks: ANCF cable elements of Exudyn
+(``ObjectANCFCable2D`` in plane, ``ObjectANCFCable`` in 3-D, ``ObjectALEANCFCable2D``
+for a line conveying fluid), end masses as mass points, supports as coordinate
+constraints. Every function takes a :class:`~fem_tether.model.Case` and returns a
+frozen result object; nothing here writes into the working directory (Exudyn's
+solution and solver files are switched off, and its console output is silenced
+while a model runs).
+
+Two mappings of the case onto the cable elements (:func:`cable_map`), both
+with the tension exactly in place at the reference configuration, so no static
+solve is needed:
+
+``"contract"``
+    The contract's stretched convention: s runs along the unstretched tether,
+    the cable law is T = EA (|dr/ds| - 1), the supports are L (1 + T/EA) apart.
+    The element reference configuration is the stretched line: reference length
+    L (1 + e), mass per reference length rho / (1 + e), axial stiffness
+    EA (1 + e), reference strain -e / (1 + e) with e = T/EA. In terms of s this
+    is exactly the contract's line (see :func:`cable_map`).
+``"galerkin"``
+    The Galerkin model's (the paper's) line: length L, rho and tension T_EFF at
+    that length, no stretch (reference strain -T/EA). EA enters only through
+    the axial and nonlinear terms, as in eqs. (23)-(25).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import scipy.linalg
+
+from fem_tether.errors import ConvergenceError, SolveError
+from fem_tether.model import Case, Fluid, UniformTension
+
+Convention = Literal["contract", "galerkin"]
+Plane = Literal["in_plane", "out_of_plane"]
+
+#: Relative threshold on omega^2 below which a mode is rigid-body (contract).
+RIGID_BODY_THRESHOLD = 1e-8
+
+
+# ---------------------------------------------------------------------------
+# Result objects
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CableMap:
+    """Element data that represent a case's tether in Exudyn.
+
+    Parameters
+    ----------
+    convention : {"contract", "galerkin"}
+    reference_length : float [m]
+        Length of the straight reference configuration (the equilibrium).
+    mass_per_length : float [kg/m]
+        Tether mass per reference length.
+    fluid_mass_per_length : float [kg/m]
+        Fluid mass per reference length (0 without fluid).
+    axial_stiffness : float [N]
+        ``axialStiffness`` of the element (force = EA_ref (|r'| - 1 - eps0)).
+    bending_stiffness : float [N m^2]
+    reference_axial_strain : float [-]
+        ``referenceAxialStrain`` eps0, chosen so that the axial force at the
+        reference configuration is the tension.
+    tension : float [N]
+        Axial force at the reference configuration.
+    speed_factor : float [-]
+        Rate of the ALE coordinate per unit fluid speed c (1 + T/EA for the
+        contract convention, whose reference coordinate is stretched).
+    length_factor : float [-]
+        Reference coordinate per unit material coordinate s.
+    """
+
+    convention: str
+    reference_length: float
+    mass_per_length: float
+    fluid_mass_per_length: float
+    axial_stiffness: float
+    bending_stiffness: float
+    reference_axial_strain: float
+    tension: float
+    speed_factor: float
+    length_factor: float
+
+
+@dataclass(frozen=True)
+class ExudynModes:
+    """Linearised transverse modes of an Exudyn model, one plane.
+
+    Parameters
+    ----------
+    plane : {"in_plane", "out_of_plane"}
+    omega : ndarray [rad/s]
+        Ascending natural frequencies; rigid-body modes are exactly 0.
+    s : ndarray [m]
+        Material coordinate of the nodes (unstretched).
+    shapes : ndarray [m/m]
+        ``shapes[k]``: transverse nodal displacement of mode k (real part for
+        a gyroscopic system), normalised to max |w| = 1.
+    elements : int
+    dofs : int
+        Transverse coordinates in the eigenproblem.
+    gyroscopic : bool
+        True when the state-space (quadratic) eigenproblem with the velocity
+        matrix was solved.
+    """
+
+    plane: str
+    omega: np.ndarray
+    s: np.ndarray
+    shapes: np.ndarray
+    elements: int
+    dofs: int
+    gyroscopic: bool
+
+
+@dataclass(frozen=True)
+class ExudynTransient:
+    """A time history of an Exudyn model.
+
+    Parameters
+    ----------
+    t : ndarray [s]
+    midspan : ndarray [m]
+        In-plane transverse displacement of the node at s = L/2.
+    midspan_out : ndarray [m]
+        Out-of-plane displacement there (zeros for a 2-D model).
+    step_size : float [s]
+    elements : int
+    wall_time : float [s]
+    """
+
+    t: np.ndarray
+    midspan: np.ndarray
+    midspan_out: np.ndarray
+    step_size: float
+    elements: int
+    wall_time: float
+
+
+# ---------------------------------------------------------------------------
+# Case -> element data
+# ---------------------------------------------------------------------------
+
+
+def cable_map(case: Case, convention: Convention = "contract") -> CableMap:
+    """Map a ``uniform`` case onto Exudyn ANCF cable data.
+
+    With e = T/EA and the element's reference coordinate x = (1 + e) s
+    (``contract``), the element law EA_ref (|dr/dx| - 1 - eps0) with
+    EA_ref = EA (1 + e) and eps0 = -e/(1 + e) equals EA (|dr/ds| - 1), and
+    the mass rho ds = (rho/(1 + e)) dx: the element is the contract's line
+    exactly, in another parametrisation. A fluid moving at material rate
+    ds/dt = c has dx/dt = (1 + e) c. ``galerkin``: x = s, the tension T is in
+    place at length L (eps0 = -T/EA).
+
+    Parameters
+    ----------
+    case : Case
+        ``tension.model == "uniform"``.
+    convention : {"contract", "galerkin"}
+
+    Returns
+    -------
+    CableMap
+    """
+    if not isinstance(case.tension, UniformTension):
+        raise SolveError(f"cable_map: needs uniform tension, got {case.tension.model!r}")
+    tether = case.tether
+    tension = case.tension.value
+    ea = tether.axial_stiffness
+    rho_f = case.fluid.mass_per_length if case.fluid is not None else 0.0
+    if convention == "contract":
+        e = tension / ea
+        return CableMap(
+            convention, tether.length * (1.0 + e), tether.mass_per_length / (1.0 + e),
+            rho_f / (1.0 + e), ea * (1.0 + e), tether.bending_stiffness, -e / (1.0 + e),
+            tension, 1.0 + e, 1.0 + e,
+        )
+    if convention == "galerkin":
+        return CableMap(
+            convention, tether.length, tether.mass_per_length, rho_f, ea,
+            tether.bending_stiffness, -tension / ea, tension, 1.0, 1.0,
+        )
+    raise ValueError(f"unknown convention {convention!r}; use 'contract' or 'galerkin'")
+
+
+# ---------------------------------------------------------------------------
+# Model building
+# ---------------------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def _quiet():
+    """Silence Exudyn's console output (C++ side and Python prints)."""
+    import exudyn as exu
+
+    previous = exu.config.printToConsole
+    exu.config.printToConsole = False
+    buffer = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(buffer):
+            yield
+    finally:
+        exu.config.printToConsole = previous
+
+
+def _settings(output_dir=None):
+    """Simulation settings that write no files and print nothing."""
+    import exudyn as exu
+
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    ss.solution.sensors.active = True
+    ss.show.computationTime = False
+    ss.show.statistics = False
+    ss.show.globalTimers = False
+    ss.timeIntegration.verboseMode = 0
+    ss.staticSolver.verboseMode = 0
+    if output_dir is not None:
+        ss.solution.solverInformationFileName = str(output_dir / "exudyn_solver_information.txt")
+        ss.solution.file.name = str(output_dir / "exudyn_solution.txt")
+    return ss
+
+
+@dataclass
+class _Model:
+    """Internal handle of an assembled Exudyn system (mutable, never returned)."""
+
+    sc: object
+    mbs: object
+    nodes: list
+    dim: int
+    ale_node: int | None
+    constrained: list  # (node, coordinate) pairs held fixed
+    s: np.ndarray
+
+
+def _build_uniform(
+    case: Case,
+    cmap: CableMap,
+    elements: int,
+    dim: int,
+    *,
+    flow=None,
+    initial_midspan: float = 0.0,
+    initial_midspan_out: float = 0.0,
+    damping: float = 0.0,
+) -> _Model:
+    """Straight prestressed cable of a ``uniform`` case, ends per the boundary.
+
+    Parameters
+    ----------
+    flow : callable or None
+        c(t) [m/s] (material rate); a fluid line needs ``case.fluid``.
+    initial_midspan, initial_midspan_out : float [m]
+        Initial deflection a sin(pi s / L) in y (and z), released at rest.
+    damping : float [1/s]
+        kappa_0 of eqs. (23)-(25): a distributed force -kappa_0 rho_T r_t,
+        added with the tether's consistent mass matrix (ObjectGenericODE2).
+    """
+    import exudyn as exu
+    from exudyn.itemInterface import (
+        CoordinateConstraint,
+        LoadForceVector,
+        MarkerNodeCoordinate,
+        MarkerNodePosition,
+        NodeGenericODE2,
+        NodePoint2DSlope1,
+        NodePointGround,
+        NodePointSlope1,
+        ObjectALEANCFCable2D,
+        ObjectANCFCable,
+        ObjectANCFCable2D,
+        ObjectGenericODE2,
+        ObjectMassPoint,
+        ObjectMassPoint2D,
+    )
+
+    if elements < 2 or elements % 2:
+        raise ValueError(f"exudyn elements must be even and >= 2 (midspan node), got {elements}")
+    fluid: Fluid | None = case.fluid
+    if fluid is not None and dim != 2:
+        raise SolveError("the Exudyn fluid line (ObjectALEANCFCable2D) is in plane only")
+    tension = case.tension
+    length = cmap.reference_length
+    le = length / elements
+    x = np.linspace(0.0, length, elements + 1)
+    s = x / cmap.length_factor
+    phase = np.pi * x / length
+    y0 = initial_midspan * np.sin(phase)
+    z0 = initial_midspan_out * np.sin(phase)
+    dy0 = initial_midspan * np.pi / length * np.cos(phase)
+    dz0 = initial_midspan_out * np.pi / length * np.cos(phase)
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+
+    nodes = []
+    for i in range(elements + 1):
+        if dim == 2:
+            node = NodePoint2DSlope1(
+                referenceCoordinates=[x[i], 0.0, 1.0, 0.0],
+                initialCoordinates=[0.0, y0[i], 0.0, dy0[i]],
+            )
+        else:
+            node = NodePointSlope1(
+                referenceCoordinates=[x[i], 0.0, 0.0, 1.0, 0.0, 0.0],
+                initialCoordinates=[0.0, y0[i], z0[i], 0.0, dy0[i], dz0[i]],
+            )
+        nodes.append(mbs.AddNode(node))
+
+    ale_node = None
+    if fluid is not None:
+        c0 = flow(0.0) * cmap.speed_factor if flow is not None else 0.0
+        ale_node = mbs.AddNode(
+            NodeGenericODE2(numberOfODE2Coordinates=1, referenceCoordinates=[0.0],
+                            initialCoordinates=[0.0], initialCoordinates_t=[c0])
+        )
+    for i in range(elements):
+        common = dict(
+            length=le,
+            bendingStiffness=cmap.bending_stiffness,
+            axialStiffness=cmap.axial_stiffness,
+            referenceAxialStrain=cmap.reference_axial_strain,
+        )
+        if fluid is not None:
+            total = cmap.mass_per_length + cmap.fluid_mass_per_length
+            obj = ObjectALEANCFCable2D(
+                massPerLength=total, movingMassFactor=cmap.fluid_mass_per_length / total,
+                useCouplingTerms=True, addALEvariation=True,
+                nodeNumbers=[nodes[i], nodes[i + 1], ale_node], **common,
+            )
+        elif dim == 2:
+            obj = ObjectANCFCable2D(massPerLength=cmap.mass_per_length,
+                                    nodeNumbers=[nodes[i], nodes[i + 1]], **common)
+        else:
+            obj = ObjectANCFCable(massPerLength=cmap.mass_per_length,
+                                  nodeNumbers=[nodes[i], nodes[i + 1]], **common)
+        mbs.AddObject(obj)
+
+    constrained = []
+
+    def hold(node, coordinate):
+        marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate))
+        mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
+        constrained.append((node, coordinate))
+
+    if tension.boundary == "fixed":
+        for node in (nodes[0], nodes[-1]):
+            for coordinate in range(dim):
+                hold(node, coordinate)
+    else:
+        mass = float(tension.end_mass)
+        for node, sign in ((nodes[0], -1.0), (nodes[-1], 1.0)):
+            if dim == 2:
+                mbs.AddObject(ObjectMassPoint2D(mass=mass, nodeNumber=node))
+            else:
+                mbs.AddObject(ObjectMassPoint(mass=mass, nodeNumber=node))
+            marker = mbs.AddMarker(MarkerNodePosition(nodeNumber=node))
+            mbs.AddLoad(LoadForceVector(markerNumber=marker,
+                                        loadVector=[sign * cmap.tension, 0.0, 0.0]))
+
+    if ale_node is not None:
+        m_ale = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ale_node, coordinate=0))
+        factor = cmap.speed_factor
+
+        def speed(mbs_, t, item, offset):  # noqa: ARG001 (Exudyn signature)
+            return factor * flow(t)
+
+        mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, m_ale], velocityLevel=True,
+                                           offsetUserFunction_t=speed))
+
+    if damping > 0.0:
+        n_node = 2 * dim
+        per_element = _cable_mass_matrix(le, cmap.mass_per_length, dim)
+        size = n_node * len(nodes)
+        d = np.zeros((size, size))
+        for i in range(elements):
+            sl = slice(n_node * i, n_node * (i + 2))
+            d[sl, sl] += per_element
+        d *= damping
+        zero = np.zeros((size, size))
+        mbs.AddObject(ObjectGenericODE2(nodeNumbers=list(nodes), massMatrix=zero,
+                                        stiffnessMatrix=zero, dampingMatrix=d))
+    with _quiet():
+        mbs.Assemble()
+    return _Model(sc, mbs, nodes, dim, ale_node, constrained, s)
+
+
+def _cable_mass_matrix(length: float, mass_per_length: float, dim: int) -> np.ndarray:
+    """Consistent mass matrix of one cubic Hermite (ANCF cable) element.
+
+    Coordinate order per node as in Exudyn: position (dim), slope (dim).
+    """
+    le = length
+    h = mass_per_length * le / 420.0 * np.array([
+        [156.0, 22.0 * le, 54.0, -13.0 * le],
+        [22.0 * le, 4.0 * le**2, 13.0 * le, -3.0 * le**2],
+        [54.0, 13.0 * le, 156.0, -22.0 * le],
+        [-13.0 * le, -3.0 * le**2, -22.0 * le, 4.0 * le**2],
+    ])
+    # scalar Hermite dofs (w0, w0', w1, w1') -> Exudyn order per node [pos(dim), slope(dim)]
+    m = np.zeros((4 * dim, 4 * dim))
+    for a in range(4):
+        for b in range(4):
+            for k in range(dim):
+                ia = (a // 2) * 2 * dim + (a % 2) * dim + k
+                ib = (b // 2) * 2 * dim + (b % 2) * dim + k
+                m[ia, ib] = h[a, b]
+    return m
+
+
+def _transverse_indices(model: _Model, plane: Plane) -> tuple[list[int], list[int]]:
+    """ODE2 indices of the transverse coordinates of one plane.
+
+    Returns (all transverse position+slope indices, indices of the nodal
+    positions in node order).
+    """
+    if plane == "in_plane":
+        comp = 1
+    else:
+        if model.dim != 3:
+            raise ValueError("out-of-plane modes need a 3-D model")
+        comp = 2
+    held = set()
+    for node, coordinate in model.constrained:
+        held.add(model.mbs.GetNodeODE2Index(node) + coordinate)
+    keep, positions = [], []
+    for node in model.nodes:
+        start = model.mbs.GetNodeODE2Index(node)
+        positions.append(start + comp)
+        for idx in (start + comp, start + model.dim + comp):
+            if idx not in held:
+                keep.append(idx)
+    return keep, positions
+
+
+# ---------------------------------------------------------------------------
+# Eigenvalues
+# ---------------------------------------------------------------------------
+
+
+def linearized_modes(
+    case: Case,
+    plane: Plane = "in_plane",
+    *,
+    elements: int | None = None,
+    convention: Convention = "contract",
+    dim: int | None = None,
+    n_modes: int | None = None,
+) -> ExudynModes:
+    """Transverse modes of a ``uniform`` case from Exudyn's linearised system.
+
+    ``mbs.ComputeLinearizedSystem`` gives M, K = -df/dq and D = -df/dq_t at the
+    reference (equilibrium) state, with the initial ALE velocity c_0 for a
+    fluid line (so D holds the gyroscopic terms 2 rho_F c). The transverse
+    block of the plane is kept (by symmetry it decouples exactly from the
+    axial one), the held coordinates are removed, and
+
+    - without fluid: K v = omega^2 M v (``scipy.linalg.eigh``);
+    - with fluid: the state-space problem [[0, I], [-K, -D]] z = lambda [[I, 0], [0, M]] z,
+      omega = Im(lambda) > 0 (the quadratic, gyroscopic problem).
+
+    Parameters
+    ----------
+    case : Case
+        ``uniform`` tension, ``fixed`` or ``free``, optionally with fluid.
+    plane : {"in_plane", "out_of_plane"}
+        Out of plane uses the 3-D cable (``ObjectANCFCable``).
+    elements : int, optional
+        Default ``case.exudyn.elements``.
+    convention : {"contract", "galerkin"}
+        See :func:`cable_map`.
+    dim : {2, 3}, optional
+        Model dimension (default 2 in plane, 3 out of plane).
+    n_modes : int, optional
+        Default ``case.solver.modes``.
+
+    Returns
+    -------
+    ExudynModes
+    """
+    elements = elements or case.exudyn.elements
+    n_modes = n_modes or case.solver.modes
+    if dim is None:
+        dim = 2 if plane == "in_plane" else 3
+    cmap = cable_map(case, convention)
+    flow = None
+    if case.fluid is not None:
+        c0 = case.fluid.velocity
+
+        def flow(t):  # noqa: ARG001
+            return c0
+
+    model = _build_uniform(case, cmap, elements, dim, flow=flow)
+    with _quiet():
+        m, k, d = model.mbs.ComputeLinearizedSystem(_settings())
+    keep, positions = _transverse_indices(model, plane)
+    plane_comp = 1 if plane == "in_plane" else 2
+    others = [model.mbs.GetNodeODE2Index(node) + j for node in model.nodes
+              for j in range(2 * dim) if j % dim != plane_comp]
+    scale = max(np.abs(k[np.ix_(keep, keep)]).max(), 1.0)
+    coupling = max(np.abs(k[np.ix_(keep, others)]).max(initial=0.0),
+                   np.abs(d[np.ix_(keep, others)]).max(initial=0.0))
+    if coupling > 1e-9 * scale:
+        raise SolveError(f"transverse/axial coupling {coupling:.3g} in the linearised Exudyn "
+                         "model: the reference is not a straight equilibrium")
+    mm = m[np.ix_(keep, keep)]
+    kk = k[np.ix_(keep, keep)]
+    dd = d[np.ix_(keep, keep)]
+    gyroscopic = case.fluid is not None and np.abs(dd).max() > 0.0
+    if gyroscopic:
+        n = len(keep)
+        a = np.block([[np.zeros((n, n)), np.eye(n)], [-kk, -dd]])
+        b = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), mm]])
+        lam, vec = scipy.linalg.eig(a, b)
+        order = np.argsort(np.abs(lam.imag))
+        lam, vec = lam[order], vec[:n, order]
+        if np.max(np.abs(lam.real)) > 1e-6 * np.max(np.abs(lam.imag)):
+            raise SolveError("Exudyn fluid line: eigenvalues with a real part (flutter or "
+                             "divergence) at the steady speed")
+        pick = lam.imag > 0.0
+        omega_all = lam.imag[pick]
+        vectors = vec[:, pick].T
+        # rigid-body modes (lambda = 0 pairs) appear with imag == 0: count them
+        zero = np.abs(lam) <= math.sqrt(RIGID_BODY_THRESHOLD) * np.abs(lam).max()
+        n_zero = int(np.count_nonzero(zero)) // 2
+        omega_all = np.concatenate([np.zeros(n_zero), omega_all])
+        vectors = np.concatenate([np.zeros((n_zero, n), complex), vectors])
+    else:
+        kk = 0.5 * (kk + kk.T)
+        w2, vec = scipy.linalg.eigh(kk, mm)
+        w2[np.abs(w2) < RIGID_BODY_THRESHOLD * np.abs(w2).max()] = 0.0
+        if np.any(w2 < 0.0):
+            raise SolveError(f"Exudyn model unstable: omega^2 = {w2.min():.4g} rad^2/s^2")
+        omega_all = np.sqrt(w2)
+        vectors = vec.T
+    omega = omega_all[:n_modes]
+    shapes = []
+    local = {g: i for i, g in enumerate(keep)}
+    for v in vectors[:n_modes]:
+        w = np.array([v[local[p]] if p in local else 0.0 for p in positions])
+        w = np.real(w * np.exp(-1j * np.angle(w[np.argmax(np.abs(w))]))) if np.iscomplexobj(w) \
+            else w
+        peak = np.abs(w).max()
+        shapes.append(w / peak if peak > 0 else w)
+    return ExudynModes(plane, np.asarray(omega), model.s, np.asarray(shapes), elements,
+                       len(keep), bool(gyroscopic))
+
+
+# ---------------------------------------------------------------------------
+# Time integration
+# ---------------------------------------------------------------------------
+
+
+def flow_speed(fluid: Fluid):
+    """c(t) = c_0 (1 + mu cos(lambda t)) [m/s], eq. (28)."""
+    c0, mu, lam = fluid.velocity, fluid.pulsation_amplitude, fluid.pulsation_frequency
+
+    def c(t):
+        return c0 * (1.0 + mu * math.cos(lam * t))
+
+    return c
+
+
+def damping_coefficient(case: Case) -> float:
+    """kappa_0 [1/s] from the contract: kappa_0 rho_T / (rho_F + rho_T) = 2 zeta omega_1.
+
+    omega_1 = (pi/L) sqrt(T / (rho_F + rho_T)), the line at rest.
+    """
+    zeta = case.tether.damping_ratio
+    if zeta == 0.0:
+        return 0.0
+    rho_t = case.tether.mass_per_length
+    rho_f = case.fluid.mass_per_length if case.fluid is not None else 0.0
+    omega1 = math.pi / case.tether.length * math.sqrt(case.tension.value / (rho_f + rho_t))
+    return 2.0 * zeta * omega1 * (rho_f + rho_t) / rho_t
+
+
+def simulate_uniform(
+    case: Case,
+    *,
+    elements: int | None = None,
+    step_size: float | None = None,
+    duration: float | None = None,
+    initial_midspan: float | None = None,
+    initial_midspan_out: float | None = None,
+    convention: Convention = "galerkin",
+    spectral_radius: float = 1.0,
+    samples: int | None = None,
+    output_dir=None,
+    dim: int | None = None,
+) -> ExudynTransient:
+    """Release a ``uniform`` line from a(sin pi s/L) at rest and integrate in time.
+
+    Generalized-alpha (``spectral_radius`` = 1: the trapezoidal rule, no
+    numerical damping), the flow speed c(t) of eq. (28) prescribed on the ALE
+    coordinate, the damping kappa_0 rho_T r_t of eqs. (23)-(25) through the
+    tether's consistent mass matrix.
+
+    Parameters
+    ----------
+    case : Case
+        ``uniform``; ``case.transient`` supplies duration and initial deflection
+        unless given here.
+    elements : int, optional
+        Default ``case.exudyn.elements``.
+    step_size : float [s], optional
+        Default ``case.exudyn.step_size`` or, if None, 1/200 of the period of
+        the line at rest.
+    convention : {"galerkin", "contract"}
+        ``galerkin`` (default): the line of the Galerkin model (no stretch).
+    samples : int, optional
+        Output samples (default ``case.transient.samples`` or 2000), at
+        integrator steps (the step count is a multiple of samples - 1).
+    output_dir : path, optional
+        Where Exudyn may write its solver information file (nothing by default).
+    dim : {2, 3}, optional
+        3 for out-of-plane motion (no fluid).
+
+    Returns
+    -------
+    ExudynTransient
+    """
+    import time
+
+    import exudyn as exu
+    from exudyn.itemInterface import SensorNode
+
+    tr = case.transient
+    duration = duration if duration is not None else tr.duration
+    a = initial_midspan if initial_midspan is not None else (tr.initial_midspan if tr else 0.0)
+    a_out = initial_midspan_out if initial_midspan_out is not None else (
+        tr.initial_midspan_out if tr else 0.0)
+    samples = samples or (tr.samples if tr else 2000)
+    elements = elements or case.exudyn.elements
+    if dim is None:
+        dim = 3 if a_out != 0.0 else 2
+    rho = case.tether.mass_per_length + (case.fluid.mass_per_length if case.fluid else 0.0)
+    omega_rest = math.pi / case.tether.length * math.sqrt(case.tension.value / rho)
+    if step_size is None:
+        step_size = case.exudyn.step_size or (2.0 * math.pi / omega_rest) / 200.0
+    per_sample = max(1, math.ceil(duration / step_size / (samples - 1)))
+    n_steps = per_sample * (samples - 1)
+    step_size = duration / n_steps
+    cmap = cable_map(case, convention)
+    flow = flow_speed(case.fluid) if case.fluid is not None else None
+    model = _build_uniform(case, cmap, elements, dim, flow=flow, initial_midspan=a,
+                           initial_midspan_out=a_out, damping=damping_coefficient(case))
+    mid = model.nodes[elements // 2]
+    sensor = model.mbs.AddSensor(SensorNode(nodeNumber=mid, storeInternal=True, writeToFile=False,
+                                            outputVariableType=exu.OutputVariableType.Displacement))
+    ss = _settings(output_dir)
+    ss.timeIntegration.numberOfSteps = n_steps
+    ss.timeIntegration.endTime = duration
+    ss.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
+    ss.timeIntegration.newton.useModifiedNewton = True
+    ss.solution.sensors.writePeriod = step_size
+    start = time.perf_counter()
+    with _quiet():
+        model.mbs.Assemble()
+        ok = model.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    wall = time.perf_counter() - start
+    if not ok:
+        raise ConvergenceError(f"Exudyn time integration failed (h = {step_size:g} s, "
+                               f"{elements} elements)")
+    data = model.mbs.GetSensorStoredData(sensor)
+    t_grid = np.linspace(0.0, duration, samples)
+    step_of = np.rint(data[:, 0] / step_size).astype(int)
+    rows = np.searchsorted(step_of, np.arange(samples) * per_sample)
+    if rows.max() >= len(step_of) or np.any(step_of[rows] != np.arange(samples) * per_sample):
+        raise SolveError("Exudyn sensor history does not hold every output step")
+    midspan = data[rows, 2]
+    midspan_out = data[rows, 3] if dim == 3 else np.zeros(samples)
+    return ExudynTransient(t_grid, midspan, midspan_out, step_size, elements, wall)
