@@ -8,17 +8,19 @@ an installed package carries them as ``fem_tether._cases`` and
 
 from __future__ import annotations
 
-from importlib import resources
 from pathlib import Path
 
 _REPO_ROOT = Path(__file__).resolve().parent.parent
 
 
 def _data_dir(package: str, repo_folder: str) -> Path:
+    installed = Path(__file__).resolve().parent / package.rsplit(".", 1)[1]
+    if installed.is_dir():
+        return installed  # a regular install: package data beside the modules
     repo = _REPO_ROOT / repo_folder
-    if (_REPO_ROOT / "pyproject.toml").is_file() and repo.is_dir():
-        return repo  # running from a source checkout (or an editable install)
-    return Path(str(resources.files(package)))
+    if repo.is_dir():
+        return repo  # a source checkout or an editable install
+    raise FileNotFoundError(f"package data {package!r} not found (looked in {installed} and {repo})")
 
 
 def cases_dir() -> Path:
