@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Union
 
 from fem_tether.checks import Check
 
@@ -50,4 +49,4 @@ class Section:
     checks: tuple[Check, ...] = field(default=())
 
 
-Block = Union[Paragraph, Table, Figure, Section]
+Block = Paragraph | Table | Figure | Section

@@ -1,0 +1,330 @@
+"""Build the validation report: run every case, collect checks, render HTML/Markdown/JSON.
+
+``build_report`` writes into ``out_dir``:
+
+- ``index.html``: one self-contained file (figures as data URIs, inline style);
+- ``report.md`` with its PNGs in ``figures/`` (relative links, renders on a git host);
+- ``summary.json``: ``{"checks": [...]}``, every check of every case (contract fields
+  plus ``"case"``) and the validation-wide checks of the sections (``"case"`` = the
+  section's name);
+- ``cases/<name>/``: each case's results.json and figures.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import shutil
+import sys
+import time
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TextIO
+
+from fem_tether.report.blocks import Figure, Paragraph, Section
+from fem_tether.report.render_html import render_html
+from fem_tether.report.render_md import render_markdown
+from fem_tether.report.sections.summary import CaseLine, build_summary
+
+EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_NO_SOLUTION = 0, 1, 2, 3
+_RANK = {EXIT_OK: 0, EXIT_CHECK_FAILED: 1, EXIT_NO_SOLUTION: 2, EXIT_BAD_INPUT: 3}
+
+#: Topic sections written by other engineers, in report order:
+#: (module name in fem_tether.report.sections, title used when it is not available).
+TOPIC_SECTIONS = (
+    ("perturbation", "Section II of the paper: tension gradients (perturbation theory)"),
+    ("flow", "Section III of the paper: flow-induced vibrations"),
+    ("exudyn", "Exudyn cross-checks"),
+)
+
+CHECK_FIELDS = ("name", "kind", "value", "reference", "rel_error", "tolerance", "passed")
+REPORT_TITLE = "fem-tether validation report"
+
+
+@dataclass(frozen=True)
+class ReportOutcome:
+    """What ``build_report`` produced.
+
+    Parameters
+    ----------
+    exit_code : int
+        0: all verification checks passed; 1: one failed (or a section raised);
+        2: a bad case file; 3: a case without solution. Worst wins: 2 > 3 > 1 > 0.
+    summary_path, html_path, md_path : Path
+    checks : tuple of dict
+        The content of summary.json's ``"checks"``.
+    seconds : float [s]
+        Total wall time.
+    """
+
+    exit_code: int
+    summary_path: Path
+    html_path: Path
+    md_path: Path
+    checks: tuple[dict, ...]
+    seconds: float = 0.0
+
+
+def worst_exit_code(codes) -> int:
+    """Combine exit codes: 2 > 3 > 1 > 0."""
+    codes = list(codes)
+    return max(codes, key=lambda c: _RANK[c]) if codes else EXIT_OK
+
+
+@dataclass(frozen=True)
+class CaseRun:
+    """One case file's run: the result (None when the file was bad), its time and code."""
+
+    path: Path
+    name: str
+    result: object | None
+    exit_code: int
+    error: str | None
+    seconds: float
+
+
+class _Progress:
+    """Progress on stderr: a bar on a terminal, one line per case otherwise."""
+
+    def __init__(self, total: int, mode: bool | None, stream: TextIO | None = None):
+        self.stream = stream or sys.stderr
+        self.total = total
+        if mode is None:
+            isatty = getattr(self.stream, "isatty", None)
+            mode = bool(isatty and isatty())
+            self.style = "bar" if mode else "lines"
+        else:
+            self.style = "bar" if mode else "quiet"
+        self.start = time.perf_counter()
+
+    def _write(self, text: str) -> None:
+        self.stream.write(text)
+        self.stream.flush()
+
+    def case_started(self, index: int, name: str) -> None:
+        if self.style == "bar":
+            width = 30
+            filled = int(width * index / max(self.total, 1))
+            bar = "#" * filled + "." * (width - filled)
+            elapsed = time.perf_counter() - self.start
+            self._write(f"\r[{bar}] {index}/{self.total} {elapsed:6.1f} s  {name[:40]:<40}")
+
+    def case_done(self, index: int, run: CaseRun) -> None:
+        if self.style == "lines":
+            tail = f" ({run.error.splitlines()[0]})" if run.error else ""
+            self._write(f"[{index}/{self.total}] {run.name}: exit {run.exit_code} in "
+                        f"{run.seconds:.2f} s{tail}\n")
+
+    def message(self, text: str) -> None:
+        if self.style == "lines":
+            self._write(text + "\n")
+
+    def finish(self, text: str) -> None:
+        if self.style == "bar":
+            self._write(f"\r[{'#' * 30}] {self.total}/{self.total}".ljust(90) + "\n")
+        if self.style != "quiet":
+            self._write(text + "\n")
+
+
+def _run_one(path: Path, cases_dir: Path) -> CaseRun:
+    from fem_tether.cases import load_case
+    from fem_tether.errors import CaseError, SolveError
+    from fem_tether.pipeline import run_case
+
+    t0 = time.perf_counter()
+    try:
+        case = load_case(path)
+    except CaseError as exc:
+        return CaseRun(path, path.stem, None, EXIT_BAD_INPUT, str(exc),
+                       time.perf_counter() - t0)
+    try:
+        result = run_case(case, out_dir=cases_dir, figures=True)
+    except SolveError as exc:  # run_case normally returns exit_code 3 itself
+        return CaseRun(path, case.name, None, EXIT_NO_SOLUTION, f"no solution: {exc}",
+                       time.perf_counter() - t0)
+    except Exception as exc:  # a bug: shown in the report, never hidden
+        tb = traceback.format_exc(limit=6)
+        return CaseRun(path, case.name, None, EXIT_NO_SOLUTION,
+                       f"crashed: {type(exc).__name__}: {exc}\n{tb}",
+                       time.perf_counter() - t0)
+    return CaseRun(path, case.name, result, int(result.exit_code), result.error,
+                   time.perf_counter() - t0)
+
+
+def _entry(check: dict, case: str) -> dict:
+    entry = {"case": case}
+    entry.update({k: check[k] for k in CHECK_FIELDS})
+    for k, v in check.items():  # keep extensions, after the contract's fields
+        entry.setdefault(k, v)
+    return entry
+
+
+def _topic_section(module: str, title: str, results: Sequence, figure_dir: Path,
+                   ) -> tuple[Section, str | None]:
+    """Import and build one topic section; (section, problem or None)."""
+    full = f"fem_tether.report.sections.{module}"
+    try:
+        mod = importlib.import_module(full)
+    except ModuleNotFoundError as exc:
+        if exc.name == full:
+            return Section(title, (Paragraph(
+                f"Not available in this build: the section module `{full}` is not "
+                "installed, so this part of the validation is missing."),)), None
+        problem = f"section `{module}` failed to import: {type(exc).__name__}: {exc}"
+        return Section(title, (Paragraph("[[ERROR]] " + problem),)), problem
+    except Exception as exc:
+        problem = f"section `{module}` failed to import: {type(exc).__name__}: {exc}"
+        return Section(title, (Paragraph("[[ERROR]] " + problem),)), problem
+    try:
+        section = mod.build(results, figure_dir)
+        if not isinstance(section, Section):
+            raise TypeError(f"build() returned {type(section).__name__}, not Section")
+    except Exception as exc:
+        tb = traceback.format_exc(limit=8)
+        problem = f"section `{module}` raised {type(exc).__name__}: {exc}"
+        return Section(title, (Paragraph("[[ERROR]] " + problem),
+                               Paragraph(f"`{' | '.join(tb.strip().splitlines()[-6:])}`"))
+                       ), problem
+    return section, None
+
+
+def _section_checks(section: Section) -> list:
+    """The section's checks and those of its nested sections."""
+    out = list(section.checks)
+    for block in section.blocks:
+        if isinstance(block, Section):
+            out += _section_checks(block)
+    return out
+
+
+def _own_section(builder: Callable[[], Section], title: str) -> tuple[Section, str | None]:
+    try:
+        return builder(), None
+    except Exception as exc:
+        tb = traceback.format_exc(limit=8)
+        problem = f"section `{title}` raised {type(exc).__name__}: {exc}"
+        return Section(title, (Paragraph("[[ERROR]] " + problem),
+                               Paragraph(f"`{' | '.join(tb.strip().splitlines()[-6:])}`"))
+                       ), problem
+
+
+def _copy_figures(section: Section, figure_dir: Path, prefix: str = "") -> Section:
+    """Rewrite figure paths outside ``figure_dir`` to copies inside it."""
+    blocks = []
+    for block in section.blocks:
+        if isinstance(block, Figure):
+            path = Path(block.path)
+            if path.is_file() and path.resolve().parent != figure_dir.resolve():
+                target = figure_dir / (prefix + path.name)
+                shutil.copyfile(path, target)
+                block = Figure(target, block.caption)
+        elif isinstance(block, Section):
+            block = _copy_figures(block, figure_dir, prefix)
+        blocks.append(block)
+    return Section(section.title, tuple(blocks), section.checks)
+
+
+def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
+                 progress: bool | None = None) -> ReportOutcome:
+    """Run every case and write the validation report into ``out_dir``.
+
+    Parameters
+    ----------
+    case_paths : sequence of Path or None
+        Case files; None: every bundled case.
+    out_dir : Path
+        Report folder (created). Per-case output goes to ``out_dir/cases/<name>/``.
+    progress : bool or None
+        None: a progress bar on a terminal, per-case lines otherwise (stderr);
+        True: the bar; False: quiet.
+
+    Returns
+    -------
+    ReportOutcome
+    """
+    from fem_tether.report.sections import assumptions, cases, errata, provenance, verification
+    from fem_tether.resources import bundled_case_paths
+
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    paths = [Path(p) for p in (bundled_case_paths() if case_paths is None else case_paths)]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    cases_dir = out_dir / "cases"
+    figure_dir = out_dir / "figures"
+    if figure_dir.exists():
+        shutil.rmtree(figure_dir)  # no stale figures from an earlier report
+    figure_dir.mkdir()
+    bar = _Progress(len(paths), progress)
+
+    runs: list[CaseRun] = []
+    for i, path in enumerate(paths, 1):
+        bar.case_started(i - 1, path.stem)
+        run = _run_one(path, cases_dir)
+        runs.append(run)
+        bar.case_done(i, run)
+    names = [r.name for r in runs]
+    problems: list[str] = []
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        problems.append(f"duplicate case names {dup}: their output folders overwrite each other")
+    for run in runs:
+        if run.exit_code in (EXIT_BAD_INPUT, EXIT_NO_SOLUTION) and run.error:
+            problems.append(f"`{run.path.name}`: {run.error.splitlines()[0]}")
+    solved = [r.result for r in runs if r.result is not None
+              and r.exit_code in (EXIT_OK, EXIT_CHECK_FAILED)]
+
+    bar.message("building sections ...")
+    body: list[Section] = []
+    section_problems: list[str] = []
+
+    def add(pair: tuple[Section, str | None]) -> None:
+        section, problem = pair
+        body.append(section)
+        if problem:
+            section_problems.append(problem)
+
+    add(_own_section(lambda: verification.build(solved, figure_dir),
+                     "Verification against exact solutions"))
+    for module, title in TOPIC_SECTIONS:
+        add(_topic_section(module, title, solved, figure_dir))
+    add(_own_section(errata.build, "Errata of the paper"))
+    add(_own_section(assumptions.build, "Assumptions and limits of each model"))
+    add(_own_section(lambda: provenance.build(runs), "Provenance"))
+    add(_own_section(lambda: cases.build(runs, figure_dir), "Appendix: cases"))
+    body = [_copy_figures(s, figure_dir) for s in body]
+
+    entries: list[dict] = []
+    for run in runs:
+        if run.result is not None:
+            entries += [_entry(c, run.name) for c in run.result.results.get("checks", [])]
+    labelled = [("verification", body[0])]
+    labelled += [(module, s) for (module, _), s in
+                 zip(TOPIC_SECTIONS, body[1:1 + len(TOPIC_SECTIONS)], strict=True)]
+    for label, section in labelled:
+        entries += [_entry(c.to_dict(), label) for c in _section_checks(section)]
+
+    codes = [r.exit_code for r in runs]
+    failed = any(e["kind"] == "verification" and not e["passed"] for e in entries)
+    if failed or section_problems:
+        codes.append(EXIT_CHECK_FAILED)
+    exit_code = worst_exit_code(codes)
+
+    summary_path = out_dir / "summary.json"
+    summary_path.write_text(json.dumps({"checks": entries}, indent=1, allow_nan=False) + "\n",
+                            encoding="utf-8")
+    lines = [CaseLine(r.name, r.exit_code, r.error.splitlines()[0] if r.error else None,
+                      r.seconds) for r in runs]
+    elapsed = time.perf_counter() - t0
+    summary = build_summary(entries, lines, problems + section_problems, exit_code, elapsed)
+    sections = [summary, *body]
+    html_path = out_dir / "index.html"
+    md_path = out_dir / "report.md"
+    html_path.write_text(render_html(REPORT_TITLE, sections), encoding="utf-8")
+    md_path.write_text(render_markdown(REPORT_TITLE, sections, out_dir), encoding="utf-8")
+    elapsed = time.perf_counter() - t0
+    n_failed = sum(e["kind"] == "verification" and not e["passed"] for e in entries)
+    bar.finish(f"report: {len(runs)} case(s), {len(entries)} checks, {n_failed} verification "
+               f"failure(s), exit code {exit_code}; total time {elapsed:.1f} s -> {html_path}")
+    return ReportOutcome(exit_code, summary_path, html_path, md_path, tuple(entries), elapsed)
