@@ -1,0 +1,707 @@
+"""Galerkin model of a fluid-transfer tether (Section III, eqs. (23)-(30), corrected).
+
+Derivation (checked term by term by quadrature in ``tests/test_galerkin.py``)
+--------------------------------------------------------------------------
+Neglecting longitudinal inertia and the axial damping, eq. (23) is quasi-static,
+``d/dx [EA u_x + (EA - T)(v_x^2 + w_x^2)/2] = rho_F c_dot``, so the axial force
+``N(x) = EA u_x + (EA - T)(v_x^2 + w_x^2)/2`` is ``N_0 + rho_F c_dot x``, and
+``u(0) = u(l) = 0`` fixes ``N_0``:
+
+    N(x) = (EA - T)/(2 l) * int_0^l (v_x^2 + w_x^2) dx - rho_F c_dot (l/2 - x).
+
+In eq. (24) the bracket is ``(T + N) v_x`` to leading order; its x-derivative
+``(T + N) v_xx + rho_F c_dot v_x`` cancels the ``rho_F c_dot v_x`` term of eq. (24)
+exactly, which leaves eq. (26) (with EA for EA - T, i.e. T << EA):
+
+    (rho_F + rho_T) v_tt + 2 rho_F c v_xt + (rho_F c^2 - T) v_xx + kappa_0 rho_T v_t
+      - EA/(2 l) v_xx int (v_x^2 + w_x^2) dx + rho_F c_dot (l/2 - x) v_xx = 0,   (26)
+
+and the same with v and w interchanged. With ``v = sum_n v_n(t) sin(n pi x / l)``,
+projecting on ``sin(r pi x / l)`` and dividing by ``(rho_F + rho_T) l / 2``
+(m = rho_F + rho_T):
+
+    v_r'' + (4 rho_F c / (l m)) sum_n [2 r n / (r^2 - n^2)] v_n'        (gyroscopic)
+          + (kappa_0 rho_T / m) v_r'
+          + (T - rho_F c^2) pi^2 r^2 / (l^2 m) v_r
+          + EA pi^4 r^2 / (4 l^4 m) v_r sum_m m^2 (v_m^2 + w_m^2)
+          - (rho_F c_dot / (l m)) sum_n [8 n^3 r / (n^2 - r^2)^2] v_n = 0,       (27)
+
+the sums running over n with r + n odd (equivalently r - n odd). Two misprints of the
+printed eq. (27) are corrected here (see ``validation/errata/galerkin.toml``): the
+gyroscopic sum acts on the other modes' velocities v_n' (printed: v_r'), and the
+c_dot sum has the squared denominator (n^2 - r^2)^2 (printed: (n^2 - r^2)).
+
+The model is linear in the state apart from the stretching term, and both planes share
+the same linear matrices. Velocity law eq. (28): c(t) = c_0 (1 + mu cos(lambda t)).
+Damping (contract): kappa_0 rho_T / m = 2 zeta omega_1,rest with
+omega_1,rest = (pi / l) sqrt(T / m).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from fem_tether.errors import CaseError, ConvergenceError, SolveError
+
+#: Methods of :func:`simulate`: scipy ``solve_ivp`` names and the fixed-step ``rk4``.
+METHODS = ("DOP853", "RK45", "Radau", "rk4")
+
+
+@dataclass(frozen=True)
+class FlowParameters:
+    """Physical data of the fluid-transfer tether of Section III.
+
+    Parameters
+    ----------
+    length : float [m]
+        l (unstretched, no stretch in this model).
+    tension : float [N]
+        T_EFF.
+    tether_mass_per_length : float [kg/m]
+        rho_T.
+    fluid_mass_per_length : float [kg/m]
+        rho_F.
+    axial_stiffness : float [N]
+        EA (only in the stretching term).
+    velocity : float [m/s]
+        Mean fluid speed c_0.
+    pulsation_amplitude : float [-]
+        mu of eq. (28).
+    pulsation_frequency : float [rad/s]
+        lambda of eq. (28).
+    damping_ratio : float [-]
+        zeta of the first mode of the line at rest (contract definition of kappa_0).
+    """
+
+    length: float
+    tension: float
+    tether_mass_per_length: float
+    fluid_mass_per_length: float
+    axial_stiffness: float
+    velocity: float = 0.0
+    pulsation_amplitude: float = 0.0
+    pulsation_frequency: float = 0.0
+    damping_ratio: float = 0.0
+
+    @classmethod
+    def from_case(cls, case) -> FlowParameters:
+        """Read the flow data of a :class:`fem_tether.model.Case` (uniform tension + fluid)."""
+        if case.fluid is None or getattr(case.tension, "model", None) != "uniform":
+            raise CaseError(
+                f"case {case.name!r}: the Galerkin flow model needs tension.model = "
+                "'uniform' and a [fluid] table"
+            )
+        return cls(
+            length=case.tether.length,
+            tension=case.tension.value,
+            tether_mass_per_length=case.tether.mass_per_length,
+            fluid_mass_per_length=case.fluid.mass_per_length,
+            axial_stiffness=case.tether.axial_stiffness,
+            velocity=case.fluid.velocity,
+            pulsation_amplitude=case.fluid.pulsation_amplitude,
+            pulsation_frequency=case.fluid.pulsation_frequency,
+            damping_ratio=case.tether.damping_ratio,
+        )
+
+    @property
+    def mass_per_length(self) -> float:
+        """m = rho_F + rho_T [kg/m]."""
+        return self.fluid_mass_per_length + self.tether_mass_per_length
+
+    @property
+    def divergence_speed(self) -> float:
+        """c_div = sqrt(T / rho_F) [m/s]: the effective tension T - rho_F c^2 vanishes."""
+        return math.sqrt(self.tension / self.fluid_mass_per_length)
+
+    @property
+    def max_speed(self) -> float:
+        """Largest speed c_0 (1 + mu) of eq. (28) [m/s]."""
+        return self.velocity * (1.0 + self.pulsation_amplitude)
+
+    @property
+    def omega1_rest(self) -> float:
+        """omega_1 of the line at rest (c = 0): (pi / l) sqrt(T / m) [rad/s]."""
+        return math.pi / self.length * math.sqrt(self.tension / self.mass_per_length)
+
+    @property
+    def omega1_eq30(self) -> float:
+        """omega_1 of eq. (30) at c_0 (no gyroscopic term): the paper's time scale, eq. (29)."""
+        p = self.tension - self.fluid_mass_per_length * self.velocity**2
+        return math.pi / self.length * math.sqrt(max(p, 0.0) / self.mass_per_length)
+
+    @property
+    def damping_rate(self) -> float:
+        """kappa_0 rho_T / m = 2 zeta omega_1,rest [1/s] (contract)."""
+        return 2.0 * self.damping_ratio * self.omega1_rest
+
+    def min_local_tension(self, phases: int = 721) -> LocalTension:
+        """Smallest local tension along the line over one pulsation period.
+
+        The c_dot term of eq. (26) is a local tension change rho_F c_dot (x - l/2): the
+        tension is T + rho_F c_dot (x - l/2) and the coefficient of -v_xx (the
+        effective tension) is T - rho_F c^2 - rho_F c_dot (l/2 - x).
+
+        Parameters
+        ----------
+        phases : int
+            Samples of the phase lambda t in [0, 2 pi].
+
+        Returns
+        -------
+        LocalTension
+        """
+        phase = np.linspace(0.0, 2.0 * np.pi, phases)
+        c = self.velocity * (1.0 + self.pulsation_amplitude * np.cos(phase))
+        cdot = -self.velocity * self.pulsation_amplitude * self.pulsation_frequency * np.sin(phase)
+        half = 0.5 * self.length * self.fluid_mass_per_length * np.abs(cdot)
+        tension = self.tension - half
+        effective = self.tension - self.fluid_mass_per_length * c**2 - half
+        return LocalTension(float(tension.min()), float(effective.min()))
+
+
+@dataclass(frozen=True)
+class LocalTension:
+    """Extremes of the local tension under pulsating flow.
+
+    Parameters
+    ----------
+    tension : float [N]
+        min over x and t of T + rho_F c_dot (x - l/2).
+    effective : float [N]
+        min over x and t of T - rho_F c^2 - rho_F c_dot (l/2 - x).
+    """
+
+    tension: float
+    effective: float
+
+
+def check_divergence(params: FlowParameters) -> None:
+    """Refuse a flow at or beyond the divergence speed sqrt(T / rho_F).
+
+    Raises
+    ------
+    SolveError
+        When c_0 (1 + mu) >= sqrt(T / rho_F): the effective tension T - rho_F c^2 is
+        not positive and the straight line buckles (divergence), no frequency exists.
+    """
+    c_max = params.max_speed
+    c_div = params.divergence_speed
+    if c_max >= c_div:
+        raise SolveError(
+            f"divergence: the largest fluid speed c_0 (1 + mu) = {c_max:.6g} m/s reaches "
+            f"the divergence speed sqrt(T / rho_F) = {c_div:.6g} m/s (T = {params.tension:g} N, "
+            f"rho_F = {params.fluid_mass_per_length:g} kg/m): the effective tension "
+            "T - rho_F c^2 is not positive, the straight tether buckles"
+        )
+
+
+def _as_params(case_or_params) -> FlowParameters:
+    if isinstance(case_or_params, FlowParameters):
+        return case_or_params
+    if isinstance(case_or_params, GalerkinModel):
+        return case_or_params.params
+    return FlowParameters.from_case(case_or_params)
+
+
+def gyroscopic_shape_matrix(modes: int) -> np.ndarray:
+    """g_rn = 2 r n / (r^2 - n^2) for r + n odd, else 0 (skew-symmetric).
+
+    (pi/l) * n * int_0^l cos(n pi x/l) sin(r pi x/l) dx = g_rn * ... see eq. (27).
+    """
+    r = np.arange(1, modes + 1)[:, None]
+    n = np.arange(1, modes + 1)[None, :]
+    odd = (r + n) % 2 == 1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = np.where(odd, 2.0 * r * n / (r**2 - n**2), 0.0)
+    return g
+
+
+def acceleration_shape_matrix(modes: int) -> np.ndarray:
+    """a_rn = 8 n^3 r / (n^2 - r^2)^2 for r + n odd, else 0 (the c_dot term, corrected)."""
+    r = np.arange(1, modes + 1)[:, None]
+    n = np.arange(1, modes + 1)[None, :]
+    odd = (r + n) % 2 == 1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.where(odd, 8.0 * n**3 * r / (n**2 - r**2) ** 2, 0.0)
+    return a
+
+
+@dataclass(frozen=True)
+class GalerkinModel:
+    """The corrected eq. (27) for ``modes`` sine modes per plane, as matrices.
+
+    Per plane, with q the modal coordinates [m]:
+
+        q'' + (d I + c(t) G) q' + (K_T - c(t)^2 K_F + c_dot(t) A) q + beta S q = 0,
+        S = sum_m m^2 (v_m^2 + w_m^2),
+
+    Parameters
+    ----------
+    params : FlowParameters
+    modes : int
+        N, sine modes per plane.
+    stiffness_tension : ndarray (N, N) [1/s^2]
+        K_T = diag(T pi^2 r^2 / (l^2 m)).
+    stiffness_flow : ndarray (N, N) [1/m^2]
+        K_F = diag(rho_F pi^2 r^2 / (l^2 m)).
+    gyroscopic : ndarray (N, N) [1/m]
+        G = (4 rho_F / (l m)) g, skew-symmetric (``gyroscopic_shape_matrix``).
+    acceleration : ndarray (N, N) [1/m]
+        A = -(rho_F / (l m)) a (``acceleration_shape_matrix``).
+    damping : float [1/s]
+        d = kappa_0 rho_T / m = 2 zeta omega_1,rest.
+    stretching : ndarray (N,) [1/(m^2 s^2)]
+        beta_r = EA pi^4 r^2 / (4 l^4 m) (the row factor of the cubic term).
+    mode_squares : ndarray (N,)
+        r^2 (the weights of S).
+    """
+
+    params: FlowParameters
+    modes: int
+    stiffness_tension: np.ndarray
+    stiffness_flow: np.ndarray
+    gyroscopic: np.ndarray
+    acceleration: np.ndarray
+    damping: float
+    stretching: np.ndarray
+    mode_squares: np.ndarray
+
+    @classmethod
+    def from_params(cls, params: FlowParameters, modes: int) -> GalerkinModel:
+        """Build the matrices of eq. (27) (corrected) for N = ``modes``."""
+        if int(modes) != modes or modes < 1:
+            raise CaseError(f"transient.modes = {modes!r}: expected an integer >= 1")
+        modes = int(modes)
+        p = params
+        m = p.mass_per_length
+        r = np.arange(1, modes + 1, dtype=float)
+        k_shape = np.pi**2 * r**2 / (p.length**2 * m)
+        return cls(
+            params=p,
+            modes=modes,
+            stiffness_tension=np.diag(p.tension * k_shape),
+            stiffness_flow=np.diag(p.fluid_mass_per_length * k_shape),
+            gyroscopic=4.0 * p.fluid_mass_per_length / (p.length * m)
+            * gyroscopic_shape_matrix(modes),
+            acceleration=-p.fluid_mass_per_length / (p.length * m)
+            * acceleration_shape_matrix(modes),
+            damping=p.damping_rate,
+            stretching=p.axial_stiffness * np.pi**4 * r**2 / (4.0 * p.length**4 * m),
+            mode_squares=r**2,
+        )
+
+    @classmethod
+    def from_case(cls, case, modes: int | None = None) -> GalerkinModel:
+        """Build from a case; ``modes`` defaults to ``case.transient.modes`` (else 4)."""
+        if modes is None:
+            modes = case.transient.modes if case.transient is not None else 4
+        return cls.from_params(FlowParameters.from_case(case), modes)
+
+    # --- eq. (28) --------------------------------------------------------------------
+    def velocity(self, t):
+        """c(t) = c_0 (1 + mu cos(lambda t)) [m/s], eq. (28)."""
+        p = self.params
+        return p.velocity * (1.0 + p.pulsation_amplitude * np.cos(p.pulsation_frequency * t))
+
+    def velocity_rate(self, t):
+        """dc/dt = -c_0 mu lambda sin(lambda t) [m/s^2]."""
+        p = self.params
+        return -p.velocity * p.pulsation_amplitude * p.pulsation_frequency * np.sin(
+            p.pulsation_frequency * t
+        )
+
+    # --- matrices ----------------------------------------------------------------------
+    def stiffness(self, velocity: float, velocity_rate: float = 0.0) -> np.ndarray:
+        """K(c, c_dot) = K_T - c^2 K_F + c_dot A [1/s^2]."""
+        return (
+            self.stiffness_tension
+            - velocity**2 * self.stiffness_flow
+            + velocity_rate * self.acceleration
+        )
+
+    def damping_matrix(self, velocity: float) -> np.ndarray:
+        """C(c) = d I + c G [1/s]."""
+        return self.damping * np.eye(self.modes) + velocity * self.gyroscopic
+
+    def first_order_matrix(self, t: float) -> np.ndarray:
+        """A(t) of the linearised one-plane system y' = A y, y = [q, q'] (2N, 2N) [1/s]."""
+        n = self.modes
+        a = np.zeros((2 * n, 2 * n))
+        a[:n, n:] = np.eye(n)
+        a[n:, :n] = -self.stiffness(self.velocity(t), self.velocity_rate(t))
+        a[n:, n:] = -self.damping_matrix(self.velocity(t))
+        return a
+
+    # --- nonlinear two-plane right-hand side ---------------------------------------------
+    @cached_property
+    def _two_plane_parts(self):
+        """(A_0, A_c, A_cc, A_cdot, beta_4N, w_2N): y' = (A_0 + c A_c + c^2 A_cc +
+        c_dot A_cdot) y - [0; beta S q], for the two-plane state (4N)."""
+        n = self.modes
+        eye2 = np.eye(2)
+
+        def block(lower_left, lower_right):
+            a = np.zeros((4 * n, 4 * n))
+            a[2 * n :, : 2 * n] = np.kron(eye2, lower_left)
+            a[2 * n :, 2 * n :] = np.kron(eye2, lower_right)
+            return a
+
+        zero = np.zeros((n, n))
+        a0 = block(-self.stiffness_tension, -self.damping * np.eye(n))
+        a0[: 2 * n, 2 * n :] = np.eye(2 * n)
+        return (
+            a0,
+            block(zero, -self.gyroscopic),
+            block(self.stiffness_flow, zero),
+            block(-self.acceleration, zero),
+            np.tile(self.stretching, 2),
+            np.tile(self.mode_squares, 2),
+        )
+
+    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
+        """Right-hand side of the two-plane system, y = [v_1..v_N, w_1..w_N, v', w'].
+
+        Vectorised: ``y`` of shape (4N,) or (4N, k) (k states at once, solve_ivp's
+        ``vectorized`` convention).
+        """
+        n = self.modes
+        if y.ndim == 1:
+            p = self.params
+            a0, ac, acc, acd, beta, weights = self._two_plane_parts
+            phase = p.pulsation_frequency * t
+            c = p.velocity * (1.0 + p.pulsation_amplitude * math.cos(phase))
+            cdot = -p.velocity * p.pulsation_amplitude * p.pulsation_frequency * math.sin(phase)
+            out = (a0 + c * ac + (c * c) * acc + cdot * acd) @ y
+            q = y[: 2 * n]
+            out[2 * n :] -= (beta * (weights @ (q * q))) * q
+            return out
+        q = y[: 2 * n].reshape((2, n) + y.shape[1:])
+        qd = y[2 * n :].reshape((2, n) + y.shape[1:])
+        c = self.velocity(t)
+        cdot = self.velocity_rate(t)
+        k = self.stiffness(c, cdot)
+        cm = self.damping_matrix(c)
+        s = np.tensordot(self.mode_squares, q**2, axes=([0], [1])).sum(axis=0)
+        beta = self.stretching.reshape((n,) + (1,) * (y.ndim - 1))
+        qdd = -np.einsum("ij,pj...->pi...", cm, qd) - np.einsum("ij,pj...->pi...", k, q)
+        qdd = qdd - beta * s * q
+        return np.concatenate([qd.reshape(y[2 * n :].shape), qdd.reshape(y[2 * n :].shape)])
+
+    def energy(self, y: np.ndarray, velocity: float | None = None) -> np.ndarray:
+        """Energy-like invariant per unit modal mass [m^2/s^2] (steady flow, no damping).
+
+        H = 1/2 |q'|^2 + 1/2 q^T (K_T - c^2 K_F) q + (EA pi^4 / (16 l^4 m)) S^2.
+        With c constant, d = 0: dH/dt = -q'^T (c G) q' = 0 because G is skew-symmetric,
+        and d/dq of the last term is the stretching force beta_r S q_r.
+
+        Parameters
+        ----------
+        y : ndarray (4N,) or (4N, k)
+        velocity : float, optional [m/s]
+            Steady c (default c_0).
+        """
+        n = self.modes
+        c = self.params.velocity if velocity is None else velocity
+        q = y[: 2 * n].reshape((2, n) + y.shape[1:])
+        qd = y[2 * n :].reshape((2, n) + y.shape[1:])
+        kdiag = np.diag(self.stiffness(c)).reshape((n,) + (1,) * (y.ndim - 1))
+        s = np.tensordot(self.mode_squares, q**2, axes=([0], [1])).sum(axis=0)
+        quartic = self.stretching[0] / (4.0 * self.mode_squares[0])
+        return (
+            0.5 * (qd**2).sum(axis=(0, 1))
+            + 0.5 * (kdiag * q**2).sum(axis=(0, 1))
+            + quartic * s**2
+        )
+
+    def midspan(self, coordinates: np.ndarray) -> np.ndarray:
+        """Deflection at x = l/2 [m] of modal coordinates (N, ...) : sum_n q_n sin(n pi/2)."""
+        r = np.arange(1, self.modes + 1)
+        phi = np.sin(r * np.pi / 2.0)
+        phi[np.abs(phi) < 1e-12] = 0.0
+        return np.tensordot(phi, coordinates, axes=([0], [0]))
+
+
+def steady_flow_omega(case_or_params, modes: int) -> np.ndarray:
+    """Undamped frequencies of the steady-flow Galerkin model [rad/s], ascending.
+
+    Quadratic eigenproblem (s^2 I + s c_0 G + K_T - c_0^2 K_F) q = 0, solved as the
+    linear 2N problem; the N eigenvalue pairs s = +-i omega are purely imaginary
+    (G skew, K symmetric positive below divergence).
+
+    Parameters
+    ----------
+    case_or_params : Case, FlowParameters or GalerkinModel
+    modes : int
+        N (sine modes).
+
+    Returns
+    -------
+    omega : ndarray (N,) [rad/s]
+
+    Raises
+    ------
+    SolveError
+        At or beyond the divergence speed sqrt(T / rho_F) (c_0 only: steady flow).
+    """
+    params = _as_params(case_or_params)
+    steady = FlowParameters(
+        params.length, params.tension, params.tether_mass_per_length,
+        params.fluid_mass_per_length, params.axial_stiffness, params.velocity,
+    )
+    check_divergence(steady)
+    model = GalerkinModel.from_params(steady, modes)
+    n = model.modes
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -model.stiffness(steady.velocity)
+    a[n:, n:] = -steady.velocity * model.gyroscopic
+    s = np.linalg.eigvals(a)
+    omega = np.sort(np.abs(s.imag[s.imag > 0]))
+    if omega.size != n or np.max(np.abs(s.real)) > 1e-8 * np.max(np.abs(s)):
+        raise ConvergenceError(
+            "steady-flow quadratic eigenproblem: expected N purely imaginary pairs, got "
+            f"{s!r}"
+        )
+    return omega
+
+
+@dataclass(frozen=True)
+class GalerkinTransient:
+    """Time history of the Galerkin model.
+
+    Parameters
+    ----------
+    t : ndarray [s]
+        Sample times, 0 to duration inclusive.
+    midspan, midspan_out : ndarray [m]
+        v(l/2, t) (in plane) and w(l/2, t) (out of plane).
+    coordinates : ndarray (4N, samples) [m, m/s]
+        [v_n, w_n, v_n', w_n'] at the samples.
+    omega1 : float [rad/s]
+        The paper's time scale omega_1 of eq. (30) at c_0 (eq. (29): t_bar = omega_1 t).
+    omega1_rest : float [rad/s]
+        omega_1 at c = 0 (defines the damping and ... nothing else).
+    method : str
+    steps : int
+        Fixed steps (rk4) or accepted adaptive steps.
+    rhs_evaluations : int
+    modes : int
+    """
+
+    t: np.ndarray
+    midspan: np.ndarray
+    midspan_out: np.ndarray
+    coordinates: np.ndarray
+    omega1: float
+    omega1_rest: float
+    method: str
+    steps: int
+    rhs_evaluations: int
+    modes: int
+
+
+def initial_state(model: GalerkinModel, midspan: float, midspan_out: float = 0.0) -> np.ndarray:
+    """State of a deflection a sin(pi x / l) in each plane, released at rest."""
+    y0 = np.zeros(4 * model.modes)
+    y0[0] = midspan
+    y0[model.modes] = midspan_out
+    return y0
+
+
+def _rk4(fun, t_samples: np.ndarray, y0: np.ndarray, steps_per_sample: int):
+    """Classical fixed-step RK4 with ``steps_per_sample`` equal steps between samples."""
+    h = (t_samples[1] - t_samples[0]) / steps_per_sample
+    out = np.empty((y0.size, t_samples.size))
+    out[:, 0] = y0
+    y = y0.copy()
+    t = t_samples[0]
+    for i in range(1, t_samples.size):
+        for _ in range(steps_per_sample):
+            k1 = fun(t, y)
+            k2 = fun(t + 0.5 * h, y + 0.5 * h * k1)
+            k3 = fun(t + 0.5 * h, y + 0.5 * h * k2)
+            k4 = fun(t + h, y + h * k3)
+            y = y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            t = t + h
+        t = t_samples[i]
+        out[:, i] = y
+    return out
+
+
+def simulate(
+    case,
+    *,
+    modes: int | None = None,
+    method: str | None = None,
+    duration: float | None = None,
+    initial_midspan: float | None = None,
+    initial_midspan_out: float | None = None,
+    samples: int | None = None,
+    initial_state_vector: np.ndarray | None = None,
+) -> GalerkinTransient:
+    """Integrate the corrected eq. (27) in both planes from the case's initial deflection.
+
+    Parameters
+    ----------
+    case : Case (uniform tension + fluid, with a [transient] table unless all
+        overrides are given)
+    modes, method, duration [s], initial_midspan [m], initial_midspan_out [m], samples :
+        Overrides of ``case.transient``.
+    initial_state_vector : ndarray (4N,), optional
+        Full initial state [v_n, w_n, v_n', w_n'] instead of the sine deflection.
+
+    Returns
+    -------
+    GalerkinTransient
+
+    Raises
+    ------
+    SolveError
+        Divergence (c_0 (1 + mu) >= sqrt(T / rho_F)), or a failed integration.
+    """
+    tr = case.transient
+    params = FlowParameters.from_case(case)
+    check_divergence(params)
+
+    def pick(value, name, default=None):
+        if value is not None:
+            return value
+        if tr is not None:
+            return getattr(tr, name)
+        if default is not None:
+            return default
+        raise CaseError(f"case {case.name!r}: transient.{name} is required")
+
+    modes = pick(modes, "modes")
+    method = pick(method, "method", "DOP853")
+    duration = float(pick(duration, "duration"))
+    samples = int(pick(samples, "samples", 2000))
+    model = GalerkinModel.from_params(params, modes)
+    if initial_state_vector is not None:
+        y0 = np.asarray(initial_state_vector, dtype=float).copy()
+    else:
+        a = pick(initial_midspan, "initial_midspan")
+        b = pick(initial_midspan_out, "initial_midspan_out", 0.0)
+        y0 = initial_state(model, a, b)
+    t_eval = np.linspace(0.0, duration, samples)
+    omega1 = params.omega1_eq30
+    if method == "rk4":
+        spc = tr.steps_per_cycle if tr is not None else 6000
+        steps_needed = math.ceil(duration * omega1 / (2.0 * math.pi) * spc)
+        per_sample = max(1, math.ceil(steps_needed / (samples - 1)))
+        y = _rk4(model.rhs, t_eval, y0, per_sample)
+        steps = per_sample * (samples - 1)
+        nfev = 4 * steps
+    elif method in METHODS:
+        rtol = tr.rtol if tr is not None else 1e-10
+        atol = tr.atol if tr is not None else 1e-13
+        sol = solve_ivp(
+            model.rhs, (0.0, duration), y0, method=method, t_eval=t_eval,
+            rtol=rtol, atol=atol, dense_output=True,
+            vectorized=method == "Radau",
+        )
+        if sol.status != 0:
+            raise ConvergenceError(f"Galerkin transient ({method}) failed: {sol.message}")
+        y = sol.y
+        steps = int(sol.t.size)
+        nfev = int(sol.nfev)
+    else:
+        raise CaseError(
+            f"transient.method = {method!r}: unknown method. Supported: {sorted(METHODS)}"
+        )
+    if not np.all(np.isfinite(y)):
+        raise SolveError(f"Galerkin transient ({method}) produced non-finite values")
+    n = model.modes
+    return GalerkinTransient(
+        t=t_eval,
+        midspan=model.midspan(y[:n]),
+        midspan_out=model.midspan(y[n : 2 * n]),
+        coordinates=y,
+        omega1=omega1,
+        omega1_rest=params.omega1_rest,
+        method=method,
+        steps=steps,
+        rhs_evaluations=nfev,
+        modes=n,
+    )
+
+
+@dataclass(frozen=True)
+class GrowthFit:
+    """Exponential growth rate fitted to the envelope of a history.
+
+    Parameters
+    ----------
+    rate : float [1/s]
+        sigma of |v| ~ exp(sigma t).
+    window : tuple of float [s]
+        (t_start, t_end) of the fit.
+    residual : float [-]
+        RMS of the log-envelope residual (small: growth is exponential there).
+    """
+
+    rate: float
+    window: tuple[float, float]
+    residual: float
+
+
+def envelope(t: np.ndarray, signal: np.ndarray):
+    """Peaks of |signal| (local maxima): the envelope samples (t_peak [s], |v| [m])."""
+    a = np.abs(np.asarray(signal))
+    inner = (a[1:-1] >= a[:-2]) & (a[1:-1] > a[2:]) & (a[1:-1] > 0)
+    idx = np.nonzero(inner)[0] + 1
+    return np.asarray(t)[idx], a[idx]
+
+
+def fit_growth_rate(
+    t: np.ndarray, signal: np.ndarray, window: tuple[float, float] | None = None,
+    saturation: float = 0.3,
+) -> GrowthFit:
+    """Least-squares slope of log(envelope) over a window where growth is exponential.
+
+    Default window: from the first 10 % of the history (transients of the initial
+    shape die out) to the time where the envelope first reaches ``saturation`` times
+    its overall maximum (before the stretching term saturates the growth); with a
+    decaying or bounded response, the whole history from 10 %.
+
+    Parameters
+    ----------
+    t : ndarray [s]
+    signal : ndarray [m]
+    window : (t_start, t_end) [s], optional
+    saturation : float [-]
+
+    Returns
+    -------
+    GrowthFit
+    """
+    tp, ap = envelope(t, signal)
+    if tp.size < 4:
+        raise SolveError("growth-rate fit: fewer than 4 envelope peaks in the history")
+    if window is None:
+        t0 = t[0] + 0.1 * (t[-1] - t[0])
+        big = np.nonzero(ap >= saturation * ap.max())[0]
+        t1 = tp[big[0]] if big.size and tp[big[0]] > t0 + 0.2 * (t[-1] - t0) else t[-1]
+        window = (float(t0), float(t1))
+    sel = (tp >= window[0]) & (tp <= window[1])
+    if sel.sum() < 4:
+        raise SolveError(f"growth-rate fit: fewer than 4 envelope peaks in window {window}")
+    coef = np.polyfit(tp[sel], np.log(ap[sel]), 1)
+    res = np.log(ap[sel]) - np.polyval(coef, tp[sel])
+    return GrowthFit(float(coef[0]), (float(window[0]), float(window[1])),
+                     float(np.sqrt(np.mean(res**2))))
+
+
+def zero_crossing_frequency(t: np.ndarray, signal: np.ndarray) -> float:
+    """Mean circular frequency [rad/s] from the first and last zero crossing (linear interp.)."""
+    s = np.asarray(signal)
+    i = np.nonzero(np.sign(s[:-1]) * np.sign(s[1:]) < 0)[0]
+    if i.size < 3:
+        raise SolveError("frequency estimate: fewer than 3 zero crossings")
+    tc = t[i] - s[i] * (t[i + 1] - t[i]) / (s[i + 1] - s[i])
+    return float(np.pi * (tc.size - 1) / (tc[-1] - tc[0]))

@@ -1,0 +1,373 @@
+"""Floquet stability of the linearised pulsating-flow Galerkin model (eqs. (27)-(28)).
+
+Per transverse plane (both planes share the linear matrices, the stretching term is
+cubic and drops out of the linearisation about the straight line):
+
+    q'' + (d I + c(t) G) q' + (K_T - c(t)^2 K_F + c_dot(t) A) q = 0,
+    c(t) = c_0 (1 + mu cos(lambda t)),
+
+a linear system with period 2 pi / lambda. Its monodromy matrix Phi (the state
+transition over one period) has the Floquet multipliers as eigenvalues; the straight
+line is asymptotically stable when all |multipliers| < 1. Parametric resonance tongues
+open at lambda ~ (omega_r + omega_s) / k (principal: r = s, k = 1, lambda ~ 2 omega_r).
+
+The monodromy is integrated in the phase tau = lambda t in [0, 2 pi] by classical RK4
+with the same steps for every amplitude mu of one frequency lambda, batched over mu
+(numpy batched matmul, no Python loop over grid points); a chart runs the frequency
+columns in parallel processes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from fem_tether.errors import CaseError, ConvergenceError
+from fem_tether.exact import fluid_string_omega
+from fem_tether.galerkin import FlowParameters, GalerkinModel, _as_params, check_divergence
+
+#: Target RK4 step size times the largest instantaneous |eigenvalue| of A(t).
+STEP_TARGET = 0.04
+
+
+@dataclass(frozen=True)
+class FloquetResult:
+    """Floquet multipliers of one (mu, lambda) point.
+
+    Parameters
+    ----------
+    multipliers : ndarray (2N,) complex [-]
+        Eigenvalues of the monodromy matrix, sorted by decreasing modulus.
+    max_abs : float [-]
+        Largest |multiplier|.
+    stable : bool
+        ``max_abs < 1`` (asymptotically stable straight line).
+    period : float [s]
+        2 pi / lambda.
+    exponent : float [1/s]
+        Largest Floquet exponent ln(max_abs) / period: the growth rate of the
+        amplitude of the linearised response.
+    monodromy : ndarray (2N, 2N)
+    steps : int
+        RK4 steps per period (0: adaptive DOP853).
+    """
+
+    multipliers: np.ndarray
+    max_abs: float
+    stable: bool
+    period: float
+    exponent: float
+    monodromy: np.ndarray
+    steps: int
+
+
+@dataclass(frozen=True)
+class StabilityChart:
+    """Largest Floquet multiplier over a (lambda / omega_1, mu) grid at fixed c_0.
+
+    Parameters
+    ----------
+    frequency_ratio : ndarray (n_lambda,) [-]
+        lambda / omega_1, omega_1 the exact steady-flow fundamental at c_0
+        (``fem_tether.exact.fluid_string_omega``, gyroscopic term included).
+    amplitude : ndarray (n_mu,) [-]
+        mu.
+    max_multiplier : ndarray (n_mu, n_lambda) [-]
+        Largest |multiplier| (inf where c_0 (1 + mu) reaches divergence).
+    omega1 : float [rad/s]
+    velocity : float [m/s]
+        c_0.
+    modes : int
+    damping_ratio : float [-]
+    """
+
+    frequency_ratio: np.ndarray
+    amplitude: np.ndarray
+    max_multiplier: np.ndarray
+    omega1: float
+    velocity: float
+    modes: int
+    damping_ratio: float
+
+    @property
+    def unstable(self) -> np.ndarray:
+        """Mask of the points with a multiplier of modulus >= 1."""
+        return self.max_multiplier >= 1.0
+
+
+def _plane_parts(model: GalerkinModel):
+    """(A_0, A_c, A_cc, A_cdot) of one plane: A(t) = A_0 + c A_c + c^2 A_cc + c_dot A_cdot."""
+    n = model.modes
+    z = np.zeros((2 * n, 2 * n))
+    a0 = z.copy()
+    a0[:n, n:] = np.eye(n)
+    a0[n:, :n] = -model.stiffness_tension
+    a0[n:, n:] = -model.damping * np.eye(n)
+    ac = z.copy()
+    ac[n:, n:] = -model.gyroscopic
+    acc = z.copy()
+    acc[n:, :n] = model.stiffness_flow
+    acd = z.copy()
+    acd[n:, :n] = -model.acceleration
+    return a0, ac, acc, acd
+
+
+def _plane_matrix(model: GalerkinModel, amplitude, frequency: float, phase) -> np.ndarray:
+    """A(phase) for arrays of amplitudes (P,) -> (P, 2N, 2N) [1/s]."""
+    a0, ac, acc, acd = _plane_parts(model)
+    c0 = model.params.velocity
+    mu = np.asarray(amplitude, dtype=float)[:, None, None]
+    c = c0 * (1.0 + mu * np.cos(phase))
+    cdot = -c0 * mu * frequency * np.sin(phase)
+    return a0 + c * ac + c * c * acc + cdot * acd
+
+
+def spectral_bound(model: GalerkinModel, amplitude: float, frequency: float) -> float:
+    """Largest |eigenvalue| of A(t) over 16 phases of one period [1/s]."""
+    phases = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
+    mats = np.concatenate(
+        [_plane_matrix(model, [amplitude], frequency, ph) for ph in phases], axis=0
+    )
+    return float(np.max(np.abs(np.linalg.eigvals(mats))))
+
+
+def rk4_steps(model: GalerkinModel, amplitude: float, frequency: float) -> int:
+    """RK4 steps per period: h * max|eig A(t)| <= STEP_TARGET, at least 64."""
+    period = 2.0 * np.pi / frequency
+    return max(64, math.ceil(period * spectral_bound(model, amplitude, frequency) / STEP_TARGET))
+
+
+def monodromy_batch(model: GalerkinModel, amplitudes, frequency: float, steps: int) -> np.ndarray:
+    """Monodromy matrices for several mu at one lambda, batched classical RK4.
+
+    Integrates dPhi/dtau = A(tau) Phi / lambda over tau = lambda t in [0, 2 pi],
+    Phi(0) = I, all amplitudes at once.
+
+    Parameters
+    ----------
+    model : GalerkinModel
+        Supplies the matrices and c_0 (its own mu and lambda are ignored).
+    amplitudes : array (P,) [-]
+    frequency : float [rad/s]
+        lambda.
+    steps : int
+        RK4 steps per period.
+
+    Returns
+    -------
+    ndarray (P, 2N, 2N)
+    """
+    a0, ac, acc, acd = _plane_parts(model)
+    c0 = model.params.velocity
+    mu = np.asarray(amplitudes, dtype=float)[:, None, None]
+    h = 2.0 * np.pi / steps
+    scale = 1.0 / frequency
+
+    def a_at(tau):
+        c = c0 * (1.0 + mu * math.cos(tau))
+        cdot = -c0 * mu * frequency * math.sin(tau)
+        return (a0 + c * ac + c * c * acc + cdot * acd) * scale
+
+    n2 = a0.shape[0]
+    phi = np.broadcast_to(np.eye(n2), (mu.shape[0], n2, n2)).copy()
+    a_next = a_at(0.0)
+    for i in range(steps):
+        tau = i * h
+        a_start = a_next
+        a_mid = a_at(tau + 0.5 * h)
+        a_next = a_at(tau + h)
+        k1 = a_start @ phi
+        k2 = a_mid @ (phi + (0.5 * h) * k1)
+        k3 = a_mid @ (phi + (0.5 * h) * k2)
+        k4 = a_next @ (phi + h * k3)
+        phi = phi + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return phi
+
+
+def monodromy_reference(model: GalerkinModel, amplitude: float, frequency: float,
+                        rtol: float = 1e-11, atol: float = 1e-13) -> np.ndarray:
+    """Monodromy matrix by adaptive DOP853 on the time-domain system (independent check)."""
+    n2 = 2 * model.modes
+    period = 2.0 * np.pi / frequency
+
+    def fun(t, y):
+        a = _plane_matrix(model, [amplitude], frequency, frequency * t)[0]
+        return (a @ y.reshape(n2, n2)).ravel()
+
+    sol = solve_ivp(fun, (0.0, period), np.eye(n2).ravel(), method="DOP853",
+                    rtol=rtol, atol=atol)
+    if sol.status != 0:
+        raise ConvergenceError(f"monodromy (DOP853) failed: {sol.message}")
+    return sol.y[:, -1].reshape(n2, n2)
+
+
+def _result(phi: np.ndarray, frequency: float, steps: int) -> FloquetResult:
+    mult = np.linalg.eigvals(phi)
+    mult = mult[np.argsort(-np.abs(mult), kind="stable")]
+    max_abs = float(np.abs(mult[0]))
+    period = 2.0 * np.pi / frequency
+    return FloquetResult(mult, max_abs, bool(max_abs < 1.0), period,
+                         float(math.log(max_abs) / period), phi, steps)
+
+
+def floquet_multipliers(
+    case_or_params,
+    *,
+    modes: int | None = None,
+    pulsation_amplitude: float | None = None,
+    pulsation_frequency: float | None = None,
+    steps: int | None = None,
+    method: str = "rk4",
+) -> FloquetResult:
+    """Floquet multipliers of the linearised pulsating system at one point.
+
+    Parameters
+    ----------
+    case_or_params : Case, FlowParameters or GalerkinModel
+    modes : int, optional
+        N per plane (default: the model's, or ``case.transient.modes``, else 4).
+    pulsation_amplitude, pulsation_frequency : float, optional [-], [rad/s]
+        Override mu and lambda.
+    steps : int, optional
+        RK4 steps per period (default from the spectral bound, ``rk4_steps``).
+    method : {"rk4", "DOP853"}
+        Batched fixed-step RK4 or the adaptive reference.
+
+    Returns
+    -------
+    FloquetResult
+
+    Raises
+    ------
+    SolveError
+        Divergence: c_0 (1 + mu) >= sqrt(T / rho_F).
+    CaseError
+        Steady flow (mu = 0 or lambda = 0): no period.
+    """
+    model = _model(case_or_params, modes)
+    params = model.params
+    mu = params.pulsation_amplitude if pulsation_amplitude is None else pulsation_amplitude
+    lam = params.pulsation_frequency if pulsation_frequency is None else pulsation_frequency
+    if not lam > 0.0:
+        raise CaseError(
+            f"fluid.pulsation_frequency = {lam!r} rad/s: Floquet analysis needs a pulsating "
+            "flow (lambda > 0)"
+        )
+    check_divergence(replace(params, pulsation_amplitude=mu))
+    if method == "rk4":
+        steps = rk4_steps(model, mu, lam) if steps is None else int(steps)
+        phi = monodromy_batch(model, [mu], lam, steps)[0]
+    elif method == "DOP853":
+        phi = monodromy_reference(model, mu, lam)
+        steps = 0
+    else:
+        raise CaseError(f"Floquet method {method!r}: unknown. Supported: ['DOP853', 'rk4']")
+    return _result(phi, lam, steps)
+
+
+def _model(case_or_params, modes: int | None) -> GalerkinModel:
+    if isinstance(case_or_params, GalerkinModel):
+        if modes is None or modes == case_or_params.modes:
+            return case_or_params
+        return GalerkinModel.from_params(case_or_params.params, modes)
+    if not isinstance(case_or_params, FlowParameters) and modes is None:
+        tr = getattr(case_or_params, "transient", None)
+        modes = tr.modes if tr is not None else None
+    return GalerkinModel.from_params(_as_params(case_or_params), modes or 4)
+
+
+def _column(model: GalerkinModel, amplitudes: np.ndarray, frequency: float) -> np.ndarray:
+    """Largest |multiplier| for every mu of one lambda column."""
+    steps = rk4_steps(model, float(np.max(amplitudes)), frequency)
+    phi = monodromy_batch(model, amplitudes, frequency, steps)
+    return np.max(np.abs(np.linalg.eigvals(phi)), axis=1)
+
+
+class _StderrBar:
+    """A one-line progress bar on stderr."""
+
+    def __init__(self, label: str):
+        self.label = label
+
+    def __call__(self, done: int, total: int) -> None:
+        width = 30
+        full = int(width * done / total)
+        sys.stderr.write(f"\r{self.label} [{'#' * full}{'.' * (width - full)}] {done}/{total}")
+        if done == total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def stability_chart(
+    case_or_params,
+    *,
+    modes: int | None = None,
+    frequency_ratios=None,
+    amplitudes=None,
+    workers: int | None = None,
+    progress: bool | Callable[[int, int], None] | None = None,
+) -> StabilityChart:
+    """Largest Floquet multiplier over a (lambda / omega_1, mu) grid at the case's c_0.
+
+    Parameters
+    ----------
+    case_or_params : Case, FlowParameters or GalerkinModel
+    modes : int, optional
+        N per plane.
+    frequency_ratios : array, optional [-]
+        lambda / omega_1 (default 40 points in [0.5, 4.5]).
+    amplitudes : array, optional [-]
+        mu (default 40 points in [0, 0.8], cut below divergence).
+    workers : int, optional
+        Processes (default: min(2, cpu count)); 1 runs in this process.
+    progress : bool or callable(done, total), optional
+        True: a bar on stderr; None: a bar only when stderr is a terminal; False: none.
+
+    Returns
+    -------
+    StabilityChart
+    """
+    model = _model(case_or_params, modes)
+    params = model.params
+    steady = replace(params, pulsation_amplitude=0.0)
+    check_divergence(steady)
+    omega1 = float(fluid_string_omega(1, params.length, params.tension,
+                                      params.tether_mass_per_length,
+                                      params.fluid_mass_per_length, params.velocity))
+    ratios = np.linspace(0.5, 4.5, 40) if frequency_ratios is None else np.asarray(
+        frequency_ratios, dtype=float)
+    mus = np.linspace(0.0, 0.8, 40) if amplitudes is None else np.asarray(amplitudes, float)
+    ok = params.velocity * (1.0 + mus) < params.divergence_speed
+    result = np.full((mus.size, ratios.size), np.inf)
+    if progress is None:
+        progress = sys.stderr.isatty()
+    if progress is True:
+        progress = _StderrBar("Floquet chart")
+    elif progress is False:
+        progress = None
+    workers = min(2, os.cpu_count() or 1) if workers is None else int(workers)
+    lams = ratios * omega1
+    done = 0
+    if workers <= 1 or ratios.size < 4:
+        for j, lam in enumerate(lams):
+            result[ok, j] = _column(model, mus[ok], lam)
+            done += 1
+            if progress:
+                progress(done, ratios.size)
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(_column, model, mus[ok], lam): j for j, lam in enumerate(lams)}
+            for fut in as_completed(futures):
+                result[ok, futures[fut]] = fut.result()
+                done += 1
+                if progress:
+                    progress(done, ratios.size)
+    return StabilityChart(ratios, mus, result, omega1, params.velocity, model.modes,
+                          params.damping_ratio)
