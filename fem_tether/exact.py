@@ -6,6 +6,8 @@ FEM and of the perturbation theory.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 
@@ -78,3 +80,52 @@ def fluid_string_omega_no_gyro(n, length, tension, tether_mass_per_length, fluid
     n = np.asarray(n, dtype=float)
     rt, rf, c, t = tether_mass_per_length, fluid_mass_per_length, velocity, tension
     return n * np.pi / length * np.sqrt((t - rf * c**2) / (rf + rt))
+
+
+@dataclass(frozen=True)
+class RotatingEquilibrium:
+    """Tension [N] and radius [m] of :func:`rotating_stretched_equilibrium`."""
+
+    tension: np.ndarray
+    position: np.ndarray
+
+
+def rotating_stretched_equilibrium(s, length, mass_per_length, axial_stiffness, spin_rate,
+                                   end_mass):
+    """Exact stretched equilibrium of a tether spinning about its pinned inner end.
+
+    x' = 1 + T/EA, T' = -rho Omega^2 x, x(0) = 0, T(L) = M_E Omega^2 x(L) is linear:
+    x'' = -k^2 x with k = Omega sqrt(rho/EA), so x = sin(k s) / (k D) and
+
+        T / EA = (2 sin(k (L + s)/2) sin(k (L - s)/2) + beta sin(k L)) / D,
+        D = cos(k L) - beta sin(k L),   beta = M_E Omega^2 / (EA k),
+
+    written without cancellation. EA -> inf gives eq. (13). D <= 0 means the spin
+    is beyond the static limit (no equilibrium).
+
+    Parameters
+    ----------
+    s : array_like [m]
+        Material coordinates in [0, L].
+    length : float [m]
+    mass_per_length : float [kg/m]
+    axial_stiffness : float [N]
+    spin_rate : float [rad/s]
+    end_mass : float [kg]
+
+    Returns
+    -------
+    RotatingEquilibrium
+        ``tension`` [N] and ``position`` [m] (radius x(s)) at ``s``.
+    """
+    s = np.asarray(s, dtype=float)
+    ea = axial_stiffness
+    k = spin_rate * np.sqrt(mass_per_length / ea)
+    beta = end_mass * spin_rate**2 / (ea * k)
+    denominator = np.cos(k * length) - beta * np.sin(k * length)
+    if denominator <= 0.0:
+        raise ValueError("spin rate beyond the static limit: no stretched equilibrium")
+    strain = (2.0 * np.sin(0.5 * k * (length + s)) * np.sin(0.5 * k * (length - s))
+              + beta * np.sin(k * length)) / denominator
+    position = np.sin(k * s) / (k * denominator)
+    return RotatingEquilibrium(tension=ea * strain, position=position)

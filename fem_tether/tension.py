@@ -1,0 +1,433 @@
+"""Stretched equilibrium tension of the tether, by integrating the body-force field.
+
+Material coordinate s in [0, L] (unstretched), cable law T = EA eps. Along the
+straight equilibrium the stretched axial position x(s) and the tension T(s) obey
+
+    x' = 1 + T / EA,        T' = -rho a(x),
+
+with a(x) the axial body force per unit mass (``fem_tether.loads``) and rho per
+unstretched length. Boundary conditions (contract, mechanics conventions):
+
+- ``uniform``: T = value everywhere (x = s (1 + T/EA) from the first end).
+- ``rotating``: x(0) = 0 (pinned at the spin centre); T(L) = M_E Omega^2 x(L).
+- ``gravity_gradient``: x(0) = r_1 (M_1 held there); T(L) = M_2 a(x(L)) (M_2 in
+  radial equilibrium). The holding force on M_1 is whatever closes the balance;
+  :func:`equilibrium_orbit_rate` finds the Omega at which it is zero.
+
+The two-point problem is solved by Chebyshev spectral integration (Clenshaw-Curtis
+cumulative-integration matrix on Chebyshev-Lobatto nodes) and Newton's method,
+with the number of nodes doubled until the Chebyshev coefficients of T have decayed
+to round-off; the paper's closed forms (eqs. 13, 16-18) are its limit EA -> inf.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from numpy.polynomial import chebyshev as cheb
+from scipy.optimize import brentq
+
+from fem_tether.errors import ConvergenceError, SlackTetherError
+from fem_tether.loads import axial_body_acceleration, axial_body_acceleration_gradient
+from fem_tether.model import (
+    GravityGradientTension,
+    RotatingTension,
+    TensionModel,
+    Tether,
+    UniformTension,
+)
+
+__all__ = [
+    "Equilibrium",
+    "equilibrium",
+    "equilibrium_orbit_rate",
+    "inextensible_tension",
+    "orbit_rate_inextensible",
+]
+
+_EPS = np.finfo(float).eps
+_MIN_NODES = 16
+_MAX_NODES = 1024
+
+
+# --------------------------------------------------------------------------- Chebyshev tools
+@lru_cache(maxsize=32)
+def _chebyshev_lobatto(n: int) -> np.ndarray:
+    """n + 1 Chebyshev-Lobatto points on [-1, 1], ascending."""
+    nodes = -np.cos(np.pi * np.arange(n + 1) / n)
+    nodes[0], nodes[-1] = -1.0, 1.0
+    if n % 2 == 0:
+        nodes[n // 2] = 0.0
+    return nodes
+
+
+@lru_cache(maxsize=32)
+def _cumulative_integration(n: int) -> np.ndarray:
+    """Matrix Q with (Q f)_j = int_{-1}^{xi_j} p_f, p_f the interpolant of f at the nodes."""
+    xi = _chebyshev_lobatto(n)
+    vander = cheb.chebvander(xi, n)                          # values = vander @ coefficients
+    antideriv = cheb.chebint(np.eye(n + 1), lbnd=-1.0, axis=0)   # coefficients, per basis T_k
+    values = cheb.chebval(xi, antideriv).T                   # [j, k] = int_{-1}^{xi_j} T_k
+    return np.linalg.solve(vander.T, values.T).T             # values @ inv(vander)
+
+
+def _barycentric(xi_nodes: np.ndarray, values: np.ndarray, xi) -> np.ndarray:
+    """Barycentric interpolation on Chebyshev-Lobatto nodes (second kind formula)."""
+    xi = np.atleast_1d(np.asarray(xi, dtype=float))
+    n = len(xi_nodes) - 1
+    weights = (-1.0) ** np.arange(n + 1)
+    weights[0] *= 0.5
+    weights[-1] *= 0.5
+    diff = xi[:, None] - xi_nodes[None, :]
+    hit = diff == 0.0
+    diff[hit] = 1.0
+    kernel = weights / diff
+    result = (kernel @ values) / kernel.sum(axis=1)
+    rows, cols = np.nonzero(hit)
+    result[rows] = values[cols]
+    return result
+
+
+# --------------------------------------------------------------------------- result
+@dataclass(frozen=True)
+class Equilibrium:
+    """Stretched straight equilibrium of the tether.
+
+    Attributes
+    ----------
+    s : ndarray [m]
+        Material stations (Chebyshev-Lobatto nodes on [0, L], ascending, both ends).
+    tension : ndarray [N]
+        T(s) at the stations.
+    position : ndarray [m]
+        Stretched axial coordinate x(s): radius from the spin centre (rotating),
+        radius from the Earth's centre r(s) (gravity gradient), distance from the
+        first end (uniform).
+    rate : float or None [rad/s]
+        Spin rate (rotating), orbit rate (gravity gradient), None (uniform).
+    tip_tension : float [N]
+        T(L).
+    root_tension : float [N]
+        T(0).
+    holding_force : float or None [N]
+        Gravity gradient only: the radial force the support applies to M_1
+        (outward positive) so that M_1 stays at r_1; zero at
+        :func:`equilibrium_orbit_rate`.
+    """
+
+    s: np.ndarray
+    tension: np.ndarray
+    position: np.ndarray
+    rate: float | None
+    tip_tension: float
+    root_tension: float
+    holding_force: float | None = None
+
+    @property
+    def length(self) -> float:
+        """Unstretched length L [m]."""
+        return float(self.s[-1])
+
+    def _xi(self, s) -> np.ndarray:
+        s = np.asarray(s, dtype=float)
+        if np.any(s < -1e-12 * self.length) or np.any(s > self.length * (1 + 1e-12)):
+            raise ValueError(f"s must lie in [0, {self.length}] m")
+        return 2.0 * s / self.length - 1.0
+
+    def tension_at(self, s) -> np.ndarray:
+        """Tension T(s) [N] at material coordinates ``s`` [m] (spectral interpolant)."""
+        shape = np.shape(s)
+        xi_nodes = 2.0 * self.s / self.length - 1.0
+        xi_nodes[0], xi_nodes[-1] = -1.0, 1.0
+        return _barycentric(xi_nodes, self.tension, self._xi(s)).reshape(shape)
+
+    def position_at(self, s) -> np.ndarray:
+        """Stretched axial position x(s) [m] at material coordinates ``s`` [m]."""
+        shape = np.shape(s)
+        xi_nodes = 2.0 * self.s / self.length - 1.0
+        xi_nodes[0], xi_nodes[-1] = -1.0, 1.0
+        # interpolate the displacement x - x(0) - s (smooth and small), then add back
+        displacement = self.position - self.position[0] - self.s
+        u = _barycentric(xi_nodes, displacement, self._xi(s)).reshape(shape)
+        return self.position[0] + np.asarray(s, dtype=float) + u
+
+
+# --------------------------------------------------------------------------- solver
+@dataclass(frozen=True)
+class _Profile:
+    s: np.ndarray
+    tension: np.ndarray
+    position: np.ndarray
+    displacement: np.ndarray      # u = x - x(0) - s [m], computed directly (full digits)
+
+
+def _boundary_data(tension_model: TensionModel, rate: float):
+    """(x(0), tip force F(x_L), dF/dx_L) of the rotating / gravity-gradient problem."""
+    if isinstance(tension_model, RotatingTension):
+        m_e = float(tension_model.end_mass)
+        return 0.0, (lambda x: m_e * rate**2 * x), (lambda x: m_e * rate**2)
+    if isinstance(tension_model, GravityGradientTension):
+        m_2 = float(tension_model.upper_mass)
+        return (
+            float(tension_model.lower_radius),
+            lambda x: m_2 * float(axial_body_acceleration(tension_model, rate, x)),
+            lambda x: m_2 * float(axial_body_acceleration_gradient(tension_model, rate, x)),
+        )
+    raise TypeError(f"no body-force boundary data for {type(tension_model).__name__}")
+
+
+def _solve_on_nodes(tether: Tether, tension_model: TensionModel, rate: float,
+                    n: int) -> _Profile:
+    """Newton solution of x' = 1 + T/EA, T' = -rho a(x) on n + 1 Chebyshev nodes.
+
+    Unknown: T at the nodes. u = x - x(0) - s = Q T / EA (exactly 0 at s = 0) and
+    T(s) = F_tip(x(L)) + rho int_s^L a(x) ds.
+    """
+    length, rho, ea = tether.length, tether.mass_per_length, tether.axial_stiffness
+    xi = _chebyshev_lobatto(n)
+    s = 0.5 * length * (xi + 1.0)
+    q = 0.5 * length * _cumulative_integration(n)             # int_0^{s_j}
+    q_tail = q[-1][None, :] - q                               # int_{s_j}^L
+    x_root, tip_force, tip_force_gradient = _boundary_data(tension_model, rate)
+
+    def update(t):
+        x = x_root + s + (q @ t) / ea
+        a = axial_body_acceleration(tension_model, rate, x)
+        return x, tip_force(x[-1]) + rho * (q_tail @ a)
+
+    x, t = update(np.zeros(n + 1))            # inextensible start (x = x(0) + s)
+    eye = np.eye(n + 1)
+    for _ in range(60):
+        x, t_new = update(t)
+        residual = t - t_new
+        da = axial_body_acceleration_gradient(tension_model, rate, x)
+        jac = (eye
+               - np.outer(np.ones(n + 1), tip_force_gradient(x[-1]) * q[-1] / ea)
+               - rho * (q_tail * da[None, :]) @ q / ea)
+        step = np.linalg.solve(jac, residual)
+        t = t - step
+        scale = max(np.max(np.abs(t)), np.finfo(float).tiny)
+        if np.max(np.abs(step)) <= 8 * _EPS * scale:
+            break
+    else:
+        raise ConvergenceError(
+            f"equilibrium tension: Newton's method did not converge on {n + 1} nodes "
+            f"(last correction {np.max(np.abs(step)):.3g} N)")
+    u = (q @ t) / ea
+    return _Profile(s=s, tension=t, position=x_root + (s + u), displacement=u)
+
+
+def _resolved(values: np.ndarray, tol: float = 1e-13) -> bool:
+    """Chebyshev coefficients of ``values`` have decayed to round-off at the tail."""
+    coefficients = cheb.chebfit(_chebyshev_lobatto(len(values) - 1), values,
+                                len(values) - 1)
+    scale = np.max(np.abs(coefficients))
+    if scale == 0.0:
+        return True
+    return bool(np.max(np.abs(coefficients[-3:])) <= tol * scale)
+
+
+def _solve(tether: Tether, tension_model: TensionModel, rate: float) -> _Profile:
+    n = _MIN_NODES
+    while True:
+        profile = _solve_on_nodes(tether, tension_model, rate, n)
+        if _resolved(profile.tension) and _resolved(profile.displacement):
+            return profile
+        if 2 * n > _MAX_NODES:
+            raise ConvergenceError(
+                f"equilibrium tension not resolved by {n + 1} Chebyshev nodes")
+        n *= 2
+
+
+def _uniform_profile(tether: Tether, tension_model: UniformTension) -> _Profile:
+    n = 8
+    s = 0.5 * tether.length * (_chebyshev_lobatto(n) + 1.0)
+    t = np.full(n + 1, float(tension_model.value))
+    u = s * t / tether.axial_stiffness
+    return _Profile(s=s, tension=t, position=s + u, displacement=u)
+
+
+def _rate_of(tether: Tether, tension_model: TensionModel) -> float | None:
+    if isinstance(tension_model, RotatingTension):
+        return float(tension_model.spin_rate)
+    if isinstance(tension_model, GravityGradientTension):
+        if tension_model.orbit_rate is not None:
+            return float(tension_model.orbit_rate)
+        return equilibrium_orbit_rate(tether, tension_model)
+    return None
+
+
+def _check_slack(tether: Tether, tension_model: TensionModel, profile: _Profile) -> None:
+    """Contract: T > 0 everywhere except at a free end, where T = 0 is allowed."""
+    t = profile.tension
+    free_root = isinstance(tension_model, UniformTension) and tension_model.boundary == "free"
+    free_tip = tension_model.boundary == "free" and not isinstance(
+        tension_model, GravityGradientTension)
+    scale = max(float(np.max(np.abs(t))), np.finfo(float).tiny)
+    allowed_zero = np.zeros(len(t), dtype=bool)
+    allowed_zero[0] = free_root
+    allowed_zero[-1] = free_tip
+    bad = (t <= 0.0) & ~allowed_zero
+    bad |= allowed_zero & (t < -64 * _EPS * scale)
+    if not np.any(bad):
+        return
+    index = int(np.argmin(np.where(bad, t, np.inf)))
+    s_bad, t_bad = float(profile.s[index]), float(t[index])
+    where = ("the root s = 0" if index == 0
+             else "the tip s = L" if index == len(t) - 1 else "the interior")
+    hint = ""
+    if isinstance(tension_model, RotatingTension) and index == len(t) - 1:
+        hint = (" A rotating tether with a fixed tip needs end_mass > 0 (zero tension is "
+                "allowed only at a free end: boundary = \"free\").")
+    elif isinstance(tension_model, GravityGradientTension):
+        hint = (f" At orbit_rate {tension_model.orbit_rate:.9g} rad/s the mass above this "
+                f"point is pulled inward (it lies below the balance radius "
+                f"(GM/Omega^2)^(1/3)): raise the orbit rate or leave it out (the "
+                f"equilibrium rate, eq. 16 with stretch).")
+    raise SlackTetherError(
+        f"slack tether ({tension_model.model} tension): tension {t_bad:.6g} N at "
+        f"{where}, s = {s_bad:.6g} m of L = {tether.length:.6g} m; the tension must "
+        f"be positive everywhere except at a free end.{hint}",
+        position=s_bad, tension=t_bad)
+
+
+def equilibrium(tether: Tether, tension_model: TensionModel) -> Equilibrium:
+    """Stretched equilibrium tension and position by integrating the body force.
+
+    Parameters
+    ----------
+    tether : Tether
+    tension_model : UniformTension | RotatingTension | GravityGradientTension
+        For the gravity gradient without ``orbit_rate`` the rate of
+        :func:`equilibrium_orbit_rate` is used.
+
+    Returns
+    -------
+    Equilibrium
+
+    Raises
+    ------
+    SlackTetherError
+        The tension is not positive somewhere it must be (zero is allowed only at a
+        free end); carries the position s [m] and the tension [N].
+    ConvergenceError
+        Newton's method or the spectral resolution failed.
+    """
+    rate = _rate_of(tether, tension_model)
+    if isinstance(tension_model, UniformTension):
+        profile = _uniform_profile(tether, tension_model)
+    else:
+        profile = _solve(tether, tension_model, rate)
+    _check_slack(tether, tension_model, profile)
+    holding = None
+    if isinstance(tension_model, GravityGradientTension):
+        holding = _holding_force(tension_model, rate, profile)
+    return Equilibrium(s=profile.s, tension=profile.tension, position=profile.position,
+                       rate=rate, tip_tension=float(profile.tension[-1]),
+                       root_tension=float(profile.tension[0]), holding_force=holding)
+
+
+def _holding_force(model: GravityGradientTension, rate: float, profile: _Profile) -> float:
+    """Radial force on M_1 (outward positive) keeping it at r_1: M_1 a(r_1) + T(0) + H = 0."""
+    a_1 = float(axial_body_acceleration(model, rate, model.lower_radius))
+    return -(model.lower_mass * a_1 + float(profile.tension[0]))
+
+
+def equilibrium_orbit_rate(tether: Tether, model: GravityGradientTension) -> float:
+    """Orbit rate Omega [rad/s] at which the whole stretched system is in equilibrium.
+
+    Eq. (16) generalised with stretch: the holding force on M_1 vanishes, i.e. the
+    radial forces on M_1, on the tether (rho ds at r(s)) and on M_2 sum to zero.
+
+    Parameters
+    ----------
+    tether : Tether
+    model : GravityGradientTension
+        ``orbit_rate`` is ignored.
+
+    Returns
+    -------
+    float [rad/s]
+    """
+    guess = orbit_rate_inextensible(tether, model)
+
+    def holding(rate: float) -> float:
+        return _holding_force(model, rate, _solve(tether, model, rate))
+
+    low, high = 0.99 * guess, 1.01 * guess
+    for _ in range(60):
+        if holding(low) * holding(high) < 0.0:
+            break
+        low, high = 0.9 * low, 1.1 * high
+    else:
+        raise ConvergenceError("equilibrium orbit rate: no sign change of the holding force")
+    return float(brentq(holding, low, high, xtol=1e-15 * guess, rtol=4 * _EPS, maxiter=200))
+
+
+# --------------------------------------------------------------------------- paper closed forms
+def orbit_rate_inextensible(tether: Tether, model: GravityGradientTension) -> float:
+    """Eq. (16) solved for Omega [rad/s] (inextensible, r_2 = r_1 + L).
+
+    Omega^2 [M_2 r_2 + M_1 r_1 + M_T (r_2 + r_1)/2]
+        = GM [M_1/r_1^2 + M_2/r_2^2 + M_T/(r_1 r_2)]
+
+    the radial force balance of the whole system (the tether terms are rho times
+    int r dr and int dr / r^2 over [r_1, r_2]).
+    """
+    r_1 = float(model.lower_radius)
+    r_2 = r_1 + tether.length
+    m_1, m_2, m_t = model.lower_mass, model.upper_mass, tether.mass
+    gravity = model.gm * (m_1 / r_1**2 + m_2 / r_2**2 + m_t / (r_1 * r_2))
+    centrifugal = m_2 * r_2 + m_1 * r_1 + m_t * (r_2 + r_1) / 2.0
+    return float(np.sqrt(gravity / centrifugal))
+
+
+def inextensible_tension(tether: Tether, tension_model: TensionModel, s,
+                         rate: float | None = None) -> np.ndarray:
+    """The paper's closed-form tensions (EA -> inf), for comparison [N].
+
+    - uniform: T = value;
+    - rotating, eq. (13): T(x) = M_E L Omega^2 + rho Omega^2 (L^2 - x^2) / 2, x = s;
+    - gravity gradient, eqs. (17)-(18): T(r) = Omega^2 M_T (r_1^2 - r^2)/(2L)
+      + GM M_T (1/r_1 - 1/r)/L + F_1, F_1 = GM M_1/r_1^2 - M_1 r_1 Omega^2, r = r_1 + s.
+      Eq. (18) assumes M_1 needs no holding force, i.e. Omega from eq. (16); at
+      another rate eq. (17) does not meet M_2's equilibrium at the top.
+
+    Parameters
+    ----------
+    tether : Tether
+    tension_model : UniformTension | RotatingTension | GravityGradientTension
+    s : array_like [m]
+        Material coordinates.
+    rate : float or None [rad/s]
+        Default: the spin rate; for the gravity gradient ``orbit_rate`` or, if that
+        is None, :func:`orbit_rate_inextensible`.
+
+    Returns
+    -------
+    ndarray [N]
+    """
+    s = np.asarray(s, dtype=float)
+    length, rho = tether.length, tether.mass_per_length
+    if isinstance(tension_model, UniformTension):
+        return np.full_like(s, float(tension_model.value))
+    if isinstance(tension_model, RotatingTension):
+        omega = tension_model.spin_rate if rate is None else rate
+        # eq. (13), T_0 [1 + delta(x)] multiplied out (valid also for M_E = 0)
+        return (tension_model.end_mass * length * omega**2
+                + rho * omega**2 * (length**2 - s**2) / 2.0)
+    if isinstance(tension_model, GravityGradientTension):
+        if rate is None:
+            rate = (tension_model.orbit_rate if tension_model.orbit_rate is not None
+                    else orbit_rate_inextensible(tether, tension_model))
+        r_1, gm, m_1, m_t = (tension_model.lower_radius, tension_model.gm,
+                             tension_model.lower_mass, tether.mass)
+        r = r_1 + s
+        f_1 = gm * m_1 / r_1**2 - m_1 * r_1 * rate**2                     # eq. (18)
+        # eq. (17) with r_1^2 - r^2 = -s (r_1 + r) and 1/r_1 - 1/r = s / (r_1 r),
+        # the same expression without the cancellation of nearly equal radii
+        return (-rate**2 * m_t * s * (r_1 + r) / (2.0 * length)
+                + gm * m_t * s / (r_1 * r * length) + f_1)
+    raise TypeError(f"unknown tension model {type(tension_model).__name__}")
