@@ -24,7 +24,7 @@ def error(x: float) -> str:
         return str(x)
     if x == 0.0:
         return "0"
-    return f"{x:.3g}" if 1e-3 <= abs(x) < 1e3 else f"{x:.2e}"
+    return f"{x:.3g}"
 
 
 def check_error(check: dict) -> str:

@@ -26,7 +26,7 @@ def _slug(title: str) -> str:
     return "".join(keep).strip().replace(" ", "-")
 
 
-_MARKERS = {"[[PASS]] ": "> ", "[[FAIL]] ": "> **FAIL** ", "[[ERROR]] ": "> **ERROR** "}
+_MARKERS = {"[[PASS]] ": "> ", "[[FAIL]] ": "> ", "[[ERROR]] ": "> **ERROR** "}
 
 
 def _paragraph(text: str) -> str:

@@ -77,7 +77,8 @@ def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
                f"{len(cmp_) - len(outside)} of {len(cmp_)} comparison checks are within their "
                f"expected size; {len(cases)} case(s); exit code {exit_code} "
                f"({EXIT_MEANING.get(exit_code, '?')}); built in {fmt.seconds(total_seconds)}.")
-    blocks.append(Paragraph(("[[PASS]] " if exit_code == 0 else "[[FAIL]] ") + verdict))
+    blocks.append(Paragraph("[[PASS]] **PASS**: " + verdict if exit_code == 0
+                            else "[[FAIL]] **FAIL**: " + verdict))
     worst = _worst(ver)
     if worst is not None:
         blocks.append(Paragraph(
@@ -103,8 +104,9 @@ def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
         worst_text = (f"{fmt.check_error(w)} / {fmt.error(w['tolerance'])} `{w['name']}`"
                       if w else "-")
         note = line.error or EXIT_MEANING.get(line.exit_code, "")
-        rows.append((f"`{line.name}`", ("PASS" if line.exit_code == 0 else "FAIL")
-                     + f" (exit {line.exit_code})",
+        result = "PASS" if line.exit_code == 0 else (
+            "FAIL" + {2: ": bad input", 3: ": no solution"}.get(line.exit_code, ""))
+        rows.append((f"`{line.name}`", f"{result} (exit {line.exit_code})",
                      f"{sum(c['passed'] for c in v)}/{len(v)}",
                      f"{sum(c['passed'] for c in k)}/{len(k)}", worst_text,
                      fmt.seconds(line.seconds), note))

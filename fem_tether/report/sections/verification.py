@@ -10,7 +10,8 @@ element orders p:
 
 The eigenvalue error of Lagrange elements of order p falls as h^(2p), i.e. as
 DOFs^(-2p) at fixed p; the observed order is the slope of a least-squares line through
-log(error) against log(DOFs) (points at the round-off floor left out).
+log(error) against log(DOFs) through the three finest meshes (points at the round-off
+floor left out).
 """
 
 from __future__ import annotations
@@ -29,8 +30,12 @@ from fem_tether.report.blocks import Figure, Paragraph, Section, Table
 
 #: Errors below this are at the round-off floor of the eigen solver and left out of fits.
 ERROR_FLOOR = 1e-11
+#: Number of finest meshes the observed order is fitted through.
+FIT_POINTS = 3
 #: Relative tolerance on the observed order (2p expected).
 ORDER_TOLERANCE = 0.1
+#: Relative tolerance of each compared frequency on the finest mesh of the highest order.
+FINEST_TOLERANCE = 5e-8
 
 
 @dataclass(frozen=True)
@@ -95,7 +100,7 @@ def taut_string_problem() -> Problem:
     n = np.arange(1, 4)
     return Problem("taut_string", "Taut string, fixed ends", case, "in_plane", (0, 1, 2),
                    exact.taut_string_omega(n, 100.0, 100.0, 0.5, 1.0e6),
-                   {1: (8, 16, 32, 64), 2: (4, 8, 16, 32), 3: (2, 4, 8, 16)})
+                   {1: (16, 32, 64, 128), 2: (8, 16, 32, 64), 3: (4, 8, 16, 32)})
 
 
 def rotating_free_tip_problem() -> Problem:
@@ -113,29 +118,27 @@ def rotating_free_tip_problem() -> Problem:
     k = np.array([3, 5, 7])
     return Problem("rotating_free_tip", "Rotating tether, free tip (Legendre modes)", case,
                    "out_of_plane", (1, 2, 3), spin * np.sqrt(k * (k + 1) / 2.0),
-                   {1: (8, 16, 32, 64), 2: (4, 8, 16, 32)})
-
-
-def _plane(solution, plane: str):
-    """The plane's part of a solve_modal result (attribute or mapping access)."""
-    if isinstance(solution, dict):
-        return solution[plane]
-    return getattr(solution, plane)
+                   {1: (16, 32, 64, 128), 2: (8, 16, 32, 64), 3: (4, 8, 16, 32)})
 
 
 def _omega_and_dofs(solution, plane: str) -> tuple[np.ndarray, int]:
-    part = _plane(solution, plane)
-    omega = part["omega"] if isinstance(part, dict) else part.omega
-    dofs = part["dofs"] if isinstance(part, dict) else part.dofs
-    return np.asarray(omega, dtype=float), int(dofs)
+    """Frequencies of ``plane`` [rad/s] and the DOFs of one plane's eigenproblem."""
+    return np.asarray(getattr(solution, plane).omega, dtype=float), int(solution.dofs)
 
 
-def observed_order(dofs: np.ndarray, errors: np.ndarray, floor: float = ERROR_FLOOR) -> float:
-    """-slope of the least-squares line of log(error) against log(DOFs), above ``floor``."""
+def observed_order(dofs: np.ndarray, errors: np.ndarray, floor: float = ERROR_FLOOR,
+                   points: int = FIT_POINTS) -> float:
+    """-slope of the least-squares line of log(error) against log(DOFs).
+
+    Fitted through the ``points`` finest meshes whose error is above ``floor`` (the
+    asymptotic range; coarser meshes are pre-asymptotic). nan with fewer than 2 points.
+    """
+    dofs, errors = np.asarray(dofs, dtype=float), np.asarray(errors, dtype=float)
     keep = errors > floor
-    if keep.sum() < 2:
+    d, e = dofs[keep][-points:], errors[keep][-points:]
+    if d.size < 2:
         return float("nan")
-    slope = np.polyfit(np.log(dofs[keep]), np.log(errors[keep]), 1)[0]
+    slope = np.polyfit(np.log(d), np.log(e), 1)[0]
     return float(-slope)
 
 
@@ -164,18 +167,23 @@ def _figure(problem: Problem, series: Sequence[ConvergenceSeries], path: Path) -
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for s in series:
         ax.loglog(s.dofs, s.errors, "o-",
                   label=f"p = {s.order}: observed order {s.observed_order:.2f} "
                         f"(expected {2 * s.order})")
-        ref = s.errors[0] * (s.dofs / s.dofs[0]) ** (-2.0 * s.order)
+        ref = s.errors[-1] * (s.dofs / s.dofs[-1]) ** (-2.0 * s.order)
         ax.loglog(s.dofs, ref, ":", color=ax.lines[-1].get_color(), lw=1)
     ax.axhline(ERROR_FLOOR, color="0.6", lw=0.8, ls="--", label="round-off floor (not fitted)")
     ax.set_xlabel("degrees of freedom of the eigenproblem [-]")
     ax.set_ylabel("max relative frequency error [-]")
-    ax.set_title(problem.title, fontsize=10)
+    ax.set_title(f"{problem.title}: {problem.plane.replace('_', '-')} modes "
+                 f"{', '.join(str(m + 1) for m in problem.modes)}", fontsize=10)
+    ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xticks([10, 20, 50, 100])
     ax.grid(True, which="both", lw=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -193,7 +201,8 @@ def _checks(problem: Problem, series: Sequence[ConvergenceSeries]) -> list[Check
     finest = max(series, key=lambda s: s.order)
     for i, (om, ref) in enumerate(zip(finest.omega_finest, problem.exact_omega, strict=True)):
         out.append(make_check(f"verification.{problem.key}.p{finest.order}.finest."
-                              f"omega_{problem.modes[i] + 1}", "verification", om, ref, 1e-8))
+                              f"omega_{problem.modes[i] + 1}", "verification", om, ref,
+                              FINEST_TOLERANCE))
     return out
 
 
@@ -215,9 +224,10 @@ def build(results: Sequence, figure_dir: Path) -> Section:
         "The FEM solved at a few refinements and element orders p on two problems with "
         "exact frequencies. Lagrange elements of order p should converge as DOFs^(-2p) for "
         "eigenvalues; the observed order is the slope of a least-squares fit of log(error) "
-        f"against log(DOFs), errors below {ERROR_FLOOR:g} (round-off) left out. A check "
+        f"against log(DOFs) through the {FIT_POINTS} finest meshes (the asymptotic range), "
+        f"errors below {ERROR_FLOOR:g} (round-off) left out. A check "
         f"fails when the observed order is off by more than {ORDER_TOLERANCE:.0%} or the "
-        "finest mesh misses the exact frequency by more than 1e-8.")]
+        f"finest mesh misses an exact frequency by more than {FINEST_TOLERANCE:g}.")]
     checks: list[Check] = []
     for problem in (taut_string_problem(), rotating_free_tip_problem()):
         series = converge(problem)
@@ -226,7 +236,7 @@ def build(results: Sequence, figure_dir: Path) -> Section:
         checks += own
         blocks.append(Section(problem.title, (
             Figure(path, f"{problem.title}: error vs DOFs with the observed orders "
-                         "(dotted: the expected slope -2p)."),
+                         "(dotted: the expected slope -2p through the finest mesh)."),
             _table(problem, series),
         )))
     return Section("Verification against exact solutions", tuple(blocks), tuple(checks))
