@@ -1,0 +1,259 @@
+"""The ``perturbation`` analysis: the paper's Section II theory for one case.
+
+For a rotating (eq. 13) or gravity-gradient (eq. 17) case, per plane:
+
+- ``perturbation``: first order (eqs. 4-12, corrected), the case's transverse
+  body-force stiffness q of the contract included (for the rotating tether this is
+  exactly the paper's eq. 1; for the gravity gradient it adds GM/r^3);
+- ``perturbation_2nd``: with the second-order term (beyond the paper);
+- ``perturbation_paper``: first order of the paper's eq. (1) as written (q = -Omega^2
+  in plane, 0 out of plane), i.e. without the gravity stiffness (gravity gradient only).
+
+All use the paper's inextensible tension (EA -> inf). Checks:
+
+- ``verification``: each closed form (eqs. 14, 15, 20, 22, corrected) against the
+  quadrature of its defining integrals, to 1e-10;
+- ``comparison``: the FEM (``previous["modal"]``) against first and second order,
+  the tolerance being the expected size of the difference: the estimated
+  perturbation error (|second-order term| x 3, resp. that times max |delta|) plus
+  the stretch effect 2 max T/EA that the inextensible theory leaves out.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from fem_tether import perturbation as pt
+from fem_tether.analysis import AnalysisOutput
+from fem_tether.checks import Check, make_check
+from fem_tether.errors import CaseError
+from fem_tether.model import Case, GravityGradientTension, RotatingTension
+from fem_tether.tension import inextensible_tension
+
+#: Closed form vs quadrature of the same integrals.
+CLOSED_FORM_TOLERANCE = 1e-10
+#: Safety factor on the estimated size of the neglected terms.
+SAFETY = 3.0
+#: Stations of the shape comparison [-] (fraction of the length).
+_STATIONS = 201
+
+
+@dataclass(frozen=True)
+class PlanePerturbation:
+    """Perturbation results of one plane.
+
+    Attributes
+    ----------
+    plane : str
+    consistent : PerturbationSolution
+        With the contract's transverse stiffness (what the FEM solves).
+    paper : PerturbationSolution
+        The paper's eq. (1) (identical to ``consistent`` for the rotating tether).
+    s : ndarray [m]
+        Stations of ``shapes``.
+    shapes : ndarray
+        First-order mode shapes (eq. 4), normalised max |w| = 1, w'(0) > 0.
+    fem_omega : ndarray or None [rad/s]
+    fem_s : ndarray or None [m]
+    fem_shapes : ndarray or None
+    """
+
+    plane: str
+    consistent: pt.PerturbationSolution
+    paper: pt.PerturbationSolution
+    s: np.ndarray
+    shapes: np.ndarray
+    fem_omega: np.ndarray | None = None
+    fem_s: np.ndarray | None = None
+    fem_shapes: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class PerturbationAnalysis:
+    """``AnalysisOutput.data`` of the perturbation analysis.
+
+    Attributes
+    ----------
+    planes : dict of str to PlanePerturbation
+    mass_ratio : float [-]
+        M_T/M_E (rotating) or M_T/M_1 (gravity gradient).
+    rate : float [rad/s]
+        Spin or orbit rate used by the (inextensible) theory.
+    max_delta : float [-]
+        max |delta(x)|, the size of the tension gradient.
+    stretch : float [-]
+        max T / EA, the size of the stretch effect left out.
+    """
+
+    planes: dict
+    mass_ratio: float
+    rate: float
+    max_delta: float
+    stretch: float
+
+
+def _rate(case: Case) -> float:
+    model = case.tension
+    if isinstance(model, RotatingTension):
+        return float(model.spin_rate)
+    return float(pt._orbit_rate(case.tether, model))
+
+
+def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
+                        rate: float) -> list[Check]:
+    tol = dict(case.tolerances)
+    checks: list[Check] = []
+    model, tether = case.tension, case.tether
+    n = sol.modes
+    if isinstance(model, RotatingTension):
+        mu = tether.mass / model.end_mass
+        closed_b = pt.rotating_b(n, mu, plane)
+        for i, k in enumerate(n):
+            checks.append(make_check(f"perturbation.{plane}.b_{k}.eq15_vs_quadrature",
+                                     "verification", closed_b[i], sol.b[i],
+                                     CLOSED_FORM_TOLERANCE, tol))
+        m = np.arange(1, sol.amplitude.shape[1] + 1)
+        worst = 0.0
+        for i, k in enumerate(n):
+            other = m != k
+            diff = np.abs(pt.rotating_a(m[other], k, mu) - sol.amplitude[i, other])
+            worst = max(worst, float(diff.max()))
+        checks.append(make_check(f"perturbation.{plane}.a_m.eq14_vs_quadrature", "verification",
+                                 worst, 0.0, CLOSED_FORM_TOLERANCE * mu, tol))
+        return checks
+    # gravity gradient: eqs. (20) and (22) hold for eq. (17) expanded to O((l/r_1)^2)
+    mu = tether.mass / model.lower_mass
+    big_l = tether.length / model.lower_radius
+    c = pt.gravity_gradient_rate_parameter(tether, model, rate)
+    cubic = pt.solve_perturbation(pt.gravity_gradient_cubic_problem(mu, big_l, c,
+                                                                    length=tether.length),
+                                  len(n))
+    closed_beta = pt.gravity_gradient_beta(n, mu, big_l, c)
+    for i, k in enumerate(n):
+        checks.append(make_check(f"perturbation.beta_{k}.eq20_vs_quadrature",
+                                 "verification", closed_beta[i], cubic.beta[i],
+                                 CLOSED_FORM_TOLERANCE, tol))
+    f_1 = float(inextensible_tension(tether, model, np.array([0.0]), rate=rate)[0])
+    m = np.arange(1, cubic.amplitude.shape[1] + 1)
+    worst = 0.0
+    # the cubic problem is dimensionless (T_0 = 1): rescale its delta to F_1 units by
+    # building a_m from I with the case's F_1 expressed through c (eq. 18)
+    for i, k in enumerate(n):
+        other = m != k
+        integral = pt.gravity_gradient_amplitude_integral(
+            m[other], k, gm=model.gm, tether_mass=tether.mass, lower_force=f_1,
+            length=tether.length, lower_radius=model.lower_radius, rate=rate)
+        closed = pt.gravity_gradient_a(m[other], k, integral, tether.length)
+        worst = max(worst, float(np.abs(closed - cubic.amplitude[i, other]).max()))
+    checks.append(make_check("perturbation.a_m.eq22_vs_quadrature", "verification",
+                             worst, 0.0, CLOSED_FORM_TOLERANCE * mu, tol))
+    # truncation of eq. (17) behind eqs. (20)/(22): comparison, expected O((l/r_1)^2)
+    full = pt.solve_perturbation(pt.gravity_gradient_problem(tether, model, "out_of_plane",
+                                                             rate=rate,
+                                                             gravity_stiffness=False),
+                                 len(n))
+    checks.append(make_check("perturbation.beta_1.eq20_vs_exact_tension",
+                             "comparison", closed_beta[0], full.beta[0],
+                             SAFETY * big_l**2 + 1e-12, tol))
+    return checks
+
+
+def _fem_checks(case: Case, plane: str, sol: pt.PerturbationSolution, fem_omega: np.ndarray,
+                max_delta: float, stretch: float) -> list[Check]:
+    tol = dict(case.tolerances)
+    checks = []
+    first, second = sol.omega_first, sol.omega_second
+    for i, k in enumerate(sol.modes):
+        if i >= len(fem_omega) or not np.isfinite(first[i]) or fem_omega[i] == 0.0:
+            continue
+        size_first = abs(second[i] - first[i]) / first[i]
+        size_second = size_first * max(max_delta, 1e-3)
+        checks.append(make_check(f"perturbation.{plane}.omega_{k}.fem_vs_first_order",
+                                 "comparison", first[i], fem_omega[i],
+                                 SAFETY * size_first + 2.0 * stretch, tol))
+        checks.append(make_check(f"perturbation.{plane}.omega_{k}.fem_vs_second_order",
+                                 "comparison", second[i], fem_omega[i],
+                                 SAFETY * size_second + 2.0 * stretch, tol))
+    return checks
+
+
+def _fem_modes(previous: Mapping[str, Any], plane: str):
+    modal = previous.get("modal")
+    data = getattr(modal, "data", None)
+    modes = getattr(data, plane, None)
+    if modes is None:
+        return None, None, None
+    return (np.asarray(modes.omega, dtype=float), np.asarray(modes.s, dtype=float),
+            np.asarray(modes.shapes, dtype=float))
+
+
+def _fragment(sol: pt.PerturbationSolution, second: bool) -> dict:
+    omega = sol.omega_second if second else sol.omega_first
+    return {"omega": [float(w) for w in omega],
+            "b": [float(v) for v in (sol.b + sol.b2 if second else sol.b)]}
+
+
+def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
+    """Perturbation theory of the case, compared with the FEM when it ran first.
+
+    Raises
+    ------
+    CaseError
+        The case is not a rotating tether with end mass or a gravity-gradient tether.
+    """
+    model = case.tension
+    if not isinstance(model, RotatingTension | GravityGradientTension):
+        raise CaseError(f"{case.source or case.name}: analyses: 'perturbation' applies to the "
+                        f"rotating and gravity_gradient tension models, not {model.model!r}")
+    if isinstance(model, RotatingTension) and model.end_mass <= 0.0:
+        raise CaseError(f"{case.source or case.name}: tension.end_mass: 'perturbation' needs "
+                        f"an end mass > 0 kg (the reference string T_0 = M_E L Omega^2)")
+    start = time.perf_counter()
+    n_modes = case.solver.modes
+    rate = _rate(case)
+    tether = case.tether
+    x = np.linspace(0.0, tether.length, _STATIONS)
+    stations = np.linspace(0.0, tether.length, 2001)
+    t_inext = inextensible_tension(tether, model, stations, rate=rate)
+    stretch = float(np.max(np.abs(t_inext)) / tether.axial_stiffness)
+    mass_ratio = tether.mass / (model.end_mass if isinstance(model, RotatingTension)
+                                else model.lower_mass)
+    results: dict = {"modal": {}}
+    checks: list[Check] = []
+    planes = {}
+    max_delta = 0.0
+    for plane in pt.PLANES:
+        problem = pt.case_problem(tether, model, plane, gravity_stiffness=True)
+        consistent = pt.solve_perturbation(problem, n_modes)
+        if isinstance(model, GravityGradientTension):
+            paper = pt.solve_perturbation(pt.case_problem(tether, model, plane,
+                                                          gravity_stiffness=False), n_modes)
+        else:
+            paper = consistent
+        max_delta = max(max_delta, float(np.max(np.abs(problem.tension_gradient(stations)))))
+        shapes = np.array([pt.normalise_shape(x, consistent.shape(k, x))
+                           for k in consistent.modes])
+        fem_omega, fem_s, fem_shapes = _fem_modes(previous, plane)
+        planes[plane] = PlanePerturbation(plane, consistent, paper, x, shapes,
+                                          fem_omega, fem_s, fem_shapes)
+        entry = {"perturbation": _fragment(consistent, False),
+                 "perturbation_2nd": _fragment(consistent, True)}
+        if isinstance(model, GravityGradientTension):
+            entry["perturbation_paper"] = _fragment(paper, False)
+        results["modal"][plane] = entry
+        if isinstance(model, RotatingTension) or plane == "out_of_plane":
+            checks += _closed_form_checks(case, plane, consistent, rate)
+    for plane, data in planes.items():
+        if data.fem_omega is not None:
+            checks += _fem_checks(case, plane, data.consistent, data.fem_omega, max_delta,
+                                  stretch)
+    timing = time.perf_counter() - start
+    data = PerturbationAnalysis(planes=planes, mass_ratio=float(mass_ratio), rate=rate,
+                                max_delta=max_delta, stretch=stretch)
+    return AnalysisOutput(name="perturbation", results=results, checks=tuple(checks),
+                          timing=timing, data=data)

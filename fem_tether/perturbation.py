@@ -1,0 +1,678 @@
+"""Perturbation theory of the paper's Section II (eqs. 2-22), derived and corrected.
+
+The problem (paper eq. 1, generalised by a transverse body-force stiffness q):
+
+    (T(x) V')' + rho(x) (omega^2 - q(x)) V = 0,    V(0) = V(l) = 0,
+
+with T = T_0 (1 + delta) and rho = rho_0 (1 + eps) (eqs. 2-3). The paper's eq. (1)
+is q = -Omega^2 (in plane; out of plane it is q = 0). The reference (gradient-free)
+problem has T_0, rho_0 and a constant q_0:
+
+    V_n = sin(n pi x / l)                                               (6)
+    omega*_n^2 = T_0 (n pi / l)^2 / rho_0 + q_0                          (7)
+
+so that with q_0 = -Omega^2 and T_0 = M_E l Omega^2 eq. (7) reads
+omega*_n^2 = M_E (Omega n pi)^2 / (rho_0 l) - Omega^2 (dimensionally right when read
+with rho_0 l in the denominator).
+
+Two normalisations of the frequency change are used, and the paper mixes them:
+
+- eq. (5): omega_n^2 = omega*_n^2 (1 + b_n)                   (``b``)
+- the *string eigenvalue* lambda_n = omega_n^2 - q_0 (= omega_n^2 + Omega^2 in plane),
+  lambda_n = lambda*_n (1 + beta_n), lambda*_n = T_0 (n pi/l)^2/rho_0   (``beta``)
+
+Eqs. (10b), (15), (20) and (21) as printed are ``beta`` (the Rayleigh quotient of
+the string), not the ``b`` of eq. (5); b_n = beta_n lambda*_n / omega*_n^2. Out of
+plane (q_0 = 0) the two coincide. Both give the same first-order omega_n^2.
+
+Derivation (Galerkin matrices in the sine basis, exact for the operator):
+
+    K_mn = int T V_m' V_n' dx + int rho q V_m V_n dx,   M_mn = int rho V_m V_n dx
+    K = K0 + K1, M = M0 + M1, K0 = rho_0 k_n lambda*_n ... diagonal, k_n = l/2   (12)
+
+First order (eqs. 9-10, corrected):
+
+    a_m = (K1_mn - omega*_n^2 M1_mn) / (rho_0 k_m (omega*_n^2 - omega*_m^2))       (10a)
+        = [T_0 int (delta V_n')' V_m + rho_0 (omega*_n^2 - q_0) int eps V_n V_m
+           - rho_0 int ((1+eps) q - q_0) V_n V_m] / [k_m rho_0 (omega*_m^2 - omega*_n^2)]
+    omega*_n^2 b_n = (K1_nn - omega*_n^2 M1_nn) / (rho_0 k_n)                       (10b)
+
+(the printed (10a) has a spurious factor (1 + Omega^2/omega_n^2) in the denominator,
+from the wrong index n in eq. (11); the printed (10b) squares [delta V_n'] instead of
+differentiating it). Integrals int (delta V_n')' V_m are evaluated in the weak form
+-int delta V_n' V_m' (V_m vanishes at both ends), so delta' is never needed.
+
+Second order (beyond the paper), from the first-order a_m:
+
+    rho_0 k_n omega*_n^2 b2_n = sum_{m != n} a_m (K1_nm - omega*_n^2 M1_nm)
+                                - omega*_n^2 b_n M1_nn
+
+with omega_n^2 = omega*_n^2 (1 + b_n + b2_n).
+
+Everything is SI; frequencies are circular [rad/s]. No I/O, no plotting.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from fem_tether.loads import transverse_stiffness
+from fem_tether.model import (
+    GravityGradientTension,
+    RotatingTension,
+    TensionModel,
+    Tether,
+)
+from fem_tether.tension import inextensible_tension, orbit_rate_inextensible
+
+__all__ = [
+    "PLANES",
+    "ReferenceString",
+    "PerturbationProblem",
+    "PerturbationSolution",
+    "solve_perturbation",
+    "case_problem",
+    "rotating_problem",
+    "gravity_gradient_problem",
+    "gravity_gradient_cubic_problem",
+    "gravity_gradient_rate_parameter",
+    "b_from_beta",
+    "rotating_beta",
+    "rotating_beta_printed",
+    "rotating_b",
+    "rotating_a",
+    "rotating_a_printed",
+    "gravity_gradient_beta",
+    "gravity_gradient_beta_printed",
+    "gravity_gradient_beta_small_rate",
+    "gravity_gradient_amplitude_integral",
+    "gravity_gradient_amplitude_integral_printed",
+    "gravity_gradient_a",
+    "percent_change",
+    "PERCENT_FORMULAS",
+    "node_positions",
+    "peak_position",
+    "normalise_shape",
+]
+
+PLANES = ("in_plane", "out_of_plane")
+
+ScalarField = Callable[[np.ndarray], np.ndarray]
+
+
+# --------------------------------------------------------------------------- problem data
+@dataclass(frozen=True)
+class ReferenceString:
+    """The gradient-free reference problem of eqs. (6)-(7).
+
+    Parameters
+    ----------
+    length : float [m]
+        l; the reference modes are sin(n pi x / l) on [0, l].
+    tension : float [N]
+        T_0 (> 0).
+    mass_per_length : float [kg/m]
+        rho_0 (> 0).
+    stiffness : float [1/s^2]
+        q_0, the constant transverse body-force stiffness per unit mass of the
+        reference (paper eq. 1 in plane: -Omega^2; out of plane: 0).
+    """
+
+    length: float
+    tension: float
+    mass_per_length: float
+    stiffness: float = 0.0
+
+    def wavenumber(self, n) -> np.ndarray:
+        """k_n = n pi / l [1/m]."""
+        return np.asarray(n, dtype=float) * np.pi / self.length
+
+    def string_eigenvalue(self, n) -> np.ndarray:
+        """lambda*_n = T_0 k_n^2 / rho_0 [1/s^2] (omega*_n^2 - q_0)."""
+        return self.tension * self.wavenumber(n) ** 2 / self.mass_per_length
+
+    def omega_squared(self, n) -> np.ndarray:
+        """omega*_n^2 of eq. (7) [1/s^2]: T_0 k_n^2 / rho_0 + q_0."""
+        return self.string_eigenvalue(n) + self.stiffness
+
+
+@dataclass(frozen=True)
+class PerturbationProblem:
+    """A tether problem written as reference + gradients (eqs. 2-3).
+
+    Parameters
+    ----------
+    reference : ReferenceString
+    tension_gradient : callable
+        delta(x) [-] on x in [0, l] [m], vectorised: T(x) = T_0 (1 + delta(x)).
+    mass_gradient : callable or None
+        eps(x) [-]: rho(x) = rho_0 (1 + eps(x)); None: eps = 0.
+    stiffness : callable or None
+        q(x) [1/s^2], the actual transverse body-force stiffness per unit mass;
+        None: q = q_0 of the reference (the paper's eq. 1).
+    description : str
+    """
+
+    reference: ReferenceString
+    tension_gradient: ScalarField
+    mass_gradient: ScalarField | None = None
+    stiffness: ScalarField | None = None
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class PerturbationSolution:
+    """First- and second-order perturbation result for modes 1..N.
+
+    Attributes
+    ----------
+    problem : PerturbationProblem
+    modes : ndarray of int
+        n = 1..N.
+    omega_reference_squared : ndarray [1/s^2]
+        omega*_n^2 of eq. (7).
+    string_eigenvalue : ndarray [1/s^2]
+        lambda*_n = T_0 k_n^2 / rho_0.
+    b : ndarray [-]
+        First-order coefficient of eq. (5): omega_n^2 = omega*_n^2 (1 + b_n).
+    b2 : ndarray [-]
+        Second-order term: omega_n^2 = omega*_n^2 (1 + b_n + b2_n).
+    amplitude : ndarray [-], shape (N, basis)
+        a_m of eq. (4)/(10a), column m-1 for mode m; a_n = 0.
+    """
+
+    problem: PerturbationProblem
+    modes: np.ndarray
+    omega_reference_squared: np.ndarray
+    string_eigenvalue: np.ndarray
+    b: np.ndarray
+    b2: np.ndarray
+    amplitude: np.ndarray
+
+    @property
+    def beta(self) -> np.ndarray:
+        """First-order change of the string eigenvalue (the printed eqs. 10b, 15, 20) [-]."""
+        return self.b * self.omega_reference_squared / self.string_eigenvalue
+
+    @property
+    def omega_squared_first(self) -> np.ndarray:
+        """omega*_n^2 (1 + b_n) [1/s^2]."""
+        return self.omega_reference_squared * (1.0 + self.b)
+
+    @property
+    def omega_squared_second(self) -> np.ndarray:
+        """omega*_n^2 (1 + b_n + b2_n) [1/s^2]."""
+        return self.omega_reference_squared * (1.0 + self.b + self.b2)
+
+    @property
+    def omega_reference(self) -> np.ndarray:
+        """omega*_n [rad/s] (NaN where omega*_n^2 < 0)."""
+        return _sqrt_or_nan(self.omega_reference_squared)
+
+    @property
+    def omega_first(self) -> np.ndarray:
+        """First-order frequencies [rad/s] (NaN where omega^2 < 0)."""
+        return _sqrt_or_nan(self.omega_squared_first)
+
+    @property
+    def omega_second(self) -> np.ndarray:
+        """Second-order frequencies [rad/s] (NaN where omega^2 < 0)."""
+        return _sqrt_or_nan(self.omega_squared_second)
+
+    def shape(self, n: int, x) -> np.ndarray:
+        """First-order mode shape V_n + sum_m a_m V_m of eq. (4) at x [m] (unnormalised)."""
+        x = np.asarray(x, dtype=float)
+        length = self.problem.reference.length
+        m = np.arange(1, self.amplitude.shape[1] + 1)
+        basis = np.sin(np.pi * np.multiply.outer(x, m) / length)
+        return np.sin(n * np.pi * x / length) + basis @ self.amplitude[n - 1]
+
+
+def _sqrt_or_nan(value: np.ndarray) -> np.ndarray:
+    value = np.asarray(value, dtype=float)
+    return np.sqrt(np.where(value >= 0.0, value, np.nan))
+
+
+# --------------------------------------------------------------------------- quadrature solver
+@lru_cache(maxsize=16)
+def _gauss_legendre(points: int, panels: int) -> tuple[np.ndarray, np.ndarray]:
+    """Composite Gauss-Legendre nodes and weights on [0, 1]."""
+    xg, wg = np.polynomial.legendre.leggauss(points)
+    edges = np.linspace(0.0, 1.0, panels + 1)
+    half = 0.5 * np.diff(edges)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    nodes = (mid[:, None] + half[:, None] * xg[None, :]).ravel()
+    weights = (half[:, None] * wg[None, :]).ravel()
+    return nodes, weights
+
+
+def galerkin_matrices(problem: PerturbationProblem, basis: int):
+    """Perturbation parts K1, M1 of the sine-basis Galerkin matrices.
+
+    K1_mn = T_0 int delta V_m' V_n' dx + rho_0 int ((1 + eps) q - q_0) V_m V_n dx,
+    M1_mn = rho_0 int eps V_m V_n dx, m, n = 1..basis, by composite Gauss-Legendre
+    quadrature (resolving sin(basis pi x / l)^2 with ~12 points per half wave).
+
+    Returns
+    -------
+    k1 : ndarray [N/m], shape (basis, basis)
+    m1 : ndarray [kg/m], shape (basis, basis)
+    """
+    ref = problem.reference
+    length = ref.length
+    panels = max(16, basis)
+    u, w = _gauss_legendre(20, panels)
+    x = u * length
+    weights = w * length
+    m = np.arange(1, basis + 1)
+    k = m * np.pi / length
+    phase = np.multiply.outer(k, x)
+    sines = np.sin(phase)
+    cosines = k[:, None] * np.cos(phase)
+    delta = np.broadcast_to(np.asarray(problem.tension_gradient(x), dtype=float), x.shape)
+    eps = (np.zeros_like(x) if problem.mass_gradient is None
+           else np.broadcast_to(np.asarray(problem.mass_gradient(x), dtype=float), x.shape))
+    if problem.stiffness is None:
+        extra = ref.stiffness * eps
+    else:
+        q = np.broadcast_to(np.asarray(problem.stiffness(x), dtype=float), x.shape)
+        extra = (1.0 + eps) * q - ref.stiffness
+    k1 = ref.tension * (cosines * (weights * delta)) @ cosines.T
+    k1 += ref.mass_per_length * (sines * (weights * extra)) @ sines.T
+    m1 = ref.mass_per_length * (sines * (weights * eps)) @ sines.T
+    return k1, m1
+
+
+def solve_perturbation(problem: PerturbationProblem, n_modes: int,
+                       basis: int | None = None) -> PerturbationSolution:
+    """First-order (eqs. 4-12, corrected) and second-order perturbation solution.
+
+    Parameters
+    ----------
+    problem : PerturbationProblem
+    n_modes : int
+        Modes n = 1..n_modes.
+    basis : int, optional
+        Number of reference modes V_m in the sums over m (eq. 4 and the second-order
+        sum). Default max(4 n_modes, n_modes + 60).
+
+    Returns
+    -------
+    PerturbationSolution
+    """
+    if n_modes < 1:
+        raise ValueError(f"n_modes must be >= 1, got {n_modes}")
+    basis = max(4 * n_modes, n_modes + 60) if basis is None else int(basis)
+    if basis < n_modes:
+        raise ValueError(f"basis ({basis}) must be >= n_modes ({n_modes})")
+    ref = problem.reference
+    k1, m1 = galerkin_matrices(problem, basis)
+    all_modes = np.arange(1, basis + 1)
+    omega_ref_sq = ref.omega_squared(all_modes)
+    norm = ref.mass_per_length * ref.length / 2.0                    # rho_0 k_m, eq. (12)
+    modes = np.arange(1, n_modes + 1)
+    b = np.empty(n_modes)
+    b2 = np.empty(n_modes)
+    amplitude = np.zeros((n_modes, basis))
+    for i, n in enumerate(modes):
+        w_n = omega_ref_sq[n - 1]
+        coupling = k1[:, n - 1] - w_n * m1[:, n - 1]                 # K1_mn - w*_n^2 M1_mn
+        lam1 = coupling[n - 1] / norm                                  # (10b): w*_n^2 b_n
+        gap = w_n - omega_ref_sq
+        gap[n - 1] = 1.0
+        a = coupling / (norm * gap)                                   # (10a)
+        a[n - 1] = 0.0
+        lam2 = (a @ coupling - lam1 * m1[n - 1, n - 1]) / norm
+        b[i] = lam1 / w_n
+        b2[i] = lam2 / w_n
+        amplitude[i] = a
+    return PerturbationSolution(problem=problem, modes=modes,
+                                omega_reference_squared=omega_ref_sq[:n_modes],
+                                string_eigenvalue=ref.string_eigenvalue(modes), b=b, b2=b2,
+                                amplitude=amplitude)
+
+
+# --------------------------------------------------------------------------- problems of a case
+def _check_plane(plane: str) -> None:
+    if plane not in PLANES:
+        raise ValueError(f"unknown plane {plane!r}; expected one of {PLANES}")
+
+
+def rotating_problem(tether: Tether, model: RotatingTension, plane: str = "in_plane"
+                     ) -> PerturbationProblem:
+    """Rotating tether with end mass, eq. (13), the paper's eq. (1) (inextensible).
+
+    T_0 = M_E l Omega^2, delta(x) = rho_0 (l^2 - x^2) / (2 M_E l), eps = 0,
+    q = -Omega^2 in plane, 0 out of plane (exactly the contract's stiffness).
+    """
+    _check_plane(plane)
+    if model.end_mass <= 0.0:
+        raise ValueError("the perturbation reference of eq. (13) needs an end mass M_E > 0")
+    length, rho, omega = tether.length, tether.mass_per_length, model.spin_rate
+    t0 = model.end_mass * length * omega**2
+    q0 = -(omega**2) if plane == "in_plane" else 0.0
+    coefficient = rho / (2.0 * model.end_mass * length)
+
+    def delta(x):
+        return coefficient * (length**2 - np.asarray(x) ** 2)
+
+    return PerturbationProblem(ReferenceString(length, t0, rho, q0), delta,
+                               description=f"rotating tether, eq. (13), {plane}")
+
+
+def gravity_gradient_rate_parameter(tether: Tether, model: GravityGradientTension,
+                                    rate: float | None = None) -> float:
+    """c = Omega^2 r_1^3 / GM, the parameter of eq. (20) (eq. 21 assumes c << 1).
+
+    Default rate: ``model.orbit_rate`` or eq. (16) solved for Omega.
+    """
+    if rate is None:
+        rate = _orbit_rate(tether, model)
+    return rate**2 * model.lower_radius**3 / model.gm
+
+
+def _orbit_rate(tether: Tether, model: GravityGradientTension) -> float:
+    if model.orbit_rate is not None:
+        return float(model.orbit_rate)
+    return orbit_rate_inextensible(tether, model)
+
+
+def gravity_gradient_problem(tether: Tether, model: GravityGradientTension,
+                             plane: str = "in_plane", *, rate: float | None = None,
+                             gravity_stiffness: bool = True) -> PerturbationProblem:
+    """Gravity-gradient tether, eqs. (17)-(19), inextensible, x = r - r_1.
+
+    T_0 = F_1 = GM M_1/r_1^2 - M_1 r_1 Omega^2 (eq. 18, the tension at M_1), delta from
+    the exact eq. (17) (no expansion in l/r_1), eps = 0.
+
+    Parameters
+    ----------
+    tether, model
+    plane : {"in_plane", "out_of_plane"}
+    rate : float, optional [rad/s]
+        Orbit rate; default ``model.orbit_rate`` or eq. (16).
+    gravity_stiffness : bool
+        True: q(x) = GM/r^3 - Omega^2 in plane, GM/r^3 out of plane (the consistent
+        linearisation, contract); False: the paper's eq. (1), q = -Omega^2 in plane,
+        0 out of plane.
+    """
+    _check_plane(plane)
+    omega = _orbit_rate(tether, model) if rate is None else float(rate)
+    length, rho = tether.length, tether.mass_per_length
+    f_1 = float(inextensible_tension(tether, model, np.array([0.0]), rate=omega)[0])
+    if f_1 <= 0.0:
+        raise ValueError(f"the tension at M_1, F_1 = {f_1:.6g} N (eq. 18), must be > 0 for "
+                         f"the perturbation reference T_0 = F_1")
+    q0 = -(omega**2) if plane == "in_plane" else 0.0
+
+    def delta(x):
+        return inextensible_tension(tether, model, np.asarray(x), rate=omega) / f_1 - 1.0
+
+    stiffness = None
+    if gravity_stiffness:
+        def stiffness(x):
+            q = transverse_stiffness(model, omega, model.lower_radius + np.asarray(x))
+            return q.for_plane(plane)
+
+    kind = "with gravity stiffness GM/r^3" if gravity_stiffness else "paper eq. (1)"
+    return PerturbationProblem(ReferenceString(length, f_1, rho, q0), delta,
+                               stiffness=stiffness,
+                               description=f"gravity-gradient tether, eq. (17), {kind}, {plane}")
+
+
+def gravity_gradient_cubic_problem(mass_ratio: float, length_ratio: float,
+                                   rate_parameter: float, *, length: float = 1.0,
+                                   plane: str = "out_of_plane") -> PerturbationProblem:
+    """Eq. (17) expanded to third order in x/r_1: the delta behind eqs. (20) and (22).
+
+    delta(x) = mu/(1 - c) [(1 - c) xi - (1 + c/2) L xi^2 + L^2 xi^3], xi = x/l,
+    mu = M_T/M_1, L = l/r_1, c = Omega^2 r_1^3/GM. Dimensionless reference
+    (T_0 = rho_0 = 1); only its b/beta and a_m are meaningful.
+    """
+    mu, big_l, c = float(mass_ratio), float(length_ratio), float(rate_parameter)
+
+    def delta(x):
+        xi = np.asarray(x) / length
+        return mu / (1.0 - c) * ((1.0 - c) * xi - (1.0 + c / 2.0) * big_l * xi**2
+                                 + big_l**2 * xi**3)
+
+    return PerturbationProblem(ReferenceString(length, 1.0, 1.0, 0.0), delta,
+                               description="gravity gradient, eq. (17) to O((l/r_1)^2)")
+
+
+def case_problem(tether: Tether, model: TensionModel, plane: str,
+                 gravity_stiffness: bool = True) -> PerturbationProblem:
+    """The perturbation problem of a case's tension model (rotating or gravity gradient)."""
+    if isinstance(model, RotatingTension):
+        return rotating_problem(tether, model, plane)
+    if isinstance(model, GravityGradientTension):
+        return gravity_gradient_problem(tether, model, plane,
+                                        gravity_stiffness=gravity_stiffness)
+    raise ValueError(f"the perturbation theory applies to the rotating and gravity_gradient "
+                     f"tension models, not {model.model!r}")
+
+
+# --------------------------------------------------------------------------- closed forms
+def b_from_beta(beta, string_eigenvalue, omega_reference_squared):
+    """b_n of eq. (5) from the string-eigenvalue change beta_n: b = beta lambda* / omega*^2."""
+    return np.asarray(beta) * np.asarray(string_eigenvalue) / np.asarray(omega_reference_squared)
+
+
+def rotating_beta(n, mass_ratio):
+    """Eq. (15) as printed, which is beta_n (string eigenvalue) [-].
+
+    beta_n = (M_T / 3 M_E) (1 - 3 / (4 n^2 pi^2)); exact first order. It is the b_n of
+    eq. (5) out of plane; in plane see :func:`rotating_b`.
+    """
+    n = np.asarray(n, dtype=float)
+    return mass_ratio / 3.0 * (1.0 - 3.0 / (4.0 * n**2 * np.pi**2))
+
+
+#: The printed eq. (15) is correct as beta; kept as an alias to make the reading explicit.
+rotating_beta_printed = rotating_beta
+
+
+def rotating_b(n, mass_ratio, plane: str = "in_plane"):
+    """b_n of eq. (5) for the rotating tether [-] (corrected eq. 15).
+
+    In plane omega*_n^2 = lambda*_n - Omega^2 with Omega^2/lambda*_n = mu/(n pi)^2, so
+    b_n = beta_n / (1 - mu/(n pi)^2); out of plane b_n = beta_n.
+    """
+    _check_plane(plane)
+    n = np.asarray(n, dtype=float)
+    beta = rotating_beta(n, mass_ratio)
+    if plane == "out_of_plane":
+        return beta
+    return beta / (1.0 - mass_ratio / (n**2 * np.pi**2))
+
+
+def rotating_a(m, n, mass_ratio):
+    """a_m of mode n, eq. (14) corrected (no factor 1 + Omega^2/omega_n^2) [-].
+
+    a_m = 2 mu (-1)^(m+n) m n (m^2 + n^2) / (pi^2 (m+n)^2 (m-n)^2 (m^2 - n^2)), m != n,
+    the same in and out of plane (the denominator omega*_m^2 - omega*_n^2 does not
+    depend on q_0).
+    """
+    m = np.asarray(m, dtype=float)
+    n = np.asarray(n, dtype=float)
+    sign = (-1.0) ** (m + n)
+    return (2.0 * mass_ratio * sign * m * n * (m**2 + n**2)
+            / (np.pi**2 * (m + n) ** 2 * (m - n) ** 2 * (m**2 - n**2)))
+
+
+def rotating_a_printed(m, n, mass_ratio):
+    """Eq. (14) as printed: :func:`rotating_a` / (1 + Omega^2/omega*_n^2) (in plane)."""
+    n_arr = np.asarray(n, dtype=float)
+    ratio = mass_ratio / (n_arr**2 * np.pi**2 - mass_ratio)        # Omega^2 / omega*_n^2
+    return rotating_a(m, n, mass_ratio) / (1.0 + ratio)
+
+
+def gravity_gradient_beta(n, mass_ratio, length_ratio, rate_parameter):
+    """Eq. (20) corrected: beta_n of the gravity-gradient tether, to O((l/r_1)^2) [-].
+
+    beta_n = (mu/2)/(1 - c) {[1 - L (2/3 + 1/(n pi)^2)] + L^2 (1/2 + 3/(2 (n pi)^2))
+                              - c [1 + L (1/3 + 1/(2 (n pi)^2))]}
+
+    mu = M_T/M_1, L = l/r_1, c = Omega^2 r_1^3 / GM. Exact first order for the delta
+    of :func:`gravity_gradient_cubic_problem`. Printed: 3/(n pi)^2 in the L^2 term and
+    a minus sign inside the c bracket.
+    """
+    n2 = np.asarray(n, dtype=float) ** 2 * np.pi**2
+    mu, big_l, c = mass_ratio, length_ratio, rate_parameter
+    brace = ((1.0 - big_l * (2.0 / 3.0 + 1.0 / n2)) + big_l**2 * (0.5 + 1.5 / n2)
+             - c * (1.0 + big_l * (1.0 / 3.0 + 0.5 / n2)))
+    return mu / 2.0 / (1.0 - c) * brace
+
+
+def gravity_gradient_beta_printed(n, mass_ratio, length_ratio, rate_parameter):
+    """Eq. (20) exactly as printed [-] (for the errata comparison)."""
+    n2 = np.asarray(n, dtype=float) ** 2 * np.pi**2
+    mu, big_l, c = mass_ratio, length_ratio, rate_parameter
+    brace = ((1.0 - big_l * (2.0 / 3.0 + 1.0 / n2)) + big_l**2 * (0.5 + 3.0 / n2)
+             - c * (1.0 - big_l * (1.0 / 3.0 + 0.5 / n2)))
+    return mu / 2.0 / (1.0 - c) * brace
+
+
+def gravity_gradient_beta_small_rate(n, mass_ratio, length_ratio, printed: bool = True):
+    """Eq. (21): eq. (20) at c = 0 [-]; ``printed`` selects the printed 3/(n pi)^2."""
+    n2 = np.asarray(n, dtype=float) ** 2 * np.pi**2
+    big_l = length_ratio
+    quadratic = 3.0 / n2 if printed else 1.5 / n2
+    return mass_ratio / 2.0 * (1.0 - big_l * (2.0 / 3.0 + 1.0 / n2)
+                               + big_l**2 * (0.5 + quadratic))
+
+
+def _parity_pair(m, n):
+    m = np.asarray(m, dtype=float)
+    n = np.asarray(n, dtype=float)
+    return m, n, (-1.0) ** (m + n)
+
+
+def gravity_gradient_amplitude_integral(m, n, *, gm, tether_mass, lower_force, length,
+                                        lower_radius, rate):
+    """I = int_0^l [delta V_n']' V_m dx of eq. (22), corrected [1/m] (m != n).
+
+    For delta of eq. (17) expanded to third order in x/r_1 (as eq. 20):
+
+    I = (GM M_T/(F_1 l r_1^2) - M_T r_1 Omega^2/(F_1 l)) m n [(n+m)^-2 + (n-m)^-2] *
+        + (2 GM M_T/(F_1 r_1^3) + M_T Omega^2/F_1) m n (-1)^(m+n) (m^2+n^2)
+          / ((n-m)^2 (n+m)^2)
+        - (3 l GM M_T m n / (2 F_1 pi^2 r_1^4))
+          { [((n-m)^2 pi^2 - 2)(-1)^(m+n) + 2]/(n-m)^4
+          + [((n+m)^2 pi^2 - 2)(-1)^(m+n) + 2]/(n+m)^4 }
+
+    (* zero when m + n is even). Printed: the integrand squared, 1/(n-m) instead of
+    1/(n-m)^4 in the last brace and the factor 3 l / 2 missing there.
+
+    Parameters
+    ----------
+    m, n : int
+    gm : float [m^3/s^2]
+    tether_mass : float [kg]
+    lower_force : float [N]
+        F_1 of eq. (18).
+    length, lower_radius : float [m]
+    rate : float [rad/s]
+    """
+    m, n, sign = _parity_pair(m, n)
+    gmt, f1, ell, r1 = gm * tether_mass, lower_force, length, lower_radius
+    odd = np.where(sign < 0, 1.0, 0.0)
+    linear = ((gmt / (f1 * ell * r1**2) - tether_mass * r1 * rate**2 / (f1 * ell))
+              * m * n * ((n + m) ** -2.0 + (n - m) ** -2.0) * odd)
+    quadratic = ((2.0 * gmt / (f1 * r1**3) + tether_mass * rate**2 / f1)
+                 * m * n * sign * (m**2 + n**2) / ((n - m) ** 2 * (n + m) ** 2))
+    brace = ((((n - m) ** 2 * np.pi**2 - 2.0) * sign + 2.0) / (n - m) ** 4
+             + (((n + m) ** 2 * np.pi**2 - 2.0) * sign + 2.0) / (n + m) ** 4)
+    cubic = -1.5 * ell * gmt * m * n / (f1 * np.pi**2 * r1**4) * brace
+    return linear + quadratic + cubic
+
+
+def gravity_gradient_amplitude_integral_printed(m, n, *, gm, tether_mass, lower_force, length,
+                                                lower_radius, rate):
+    """Eq. (22) exactly as printed (for the errata comparison) [1/m, except the last term]."""
+    m, n, sign = _parity_pair(m, n)
+    gmt, f1, ell, r1 = gm * tether_mass, lower_force, length, lower_radius
+    odd = np.where(sign < 0, 1.0, 0.0)
+    linear = ((gmt / (f1 * ell * r1**2) - tether_mass * r1 * rate**2 / (f1 * ell))
+              * m * n * ((n + m) ** -2.0 + (n - m) ** -2.0) * odd)
+    quadratic = ((2.0 * gmt / (f1 * r1**3) + tether_mass * rate**2 / f1)
+                 * m * n * sign * (m**2 + n**2) / ((n - m) ** 2 * (n + m) ** 2))
+    brace = ((((n - m) ** 2 * np.pi**2 - 2.0) * sign + 2.0) / (n - m)
+             + (((n + m) ** 2 * np.pi**2 - 2.0) * sign + 2.0) / (n + m) ** 4)
+    cubic = -gmt * m * n / (f1 * np.pi**2 * r1**4) * brace
+    return linear + quadratic + cubic
+
+
+def gravity_gradient_a(m, n, amplitude_integral, length):
+    """a_m = 2 l I / (pi^2 (m^2 - n^2)) (the text after eq. 21, without the spurious
+    factor 1 + Omega^2/omega_n^2) [-]."""
+    m = np.asarray(m, dtype=float)
+    n = np.asarray(n, dtype=float)
+    return 2.0 * length * np.asarray(amplitude_integral) / (np.pi**2 * (m**2 - n**2))
+
+
+# --------------------------------------------------------------------------- frequency change
+PERCENT_FORMULAS = ("sqrt", "series3", "half", "linear")
+
+
+def percent_change(b, formula: str = "sqrt"):
+    """Percent change of the frequency from b of eq. (5) [%].
+
+    ``sqrt``: 100 (sqrt(1 + b) - 1) (exact for omega^2 = omega*^2 (1 + b));
+    ``series3``: 100 (b/2 - b^2/8 + b^3/16), the binomial series cut after three terms
+    (what Table 1 of the paper turns out to use); ``half``: 100 b / 2; ``linear``: 100 b.
+    """
+    b = np.asarray(b, dtype=float)
+    if formula == "sqrt":
+        return 100.0 * (np.sqrt(1.0 + b) - 1.0)
+    if formula == "series3":
+        return 100.0 * (b / 2.0 - b**2 / 8.0 + b**3 / 16.0)
+    if formula == "half":
+        return 50.0 * b
+    if formula == "linear":
+        return 100.0 * b
+    raise ValueError(f"unknown percent formula {formula!r}; expected one of {PERCENT_FORMULAS}")
+
+
+# --------------------------------------------------------------------------- mode-shape features
+def normalise_shape(x, w) -> np.ndarray:
+    """Scale a sampled shape to max |w| = 1 with w'(0) > 0 (the contract's convention)."""
+    x = np.asarray(x, dtype=float)
+    w = np.asarray(w, dtype=float)
+    w = w / np.max(np.abs(w))
+    slope = (w[1] - w[0]) / (x[1] - x[0])
+    return -w if slope < 0 else w
+
+
+def node_positions(x, w) -> np.ndarray:
+    """Interior zeros of a sampled shape, by linear interpolation [m] (ends excluded)."""
+    x = np.asarray(x, dtype=float)
+    w = np.asarray(w, dtype=float)
+    span = x[-1] - x[0]
+    interior = (x > x[0] + 1e-9 * span) & (x < x[-1] - 1e-9 * span)
+    xi, wi = x[interior], w[interior]
+    change = np.nonzero(np.sign(wi[:-1]) * np.sign(wi[1:]) < 0)[0]
+    return xi[change] - wi[change] * (xi[change + 1] - xi[change]) / (wi[change + 1] - wi[change])
+
+
+def peak_position(x, w, lobe: int = 0) -> float:
+    """Position of the extremum of lobe ``lobe`` (0 = the first from x = 0) [m].
+
+    Refined by a parabola through the largest sample and its neighbours.
+    """
+    x = np.asarray(x, dtype=float)
+    w = np.asarray(w, dtype=float)
+    bounds = np.concatenate(([x[0]], node_positions(x, w), [x[-1]]))
+    inside = np.nonzero((x >= bounds[lobe]) & (x <= bounds[lobe + 1]))[0]
+    j = inside[np.argmax(np.abs(w[inside]))]
+    if 0 < j < len(x) - 1:
+        y0, y1, y2 = np.abs(w[j - 1 : j + 2])
+        denom = y0 - 2.0 * y1 + y2
+        if denom != 0.0:
+            h = 0.5 * (y0 - y2) / denom
+            return float(x[j] + h * 0.5 * (x[j + 1] - x[j - 1]))
+    return float(x[j])
