@@ -1,0 +1,252 @@
+"""The validation report built in-process from small case sets, through the real pipeline."""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import re
+import sys
+import types
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+
+from fem_tether.report import build as report_build
+from fem_tether.report import build_report
+
+CONTRACT_FIELDS = {"case", "name", "kind", "value", "reference", "rel_error", "tolerance",
+                   "passed"}
+
+TAUT = """
+[case]
+name = "small-taut"
+description = "Taut string for the report test"
+analyses = ["modal"]
+
+[tether]
+length = 50.0
+mass_per_length = 0.4
+axial_stiffness = 1.0e6
+
+[tension]
+model = "uniform"
+value = 60.0
+
+[solver]
+modes = 3
+"""
+
+ROTATING = """
+[case]
+name = "small-rotating"
+analyses = ["modal"]
+
+[tether]
+length = 100.0
+mass_per_length = 0.5
+axial_stiffness = 1.0e6
+
+[tension]
+model = "rotating"
+spin_rate = 0.2
+end_mass = 50.0
+
+[solver]
+modes = 3
+"""
+
+# Orbiting far below the equilibrium rate: gravity pulls the upper mass down onto the
+# tether, which would be compressed (slack): no string solution, exit 3.
+SLACK_ORBIT = """
+[case]
+name = "slack-orbit"
+analyses = ["modal"]
+
+[tether]
+length = 20000.0
+mass_per_length = 0.02
+axial_stiffness = 2.0e6
+
+[tension]
+model = "gravity_gradient"
+lower_mass = 1000.0
+upper_mass = 1000.0
+lower_radius = 6.778e6
+orbit_rate = 1.0e-4
+"""
+
+
+def _write(directory: Path, name: str, text: str) -> Path:
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"{name}.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def good_report(tmp_path_factory):
+    root = tmp_path_factory.mktemp("report")
+    paths = [_write(root / "in", "taut", TAUT), _write(root / "in", "rotating", ROTATING)]
+    outcome = build_report(paths, root / "out", progress=False)
+    return outcome, root / "out"
+
+
+class _HtmlCheck(HTMLParser):
+    """Balanced tags, every <img> a data URI, no external references."""
+
+    VOID = {"meta", "img", "br", "hr", "link", "input", "source", "wbr"}
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.stack: list[str] = []
+        self.errors: list[str] = []
+        self.images: list[str] = []
+        self.tags: set[str] = set()
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.add(tag)
+        attrs = dict(attrs)
+        if tag == "img":
+            self.images.append(attrs.get("src") or "")
+        for key in ("href", "src"):
+            value = attrs.get(key) or ""
+            if key in attrs and not (value.startswith("#") or value.startswith("data:")):
+                self.errors.append(f"<{tag} {key}={value[:40]!r}> is not embedded")
+        if tag not in self.VOID:
+            self.stack.append(tag)
+
+    def handle_startendtag(self, tag, attrs):
+        self.handle_starttag(tag, attrs)
+        if tag not in self.VOID:
+            self.stack.pop()
+
+    def handle_endtag(self, tag):
+        if not self.stack or self.stack[-1] != tag:
+            self.errors.append(f"</{tag}> does not close {self.stack[-1:] or 'anything'}")
+        else:
+            self.stack.pop()
+
+
+def test_report_builds_and_passes(good_report):
+    outcome, out = good_report
+    assert outcome.exit_code == 0, [c for c in outcome.checks if not c["passed"]]
+    for path in (outcome.summary_path, outcome.html_path, outcome.md_path):
+        assert path.is_file() and path.parent == out
+    assert (out / "cases" / "small-taut" / "results.json").is_file()
+    assert 0 < outcome.seconds < 120
+
+
+def test_summary_json_matches_contract_and_case_results(good_report):
+    outcome, out = good_report
+    summary = json.loads(outcome.summary_path.read_text(encoding="utf-8"))
+    assert list(summary) == ["checks"]
+    entries = summary["checks"]
+    assert entries == list(outcome.checks)
+    for e in entries:
+        assert CONTRACT_FIELDS <= set(e), e
+        assert e["kind"] in ("verification", "comparison")
+        assert isinstance(e["passed"], bool)
+        for key in ("value", "reference", "rel_error", "tolerance"):
+            assert isinstance(e[key], float) and math.isfinite(e[key]), (key, e)
+    for name in ("small-taut", "small-rotating"):
+        results = json.loads((out / "cases" / name / "results.json").read_text("utf-8"))
+        own = [{k: v for k, v in e.items() if k != "case"} for e in entries
+               if e["case"] == name]
+        assert own == results["checks"]
+        assert own, f"case {name} has no checks"
+    # the verification section's own, validation-wide checks
+    convergence = [e for e in entries if e["case"] == "verification"]
+    assert any(e["name"].endswith("observed_order") for e in convergence)
+    assert all(e["passed"] for e in convergence)
+
+
+def test_index_html_is_valid_and_self_contained(good_report):
+    outcome, _ = good_report
+    text = outcome.html_path.read_text(encoding="utf-8")
+    check = _HtmlCheck()
+    check.feed(text)
+    check.close()
+    assert check.errors == []
+    assert check.stack == [], f"unclosed tags {check.stack}"
+    assert {"html", "head", "body", "table", "img", "style"} <= check.tags
+    assert "<script" not in text.lower()
+    assert len(check.images) >= 2
+    for src in check.images:
+        assert src.startswith("data:image/png;base64,")
+        assert base64.b64decode(src.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
+    without_data = re.sub(r'data:image/png;base64,[A-Za-z0-9+/=]+', "", text)
+    assert "http" not in without_data.lower()
+    assert "PASS" in text
+
+
+def test_report_md_links_figures_beside_it(good_report):
+    outcome, out = good_report
+    md = outcome.md_path.read_text(encoding="utf-8")
+    links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
+    assert links, "no figures in report.md"
+    for link in links:
+        assert not link.startswith(("/", "http")), link
+        assert (out / link).is_file(), link
+    for title in ("## Summary", "## Verification against exact solutions", "## Errata",
+                  "## Assumptions and limits", "## Provenance"):
+        assert title in md
+    assert md.index("## Summary") < md.index("## Verification") < md.index("## Provenance")
+
+
+def test_impossible_tolerance_fails_the_report_and_shows_fail(good_report, tmp_path):
+    outcome, out = good_report
+    results = json.loads((out / "cases" / "small-taut" / "results.json").read_text("utf-8"))
+    target = next(c for c in results["checks"]
+                  if c["kind"] == "verification" and c["rel_error"] > 0)
+    failing = TAUT + f'\n[tolerances]\n"{target["name"]}" = 1e-300\n'
+    path = _write(tmp_path / "in", "taut", failing)
+    bad = build_report([path], tmp_path / "out", progress=False)
+    assert bad.exit_code == 1
+    entry = next(e for e in bad.checks if e["case"] == "small-taut"
+                 and e["name"] == target["name"])
+    assert entry["passed"] is False and entry["tolerance"] == 1e-300
+    html = bad.html_path.read_text(encoding="utf-8")
+    md = bad.md_path.read_text(encoding="utf-8")
+    assert '<td class="fail">FAIL</td>' in html
+    assert "**FAIL**" in md and f"`{target['name']}`" in md
+
+
+def test_bad_case_file_wins_with_exit_2_and_progress_lines(tmp_path, capsys):
+    good = _write(tmp_path / "in", "taut", TAUT)
+    bad = _write(tmp_path / "in", "broken", TAUT.replace('value = 60.0', 'value = "sixty"'))
+    slack = _write(tmp_path / "in", "slack", SLACK_ORBIT)
+    outcome = build_report([good, bad, slack], tmp_path / "out", progress=None)
+    assert outcome.exit_code == 2
+    err = capsys.readouterr().err
+    assert "[1/3] small-taut: exit 0" in err
+    assert "[2/3] broken: exit 2" in err
+    assert "[3/3] slack-orbit: exit 3" in err
+    assert "total time" in err
+    md = outcome.md_path.read_text(encoding="utf-8")
+    assert "broken.toml" in md and "bad input" in md
+    assert "no solution (exit 3)" in md
+    only_slack = build_report([slack], tmp_path / "out3", progress=False)
+    assert only_slack.exit_code == 3
+    assert all(e["case"] != "broken" for e in outcome.checks)
+
+
+def test_raising_section_is_shown_and_fails_missing_one_is_reported(tmp_path, monkeypatch):
+    module = types.ModuleType("fem_tether.report.sections.raising_for_test")
+
+    def build(results, figure_dir):
+        raise ZeroDivisionError("deliberate failure of a test section")
+
+    module.build = build
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    monkeypatch.setattr(report_build, "TOPIC_SECTIONS", (
+        ("raising_for_test", "Raising section"), ("absent_for_test", "Absent section")))
+    path = _write(tmp_path / "in", "taut", TAUT)
+    outcome = build_report([path], tmp_path / "out", progress=False)
+    assert outcome.exit_code == 1
+    assert all(e["passed"] for e in outcome.checks if e["kind"] == "verification")
+    md = outcome.md_path.read_text(encoding="utf-8")
+    assert "deliberate failure of a test section" in md
+    assert "ZeroDivisionError" in md
+    assert "## Absent section" in md and "Not available in this build" in md
