@@ -332,3 +332,15 @@ def test_table1_reproduced_by_eq21_series3_with_rows_swapped():
 def test_table1_other_readings_fail(swap, formula):
     res = _table1_residuals(swap, formula, True)
     assert np.max(np.abs(res)) > 0.02
+
+
+def test_errata_file_is_complete_and_points_to_existing_tests():
+    from pathlib import Path
+
+    data = tomllib.loads(validation_file("errata/perturbation.toml").read_text(encoding="utf-8"))
+    root = Path(__file__).resolve().parent.parent
+    for entry in data["erratum"]:
+        for key in ("equation", "printed", "corrected", "evidence", "test"):
+            assert entry[key].strip(), f"{entry['equation']}: empty {key}"
+        path, name = entry["test"].split("::")
+        assert f"def {name}(" in (root / path).read_text(encoding="utf-8"), entry["test"]
