@@ -38,13 +38,19 @@ def taut_string_omega(n, length, tension, mass_per_length, axial_stiffness=np.in
     return n * np.pi / length * np.sqrt(tension / (mass_per_length * stretch))
 
 
-def fluid_string_omega(n, length, tension, tether_mass_per_length, fluid_mass_per_length, velocity):
+def fluid_string_omega(n, length, tension, tether_mass_per_length, fluid_mass_per_length, velocity,
+                       axial_stiffness=np.inf):
     """Pinned-pinned string conveying fluid at steady speed c, gyroscopic term included.
 
     (rho_F + rho_T) w_tt + 2 rho_F c w_xt + (rho_F c^2 - T) w_xx = 0 has the exact
     frequencies
 
         omega_n = n pi (T - rho_F c^2) / (L sqrt((rho_F + rho_T) T - rho_F rho_T c^2)).
+
+    With a finite ``axial_stiffness`` EA the stretched line of ``fem_tether.fem.solve``
+    (rho_F, rho_T per unstretched length, c along the material coordinate, supports
+    L (1 + T/EA) apart) obeys the same equation in the material coordinate with T
+    replaced by p = T / (1 + T/EA): the formula is applied with p.
 
     Parameters
     ----------
@@ -62,7 +68,8 @@ def fluid_string_omega(n, length, tension, tether_mass_per_length, fluid_mass_pe
     omega : float or ndarray [rad/s]
     """
     n = np.asarray(n, dtype=float)
-    rt, rf, c, t = tether_mass_per_length, fluid_mass_per_length, velocity, tension
+    rt, rf, c = tether_mass_per_length, fluid_mass_per_length, velocity
+    t = tension / (1.0 + tension / axial_stiffness)
     if rf * c**2 >= t:
         raise ValueError(
             f"velocity {c} m/s is at or beyond the divergence speed sqrt(T/rho_F) = "
@@ -129,3 +136,122 @@ def rotating_stretched_equilibrium(s, length, mass_per_length, axial_stiffness, 
               + beta * np.sin(k * length)) / denominator
     position = np.sin(k * s) / (k * denominator)
     return RotatingEquilibrium(tension=ea * strain, position=position)
+
+
+def end_mass_string_parameter(n, end_mass_ratio):
+    """Root theta_n = beta L / 2 of the free-free string with equal end masses.
+
+    w = cos(beta y) (symmetric) or sin(beta y) (antisymmetric), y = s - L/2, with
+    p w'(L) = m omega^2 w(L) and omega^2 = p beta^2 / rho give, with
+    mu = m / (rho L):
+
+    - symmetric:      sin(theta) + 2 mu theta cos(theta) = 0, theta = 0 (rigid) or in
+      ((j - 1) pi/2, j pi/2) for even j;
+    - antisymmetric:  cos(theta) - 2 mu theta sin(theta) = 0, in ((j - 1) pi/2, j pi/2)
+      for odd j;
+
+    j = n - 1 numbering the flexible modes (n = 1 is the rigid translation).
+
+    Parameters
+    ----------
+    n : int
+        Mode number 1, 2, ...
+    end_mass_ratio : float [-]
+        mu = m / (rho L) > 0.
+
+    Returns
+    -------
+    theta : float [-]
+    """
+    from scipy.optimize import brentq
+
+    n = int(n)
+    if n < 1:
+        raise ValueError("mode numbers start at 1")
+    if n == 1:
+        return 0.0
+    j = n - 1
+    mu = float(end_mass_ratio)
+    if j % 2:
+        def residual(theta):
+            return np.cos(theta) - 2.0 * mu * theta * np.sin(theta)
+    else:
+        def residual(theta):
+            return np.sin(theta) + 2.0 * mu * theta * np.cos(theta)
+    return brentq(residual, (j - 1) * np.pi / 2.0, j * np.pi / 2.0, xtol=1e-15, rtol=8.9e-16,
+                  maxiter=200)
+
+
+def rotating_free_tip_omega(n_modes, spin_rate, plane):
+    """Rotating string pinned at the spin centre, free tip, no end mass, inextensible.
+
+    The tension rho Omega^2 (L^2 - s^2)/2 vanishes at the tip and (T w')' + rho
+    (omega^2 - q) w = 0 becomes Legendre's equation in s/L: the modes are the odd Legendre
+    polynomials P_k (k = 1, 3, 5, ...), out of plane (q = 0) omega^2 = Omega^2 k (k+1)/2,
+    in plane (q = -Omega^2) omega^2 = Omega^2 (k (k+1)/2 - 1); the first in-plane mode is
+    the rigid swing omega = 0.
+
+    Parameters
+    ----------
+    n_modes : int
+    spin_rate : float [rad/s]
+    plane : {"in_plane", "out_of_plane"}
+
+    Returns
+    -------
+    omega : ndarray, shape (n_modes,) [rad/s]
+    """
+    k = 2.0 * np.arange(n_modes) + 1.0
+    ratio = k * (k + 1.0) / 2.0
+    if plane == "in_plane":
+        ratio = ratio - 1.0
+    elif plane != "out_of_plane":
+        raise ValueError(f"unknown plane {plane!r}; expected 'in_plane' or 'out_of_plane'")
+    return spin_rate * np.sqrt(ratio)
+
+
+def end_mass_string_omega(n_modes, length, tension, mass_per_length, end_mass,
+                          axial_stiffness=np.inf):
+    """String between two equal free end masses, each pulled outward by a dead load T.
+
+    rho w_tt = p w_ss with p = T / (1 + T/EA) (stretched; per unstretched length), the end
+    masses M obey M w_tt(0) = p w_s(0) and M w_tt(L) = -p w_s(L). With
+    w = cos(ks) + B sin(ks), k = omega sqrt(rho/p) and mu = M / rho the frequency equation
+    is 2 mu k cos(kL) + (1 - mu^2 k^2) sin(kL) = 0; k = 0 is the rigid translation
+    (listed first, omega = 0).
+
+    Parameters
+    ----------
+    n_modes : int
+        Frequencies returned, the rigid mode included.
+    length : float [m]
+    tension : float [N]
+    mass_per_length : float [kg/m]
+    end_mass : float [kg]
+    axial_stiffness : float [N]
+
+    Returns
+    -------
+    omega : ndarray, shape (n_modes,) [rad/s]
+    """
+    from scipy.optimize import brentq
+
+    mu = end_mass / mass_per_length
+    p = tension / (1.0 + tension / axial_stiffness)
+
+    def f(k):
+        return 2.0 * mu * k * np.cos(k * length) + (1.0 - mu**2 * k**2) * np.sin(k * length)
+
+    roots = [0.0]
+    # one root per interval of length pi/L in kL; scan finely and refine sign changes
+    k_grid = np.linspace(0.0, (n_modes + 1) * np.pi / length, 200 * (n_modes + 1) + 1)[1:]
+    values = f(k_grid)
+    for a, b, fa, fb in zip(k_grid[:-1], k_grid[1:], values[:-1], values[1:], strict=True):
+        if len(roots) >= n_modes:
+            break
+        if fa == 0.0:
+            roots.append(a)
+        elif fa * fb < 0.0:
+            roots.append(brentq(f, a, b, xtol=1e-15 * b, rtol=4 * np.finfo(float).eps))
+    k = np.array(roots[:n_modes])
+    return k * np.sqrt(p / mass_per_length)

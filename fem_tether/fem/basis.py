@@ -69,21 +69,16 @@ def lagrange_basis(nodes: np.ndarray, xi: np.ndarray) -> tuple[np.ndarray, np.nd
     nodes = np.asarray(nodes, dtype=float)
     xi = np.atleast_1d(np.asarray(xi, dtype=float))
     n = nodes.size
-    diff = nodes[:, None] - nodes[None, :]
-    np.fill_diagonal(diff, 1.0)
-    denominators = np.prod(diff, axis=1)  # prod_{b != a} (x_a - x_b)
-    dx = xi[:, None] - nodes[None, :]  # (m, n)
-    values = np.empty((xi.size, n))
-    derivatives = np.empty((xi.size, n))
-    for a in range(n):
-        others = [b for b in range(n) if b != a]
-        factors = dx[:, others]  # (m, n - 1)
-        values[:, a] = np.prod(factors, axis=1) / denominators[a]
-        # derivative of a product: sum over the omitted factor
-        total = np.zeros(xi.size)
-        for k in range(n - 1):
-            total += np.prod(np.delete(factors, k, axis=1), axis=1)
-        derivatives[:, a] = total / denominators[a]
+    others = np.array([[b for b in range(n) if b != a] for a in range(n)], dtype=int)
+    others = others.reshape(n, n - 1)
+    denominators = np.prod(nodes[:, None] - nodes[others], axis=1)  # prod (x_a - x_b)
+    factors = xi[:, None, None] - nodes[others][None, :, :]  # (m, n, n - 1)
+    values = np.prod(factors, axis=2) / denominators
+    # d/dxi of the product: sum_k prod_{j != k} factors_j via prefix and suffix products
+    ones = np.ones(factors.shape[:2] + (1,))
+    prefix = np.cumprod(np.concatenate((ones, factors[..., :-1]), axis=2), axis=2)
+    suffix = np.cumprod(np.concatenate((ones, factors[..., :0:-1]), axis=2), axis=2)[..., ::-1]
+    derivatives = np.sum(prefix * suffix, axis=2) / denominators
     return values, derivatives
 
 

@@ -1,0 +1,228 @@
+"""Geometrically exact cable elements (vectorised over elements and Gauss points).
+
+Kinematics (contract): material coordinate s, reference X(s) = X_0 + s e along the unit
+axis e, position x(s) = X(s) + u(s), stretch |x'| and engineering strain
+eps = |x'| - 1, tension T = EA eps. The strain is evaluated without cancellation as
+eps = (2 e.u' + |u'|^2) / (|x'| + 1), so the tension keeps its digits even when
+T/EA ~ 1e-12 (why the unknown is u and not x).
+
+Virtual work of one element: delta W = int T(eps) t . delta x' ds, t = x'/|x'|;
+tangent: int delta x'^T [EA t t^T + (T/|x'|)(I - t t^T)] Delta x' ds
+(material + geometric stiffness; the transverse coefficient T/|x'| is the contract's
+p = T/(1 + T/EA) on a straight equilibrium).
+
+All functions work in d = 2 or 3 dimensions; arrays of nodal vectors have shape
+(n_nodes, d) and matrices are returned as (n_nodes, d, n_nodes, d).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fem_tether.fem.mesh import Mesh
+
+
+@dataclass(frozen=True)
+class CableState:
+    """Strain and tension at the Gauss points of a deformed cable.
+
+    Parameters
+    ----------
+    strain : ndarray, shape (elements, nq) [-]
+    tension : ndarray, shape (elements, nq) [N]
+    tangent : ndarray, shape (elements, nq, d) [-]
+        Unit tangent t = x'/|x'|.
+    stretch : ndarray, shape (elements, nq) [-]
+        |x'| = 1 + eps.
+    """
+
+    strain: np.ndarray
+    tension: np.ndarray
+    tangent: np.ndarray
+    stretch: np.ndarray
+
+
+def strain_of(axis: np.ndarray, displacement_gradient: np.ndarray) -> tuple[np.ndarray,
+                                                                            np.ndarray]:
+    """Engineering strain and stretch from u' (cancellation-free).
+
+    Parameters
+    ----------
+    axis : ndarray, shape (d,)
+        Unit reference tangent e = X'.
+    displacement_gradient : ndarray, shape (..., d)
+        u' = du/ds.
+
+    Returns
+    -------
+    strain, stretch : ndarray, shape (...,)
+    """
+    x_prime = axis + displacement_gradient
+    stretch = np.linalg.norm(x_prime, axis=-1)
+    numerator = 2.0 * displacement_gradient @ axis + np.sum(displacement_gradient**2, axis=-1)
+    return numerator / (stretch + 1.0), stretch
+
+
+def cable_state(mesh: Mesh, axis: np.ndarray, axial_stiffness: float,
+                displacement: np.ndarray) -> CableState:
+    """Strain, tension and tangent at every Gauss point.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    axis : ndarray, shape (d,)
+        Unit reference axis e.
+    axial_stiffness : float [N]
+        EA.
+    displacement : ndarray, shape (n_nodes, d) [m]
+        Nodal u.
+    """
+    ue = displacement[mesh.connectivity]  # (ne, p+1, d)
+    u_prime = np.einsum("qa,ead->eqd", mesh.shape_gradient, ue)
+    strain, stretch = strain_of(axis, u_prime)
+    tangent = (axis + u_prime) / stretch[..., None]
+    return CableState(strain, axial_stiffness * strain, tangent, stretch)
+
+
+def internal_force_and_tangent(mesh: Mesh, axis: np.ndarray, axial_stiffness: float,
+                               displacement: np.ndarray, frame: np.ndarray | None = None
+                               ) -> tuple[np.ndarray, np.ndarray, CableState]:
+    """Element internal forces and tangent stiffness (material + geometric).
+
+    Parameters
+    ----------
+    frame : ndarray, shape (d, d), optional
+        Orthonormal columns (local axes in global components). The tangent is returned
+        in these components, built from t_local = frame^T t at each Gauss point before
+        EA multiplies it: rotating an assembled global matrix instead would smear
+        round-off of the EA t t^T part (~eps EA) into the transverse block (~T).
+
+    Returns
+    -------
+    force : ndarray, shape (elements, p + 1, d) [N]
+        int T t dN_a/ds ds per element node, global components.
+    stiffness : ndarray, shape (elements, p + 1, d, p + 1, d) [N/m]
+        In ``frame`` components (global when None).
+    state : CableState
+    """
+    state = cable_state(mesh, axis, axial_stiffness, displacement)
+    dn = mesh.shape_gradient
+    w = mesh.quadrature_weights
+    force = np.einsum("q,qa,eq,eqd->ead", w, dn, state.tension, state.tangent)
+    d = axis.size
+    t = state.tangent if frame is None else state.tangent @ frame
+    tt = t[..., :, None] * t[..., None, :]
+    geometric = (state.tension / state.stretch)[..., None, None]
+    material = axial_stiffness * tt + geometric * (np.eye(d) - tt)  # (ne, nq, d, d)
+    stiffness = _weighted_outer(w, dn, dn, material)
+    return force, stiffness, state
+
+
+def _weighted_outer(w: np.ndarray, left: np.ndarray, right: np.ndarray,
+                    coefficient: np.ndarray) -> np.ndarray:
+    """sum_q w_q left[q, a] right[q, b] coefficient[e, q, i, j] -> (e, a, i, b, j)."""
+    ne, nq, d, _ = coefficient.shape
+    basis = (w[:, None, None] * left[:, :, None] * right[:, None, :]).reshape(nq, -1)
+    product = basis.T @ coefficient.reshape(ne, nq, d * d)  # (ne, a*b, d*d)
+    na, nb = left.shape[1], right.shape[1]
+    return product.reshape(ne, na, nb, d, d).transpose(0, 1, 3, 2, 4)
+
+
+def body_load_and_stiffness(mesh: Mesh, mass_per_length: float, field, origin: np.ndarray,
+                            axis: np.ndarray, displacement: np.ndarray,
+                            frame: np.ndarray | None = None
+                            ) -> tuple[np.ndarray, np.ndarray]:
+    """Consistent body-force load int N rho b(x(s)) ds and its gradient.
+
+    Parameters
+    ----------
+    mass_per_length : float [kg/m]
+        rho per unstretched length.
+    field : body-force field
+        ``acceleration(x)`` [m/s^2] and ``gradient(x)`` [1/s^2].
+    origin : ndarray, shape (d,) [m]
+        X_0, the reference position of s = 0.
+    axis : ndarray, shape (d,)
+    displacement : ndarray, shape (n_nodes, d) [m]
+    frame : ndarray, shape (d, d), optional
+        Components of the returned stiffness (see :func:`internal_force_and_tangent`).
+
+    Returns
+    -------
+    load : ndarray, shape (elements, p + 1, d) [N]
+        Global components.
+    load_stiffness : ndarray, shape (elements, p + 1, d, p + 1, d) [N/m]
+        d(load)/du; the residual's tangent is K_internal - load_stiffness.
+    """
+    n = mesh.reference.shape
+    w = mesh.quadrature_weights
+    ue = displacement[mesh.connectivity]
+    s = mesh.quadrature_points  # (ne, nq)
+    # reference position plus displacement, reference part added last (u keeps its digits)
+    x = origin + s[..., None] * axis + np.einsum("qa,ead->eqd", n, ue)
+    b = field.acceleration(x)
+    g = field.gradient(x)
+    if frame is not None:
+        g = frame.T @ g @ frame
+    load = mass_per_length * np.einsum("q,qa,eqd->ead", w, n, b)
+    load_stiffness = mass_per_length * _weighted_outer(w, n, n, g)
+    return load, load_stiffness
+
+
+def scalar_matrix(mesh: Mesh, kind: str, coefficient: float = 1.0) -> np.ndarray:
+    """Assembled scalar (one DOF per node) matrix.
+
+    Parameters
+    ----------
+    kind : {"mass", "stiffness", "convection"}
+        ``mass``: int N_a N_b ds; ``stiffness``: int N_a' N_b' ds;
+        ``convection``: int N_a N_b' ds (skew up to boundary terms).
+    coefficient : float
+        Constant factor (e.g. rho [kg/m]).
+
+    Returns
+    -------
+    matrix : ndarray, shape (n_nodes, n_nodes)
+    """
+    n = mesh.reference.shape
+    dn = mesh.shape_gradient
+    w = mesh.quadrature_weights
+    left, right = {"mass": (n, n), "stiffness": (dn, dn), "convection": (n, dn)}[kind]
+    element = coefficient * np.einsum("q,qa,qb->ab", w, left, right)
+    return assemble_scalar(mesh, np.broadcast_to(element, (mesh.elements,) + element.shape))
+
+
+def assemble_scalar(mesh: Mesh, element_matrices: np.ndarray) -> np.ndarray:
+    """Sum element matrices (elements, p+1, p+1) into (n_nodes, n_nodes)."""
+    c = mesh.connectivity
+    rows = np.broadcast_to(c[:, :, None], element_matrices.shape).ravel()
+    cols = np.broadcast_to(c[:, None, :], element_matrices.shape).ravel()
+    n = mesh.n_nodes
+    flat = np.bincount(rows * n + cols, weights=element_matrices.ravel(), minlength=n * n)
+    return flat.reshape(n, n)
+
+
+def assemble_vector(mesh: Mesh, element_vectors: np.ndarray) -> np.ndarray:
+    """Sum element vectors (elements, p+1, d) into nodal vectors (n_nodes, d)."""
+    d = element_vectors.shape[-1]
+    out = np.zeros((mesh.n_nodes, d))
+    for i in range(d):
+        out[:, i] = np.bincount(mesh.connectivity.ravel(), weights=element_vectors[..., i].ravel(),
+                                minlength=mesh.n_nodes)
+    return out
+
+
+def assemble_matrix(mesh: Mesh, element_matrices: np.ndarray) -> np.ndarray:
+    """Sum element matrices (elements, p+1, d, p+1, d) into (n_nodes, d, n_nodes, d)."""
+    ne, na, d = element_matrices.shape[:3]
+    c = mesh.connectivity
+    rows = (c[:, :, None] * d + np.arange(d)[None, None, :])  # (ne, na, d)
+    rows = np.broadcast_to(rows[:, :, :, None, None], element_matrices.shape)
+    cols = (c[:, :, None] * d + np.arange(d)[None, None, :])
+    cols = np.broadcast_to(cols[:, None, None, :, :], element_matrices.shape)
+    n = mesh.n_nodes * d
+    flat = np.bincount((rows * n + cols).ravel(), weights=element_matrices.ravel(),
+                       minlength=n * n)
+    return flat.reshape(mesh.n_nodes, d, mesh.n_nodes, d)

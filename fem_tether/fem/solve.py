@@ -1,0 +1,447 @@
+"""Modal analysis of a case with the nonlinear cable FEM: statics, linearisation, eigen.
+
+1. Build the straight reference X(s) = X_0 + s e along ``direction_angle`` in the plane
+   of rotation, the body-force field of the case and its supports.
+2. Newton's method for the stretched equilibrium (unknown u), started from the
+   inextensible tension's strain; a free tip is held transversely during the statics
+   (its neutral rigid rotation removed) and the holding force is reported (must be ~0).
+3. Linearise: material + geometric stiffness + load stiffness (the gradient of the
+   body force, so centrifugal softening and gravity stiffness come from the field).
+4. Per plane (in-plane transverse n, out-of-plane transverse b) a generalized symmetric
+   eigenproblem; for rotating and orbiting cases also the in-plane Coriolis-coupled
+   quadratic eigenproblem (transverse + axial DOFs) in state space; with a fluid the
+   gyroscopic problem of the moving fluid mass.
+
+Fluid model (``case.fluid``): rho_F is per unstretched length and the fluid moves at
+speed c along the material coordinate (ds/dt = c for a fluid particle), so its
+acceleration is x_tt + 2 c x_st + c^2 x_ss. On the straight equilibrium the
+transverse problem is (rho_T + rho_F) w_tt + 2 rho_F c w_st - (p - rho_F c^2) w_ss = 0
+with p = T / (1 + T/EA): the exact string-with-flow frequencies with T replaced by p
+(``fem_tether.exact.fluid_string_omega(..., axial_stiffness=EA)``); divergence when
+rho_F c^2 >= p. The fluid does not change the straight static equilibrium.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fem_tether.errors import SlackTetherError, SolveError
+from fem_tether.fem.bodyforce import CentrifugalField, NoBodyForce, OrbitalField
+from fem_tether.fem.eigen import Eigenpairs, clean_rigid, gyroscopic_modes, symmetric_modes
+from fem_tether.fem.elements import scalar_matrix, strain_of
+from fem_tether.fem.mesh import Mesh, uniform_mesh
+from fem_tether.fem.statics import CableModel, StaticSolution, solve_statics
+from fem_tether.model import (
+    Case,
+    GravityGradientTension,
+    RotatingTension,
+    UniformTension,
+)
+
+#: Default Lagrange order of the elements.
+DEFAULT_ORDER = 8
+#: Stations at which mode shapes and the equilibrium are sampled.
+STATIONS = 101
+AXIAL, NORMAL, BINORMAL = 0, 1, 2
+PLANES = {"in_plane": NORMAL, "out_of_plane": BINORMAL}
+
+
+@dataclass(frozen=True)
+class PlaneModes:
+    """Transverse modes of one plane.
+
+    Parameters
+    ----------
+    omega : ndarray, shape (m,) [rad/s]
+        Ascending; rigid-body modes exactly 0.
+    s : ndarray, shape (n_s,) [m]
+        Stations (material coordinate).
+    shapes : ndarray, shape (m, n_s) [-]
+        Mode shapes at the stations, max |w| = 1, w'(0) > 0 (when w'(0) = 0: w(0) > 0,
+        else the first non-zero station value > 0). For gyroscopic (complex) modes: the
+        real part after turning the phase so that the largest component is real.
+    """
+
+    omega: np.ndarray
+    s: np.ndarray
+    shapes: np.ndarray
+
+
+@dataclass(frozen=True)
+class FemEquilibrium:
+    """Stretched equilibrium found by the FEM statics.
+
+    Parameters
+    ----------
+    s : ndarray, shape (n_s,) [m]
+        Stations.
+    tension : ndarray, shape (n_s,) [N]
+        T = EA eps from the FEM displacement field.
+    position : ndarray, shape (n_s, 3) [m]
+        Global position x(s) = X(s) + u(s).
+    axial_position : ndarray, shape (n_s,) [m]
+        Distance along the axis e from the reference origin of the case (radius for
+        rotating and orbiting cases, distance from the first end for uniform).
+    tip_reaction : float [N]
+        Largest transverse holding force at the tip during the statics (free tips: ~0,
+        the check that removing the neutral rotation did not load the tether).
+    """
+
+    s: np.ndarray
+    tension: np.ndarray
+    position: np.ndarray
+    axial_position: np.ndarray
+    tip_reaction: float
+
+
+@dataclass(frozen=True)
+class ModalSolution:
+    """Result of :func:`solve_modal`.
+
+    Parameters
+    ----------
+    in_plane, out_of_plane : PlaneModes
+        ``fem``: per-plane transverse eigenproblems (Coriolis left out, as the paper);
+        with a fluid, the gyroscopic frequencies at steady speed c_0.
+    in_plane_coriolis : ndarray or None [rad/s]
+        Low transverse frequencies of the Coriolis-coupled in-plane problem (rotating
+        and orbiting cases), None otherwise.
+    dofs : int
+        DOFs of one plane's transverse eigenproblem.
+    elements, order : int
+        Mesh used.
+    equilibrium : FemEquilibrium
+    newton_iterations : int
+    axial_coupling : float [-]
+        max |K_axial,transverse| / sqrt(max |K_axial,axial| max |K_transverse,transverse|)
+        of the linearised stiffness: the blocks decouple on a straight equilibrium, so
+        this is round-off (its effect on omega^2 is of its square).
+    rate : float or None [rad/s]
+        Spin or orbit rate used.
+    """
+
+    in_plane: PlaneModes
+    out_of_plane: PlaneModes
+    in_plane_coriolis: np.ndarray | None
+    dofs: int
+    elements: int
+    order: int
+    equilibrium: FemEquilibrium
+    newton_iterations: int
+    axial_coupling: float
+    rate: float | None
+
+
+@dataclass(frozen=True)
+class _Setup:
+    model: CableModel
+    rate: float | None
+    #: per node, eigen DOFs that are free: columns axial, normal, binormal
+    eigen_free: np.ndarray
+    #: point masses that take part in the transverse dynamics (node, mass)
+    point_masses: tuple
+
+
+def default_mesh(n_modes: int, order: int | None = None) -> tuple[int, int]:
+    """Default (elements, order) reaching 1e-8 on the first ``n_modes`` frequencies.
+
+    Measured on the bundled cases (benchmarks/bench_modal.py): order 8 needs about
+    0.65 elements per requested mode for 1e-8; the default takes 0.75 per mode plus one
+    (a margin of ~1.5 in element size, i.e. a factor > 1e2 in error), scaled by 8/p for
+    other orders.
+    """
+    p = DEFAULT_ORDER if order is None else int(order)
+    elements = int(np.ceil((0.75 * n_modes + 1.0) * DEFAULT_ORDER / p))
+    return max(elements, 2), p
+
+
+def _frame(direction_angle: float) -> np.ndarray:
+    c, s = np.cos(direction_angle), np.sin(direction_angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _setup(case: Case, mesh: Mesh, frame: np.ndarray) -> _Setup:
+    tether, model = case.tether, case.tension
+    n = mesh.n_nodes
+    held = np.zeros((n, 3), dtype=bool)
+    prescribed = np.zeros((n, 3))
+    eigen_free = np.ones((n, 3), dtype=bool)
+    e = frame[:, 0]
+    point_masses: tuple = ()
+    dead_loads: tuple = ()
+    origin = np.zeros(3)
+    rate = None
+    held[0, :] = True  # root held in the statics (uniform free: removes rigid motion)
+    if isinstance(model, UniformTension):
+        field = NoBodyForce()
+        t = float(model.value)
+        if model.boundary == "fixed":
+            held[-1, :] = True
+            prescribed[-1, AXIAL] = tether.length * t / tether.axial_stiffness
+            eigen_free[[0, -1], :] = False
+        else:
+            mass = float(model.end_mass)
+            held[-1, NORMAL:] = True
+            point_masses = ((0, mass), (n - 1, mass))
+            dead_loads = ((0, -t * e), (n - 1, t * e))
+            eigen_free[0, AXIAL] = False  # axial rigid translation (axial block unused)
+    elif isinstance(model, RotatingTension):
+        rate = float(model.spin_rate)
+        field = CentrifugalField(rate)
+        held[-1, NORMAL:] = True  # removes the neutral rigid swing of a free tip
+        eigen_free[0, :] = False
+        if model.end_mass > 0.0:
+            point_masses = ((n - 1, float(model.end_mass)),)
+        if model.boundary == "fixed":
+            eigen_free[-1, NORMAL:] = False
+    elif isinstance(model, GravityGradientTension):
+        from fem_tether.tension import equilibrium_orbit_rate
+
+        rate = (float(model.orbit_rate) if model.orbit_rate is not None
+                else equilibrium_orbit_rate(tether, model))
+        field = OrbitalField(float(model.gm), rate)
+        origin = float(model.lower_radius) * e
+        held[-1, NORMAL:] = True
+        point_masses = ((n - 1, float(model.upper_mass)),)
+        eigen_free[0, :] = False
+        eigen_free[-1, NORMAL:] = False
+        if model.boundary != "fixed":
+            raise SolveError("gravity_gradient with boundary 'free' is not defined "
+                             "(rigid libration and orbital drift)")
+    else:
+        raise SolveError(f"unknown tension model {type(model).__name__}")
+    cable = CableModel(mesh=mesh, frame=frame, origin=origin,
+                       axial_stiffness=float(tether.axial_stiffness),
+                       mass_per_length=float(tether.mass_per_length), field=field,
+                       held=held, prescribed=prescribed, point_masses=point_masses,
+                       dead_loads=dead_loads)
+    return _Setup(cable, rate, eigen_free, point_masses)
+
+
+def _initial_displacement(case: Case, mesh: Mesh, rate: float | None) -> np.ndarray:
+    """Local u with u_axial(s) = int_0^s T_inext / EA ds (Newton start, not tension-free)."""
+    from fem_tether.tension import inextensible_tension
+
+    xi, w = np.polynomial.legendre.leggauss(8)
+    left, right = mesh.nodes[:-1], mesh.nodes[1:]
+    half = 0.5 * (right - left)
+    points = (0.5 * (left + right))[:, None] + half[:, None] * xi[None, :]
+    tension = inextensible_tension(case.tether, case.tension, points.ravel(), rate=rate)
+    tension = np.asarray(tension, dtype=float).reshape(points.shape)
+    strain = tension / case.tether.axial_stiffness
+    increments = half * (strain @ w)
+    u = np.zeros((mesh.n_nodes, 3))
+    u[1:, AXIAL] = np.cumsum(increments)
+    return u
+
+
+def _equilibrium_output(setup: _Setup, statics: StaticSolution,
+                        stations: np.ndarray) -> FemEquilibrium:
+    model = setup.model
+    mesh = model.mesh
+    values = mesh.interpolation(stations)
+    slopes = mesh.interpolation(stations, derivative=True)
+    u = values @ statics.displacement
+    strain, _ = strain_of(model.axis, slopes @ statics.displacement)
+    position = model.reference_positions(stations) + u
+    axial = np.linalg.norm(model.origin) + stations + (u @ model.axis)
+    tip_reaction = float(np.max(np.abs(statics.reactions[-1, NORMAL:])))
+    return FemEquilibrium(stations, model.axial_stiffness * strain, position, axial,
+                          tip_reaction)
+
+
+def _check_tension(case: Case, statics: StaticSolution, mesh: Mesh) -> None:
+    tension = statics.state.tension
+    if np.all(tension > 0.0):
+        return
+    index = np.unravel_index(np.argmin(tension), tension.shape)
+    s = float(mesh.quadrature_points[index])
+    raise SlackTetherError(
+        f"slack tether in the FEM statics: tension {tension[index]:.6g} N at s = {s:.6g} m "
+        f"(must be positive except at a free end)", position=s, tension=float(tension[index]))
+
+
+def _normalise(nodal: np.ndarray, values: np.ndarray, slopes0: np.ndarray) -> np.ndarray:
+    """Sample modes (columns of nodal, real) and normalise: max|w| = 1, w'(0) > 0."""
+    w = values @ nodal  # (n_s, m)
+    dw0 = slopes0 @ nodal  # (m,)
+    out = np.empty((nodal.shape[1], values.shape[0]))
+    for k in range(nodal.shape[1]):
+        shape = w[:, k]
+        peak = np.max(np.abs(shape))
+        shape = shape / peak
+        slope = dw0[k] / peak
+        slope_scale = np.max(np.abs(np.gradient(shape))) + np.finfo(float).tiny
+        if abs(slope) > 1e-6 * slope_scale * (values.shape[0] - 1):
+            sign = np.sign(slope)
+        else:
+            significant = np.flatnonzero(np.abs(shape) > 1e-6)
+            sign = np.sign(shape[significant[0]])
+        out[k] = sign * shape + 0.0  # no negative zeros
+    return out
+
+
+def _real_shapes(vectors: np.ndarray) -> np.ndarray:
+    """Complex mode vectors -> real: phase turned so the largest component is real."""
+    vectors = np.array(vectors, dtype=complex)
+    index = np.argmax(np.abs(vectors), axis=0)
+    phase = vectors[index, np.arange(vectors.shape[1])]
+    return np.real(vectors * (np.abs(phase) / phase)[None, :])
+
+
+def _plane_modes(eig: Eigenpairs, free: np.ndarray, n_nodes: int, values: np.ndarray,
+                 slopes0: np.ndarray, stations: np.ndarray) -> PlaneModes:
+    vectors = eig.vectors
+    if np.iscomplexobj(vectors):
+        vectors = _real_shapes(vectors)
+    nodal = np.zeros((n_nodes, vectors.shape[1]))
+    nodal[free] = vectors
+    return PlaneModes(np.asarray(eig.omega, dtype=float), stations,
+                      _normalise(nodal, values, slopes0))
+
+
+def _fluid_terms(case: Case, mesh: Mesh, mass: np.ndarray):
+    fluid = case.fluid
+    rho_f, c = float(fluid.mass_per_length), float(fluid.velocity)
+    model = case.tension
+    if not isinstance(model, UniformTension) or model.boundary != "fixed":
+        raise SolveError("a conveyed fluid is supported with uniform tension and fixed ends "
+                         "only")
+    t = float(model.value)
+    p = t / (1.0 + t / case.tether.axial_stiffness)
+    if rho_f * c**2 >= p:
+        raise SolveError(
+            f"fluid speed c0 = {c:.6g} m/s is at or beyond the divergence speed "
+            f"sqrt(p/rho_F) = {np.sqrt(p / rho_f):.6g} m/s (p = T/(1 + T/EA) = {p:.6g} N, "
+            f"rho_F = {rho_f:.6g} kg/m): the straight line buckles, no oscillation")
+    fluid_mass = rho_f * scalar_matrix(mesh, "mass")
+    centrifugal = rho_f * c**2 * scalar_matrix(mesh, "stiffness")
+    coriolis = 2.0 * rho_f * c * scalar_matrix(mesh, "convection")
+    return fluid_mass, centrifugal, coriolis
+
+
+def _point_mass_matrix(n_nodes: int, point_masses: tuple) -> np.ndarray:
+    extra = np.zeros((n_nodes, n_nodes))
+    for node, mass in point_masses:
+        extra[node, node] += mass
+    return extra
+
+
+def _coriolis_frequencies(setup: _Setup, tangent: np.ndarray, mass: np.ndarray,
+                          n_modes: int) -> np.ndarray:
+    """Low transverse frequencies of the in-plane problem with Coriolis 2 rho Omega."""
+    n = mass.shape[0]
+    k = np.block([[tangent[:, AXIAL, :, AXIAL], tangent[:, AXIAL, :, NORMAL]],
+                  [tangent[:, NORMAL, :, AXIAL], tangent[:, NORMAL, :, NORMAL]]])
+    zero = np.zeros((n, n))
+    m = np.block([[mass, zero], [zero, mass]])
+    g = 2.0 * setup.rate * np.block([[zero, -mass], [mass, zero]])
+    free = np.concatenate((setup.eigen_free[:, AXIAL], setup.eigen_free[:, NORMAL]))
+    sub = np.ix_(free, free)
+    what = "in-plane Coriolis eigenproblem"
+    # a free tip's rigid swing makes K singular (companion form); otherwise K is SPD
+    definite = not (isinstance(setup.model.field, CentrifugalField)
+                    and np.any(setup.eigen_free[-1, NORMAL:]))
+    count = 2 * n_modes + 4
+    while True:
+        eig = gyroscopic_modes(m[sub], g[sub], k[sub], definite=definite, what=what,
+                               count=count)
+        omega_squared = _transverse_only(eig, setup, m[sub])[:n_modes]
+        if omega_squared.size == n_modes or count >= m[sub].shape[0]:
+            break
+        count *= 2
+    if omega_squared.size < n_modes:
+        raise SolveError(f"{what}: only {omega_squared.size} transverse modes found of the "
+                         f"{n_modes} asked; refine the mesh")
+    return clean_rigid(omega_squared, what)
+
+
+def _transverse_only(eig: Eigenpairs, setup: _Setup, m_free: np.ndarray) -> np.ndarray:
+    """omega^2 of the modes whose kinetic energy is mostly transverse."""
+    n_axial = int(np.count_nonzero(setup.eigen_free[:, AXIAL]))
+    x = eig.vectors
+    total = np.real(np.einsum("im,ij,jm->m", x.conj(), m_free, x))
+    xt = x.copy()
+    xt[:n_axial] = 0.0
+    transverse = np.real(np.einsum("im,ij,jm->m", xt.conj(), m_free, xt))
+    keep = transverse > 0.5 * total
+    return eig.omega_squared[keep]
+
+
+def solve_modal(case: Case, *, elements: int | None = None, order: int | None = None,
+                n_modes: int | None = None, direction_angle: float = 0.0) -> ModalSolution:
+    """Stretched equilibrium and transverse modes of ``case`` by the nonlinear cable FEM.
+
+    Parameters
+    ----------
+    case : Case
+    elements, order : int, optional
+        Mesh; default ``case.solver`` or :func:`default_mesh`.
+    n_modes : int, optional
+        Frequencies per plane; default ``case.solver.modes``.
+    direction_angle : float [rad]
+        Direction of the tether axis in the plane of rotation (frame-invariance checks).
+
+    Returns
+    -------
+    ModalSolution
+
+    Raises
+    ------
+    SolveError
+        EI > 0 (not supported yet), divergence (fluid), an unstable equilibrium.
+    SlackTetherError, ConvergenceError
+    """
+    if case.tether.bending_stiffness > 0.0:
+        raise SolveError(
+            f"bending stiffness EI = {case.tether.bending_stiffness:g} N m^2 > 0 is not "
+            f"supported by the cable FEM yet (Lagrange C0 elements); set "
+            f"tether.bending_stiffness = 0")
+    n_modes = case.solver.modes if n_modes is None else int(n_modes)
+    order = case.solver.order if order is None else order
+    elements = case.solver.elements if elements is None else elements
+    default_elements, order = default_mesh(n_modes, order)
+    elements = default_elements if elements is None else int(elements)
+    mesh = uniform_mesh(case.tether.length, elements, order)
+    frame = _frame(direction_angle)
+    setup = _setup(case, mesh, frame)
+    u0 = _initial_displacement(case, mesh, setup.rate)
+    statics = solve_statics(setup.model, u0)
+    _check_tension(case, statics, mesh)
+    stations = np.linspace(0.0, case.tether.length, STATIONS)
+    equilibrium = _equilibrium_output(setup, statics, stations)
+
+    tangent = statics.tangent
+    n = mesh.n_nodes
+    rho = case.tether.mass_per_length
+    mass = rho * scalar_matrix(mesh, "mass") + _point_mass_matrix(n, setup.point_masses)
+    diagonal = np.abs(np.einsum("iaia->ia", tangent))  # (n_nodes, 3)
+    scale = np.sqrt(np.max(diagonal[:, AXIAL]) * np.max(diagonal[:, NORMAL:]))
+    axial_coupling = float(np.max(np.abs(tangent[:, AXIAL, :, NORMAL:])) / scale)
+
+    values = mesh.interpolation(stations)
+    slopes0 = mesh.interpolation(np.array([0.0]), derivative=True)[0]
+    planes = {}
+    for name, component in PLANES.items():
+        free = setup.eigen_free[:, component]
+        sub = np.ix_(free, free)
+        stiffness = tangent[:, component, :, component]
+        what = f"{name.replace('_', '-')} transverse eigenproblem"
+        if case.fluid is not None:
+            fluid_mass, centrifugal, coriolis = _fluid_terms(case, mesh, mass)
+            eig = gyroscopic_modes((mass + fluid_mass)[sub], coriolis[sub],
+                                   (stiffness - centrifugal)[sub], what=what)
+            eig = Eigenpairs(clean_rigid(eig.omega_squared[:n_modes], what),
+                             eig.vectors[:, :n_modes], eig.omega_squared[:n_modes])
+        else:
+            eig = symmetric_modes(stiffness[sub], mass[sub], n_modes, what=what)
+        planes[name] = _plane_modes(eig, free, n, values, slopes0, stations)
+    coriolis_omega = None
+    if isinstance(case.tension, (RotatingTension, GravityGradientTension)):
+        coriolis_omega = _coriolis_frequencies(setup, tangent, mass, n_modes)
+    dofs = int(np.count_nonzero(setup.eigen_free[:, NORMAL]))
+    return ModalSolution(planes["in_plane"], planes["out_of_plane"], coriolis_omega, dofs,
+                         elements, order, equilibrium, statics.iterations, axial_coupling,
+                         setup.rate)

@@ -1,0 +1,222 @@
+"""Nonlinear static equilibrium of the cable by Newton's method on the displacement u.
+
+The unknown is u = x - X (not x): the strain, hence the tension, is computed from u'
+without cancellation. Newton starts from a given displacement (the inextensible
+tension's strain T/EA integrated along s), never from the tension-free state, whose
+transverse stiffness is zero. The linear solves are done in the tether's local frame
+(axis e, normal n, binormal b), where the stiff axial and the soft transverse DOFs are
+(nearly) uncoupled.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fem_tether.errors import ConvergenceError
+from fem_tether.fem.elements import (
+    CableState,
+    assemble_matrix,
+    assemble_vector,
+    body_load_and_stiffness,
+    internal_force_and_tangent,
+)
+from fem_tether.fem.mesh import Mesh
+
+
+@dataclass(frozen=True)
+class CableModel:
+    """A straight cable in its reference state, with loads and supports.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    frame : ndarray, shape (d, d)
+        Columns: the local axes in global components; column 0 is the unit reference
+        axis e, column 1 the normal n in the plane of rotation, column 2 (3-D) the
+        binormal b (the rotation axis z).
+    origin : ndarray, shape (d,) [m]
+        Reference position X_0 of s = 0; X(s) = X_0 + s e.
+    axial_stiffness : float [N]
+        EA.
+    mass_per_length : float [kg/m]
+        rho, per unstretched length.
+    field : body-force field
+        ``acceleration(x)``, ``gradient(x)`` (see ``fem_tether.fem.bodyforce``).
+    point_masses : tuple of (node, mass [kg])
+        Lumped end masses; they feel the body-force field too.
+    dead_loads : tuple of (node, ndarray (d,) [N])
+        Constant forces in global components.
+    held : ndarray of bool, shape (n_nodes, d)
+        DOFs held by supports during the statics, in local components (e, n, b).
+    prescribed : ndarray, shape (n_nodes, d) [m]
+        Local displacement of the held DOFs (ignored elsewhere).
+    """
+
+    mesh: Mesh
+    frame: np.ndarray
+    origin: np.ndarray
+    axial_stiffness: float
+    mass_per_length: float
+    field: object
+    held: np.ndarray
+    prescribed: np.ndarray
+    point_masses: tuple = ()
+    dead_loads: tuple = ()
+
+    @property
+    def dim(self) -> int:
+        return self.frame.shape[0]
+
+    @property
+    def axis(self) -> np.ndarray:
+        return self.frame[:, 0]
+
+    def reference_positions(self, s: np.ndarray) -> np.ndarray:
+        """X(s) = X_0 + s e [m], shape (len(s), d)."""
+        return self.origin + np.asarray(s)[:, None] * self.axis
+
+
+@dataclass(frozen=True)
+class StaticSolution:
+    """Converged equilibrium.
+
+    Parameters
+    ----------
+    displacement : ndarray, shape (n_nodes, d) [m]
+        Nodal u in global components.
+    local_displacement : ndarray, shape (n_nodes, d) [m]
+        The same in local components (e, n, b).
+    tangent : ndarray, shape (n_nodes, d, n_nodes, d) [N/m]
+        Tangent of the residual in local components: material + geometric stiffness
+        minus the load stiffness (gradient of the body force and of the point-mass loads).
+    reactions : ndarray, shape (n_nodes, d) [N]
+        Support forces in local components (zero at free DOFs up to the tolerance).
+    iterations : int
+        Newton iterations.
+    state : CableState
+        Strain and tension at the Gauss points.
+    """
+
+    displacement: np.ndarray
+    local_displacement: np.ndarray
+    tangent: np.ndarray
+    reactions: np.ndarray
+    iterations: int
+    state: CableState = field(compare=False)
+
+
+def residual_and_tangent(model: CableModel, displacement: np.ndarray
+                         ) -> tuple[np.ndarray, np.ndarray, CableState]:
+    """Residual f_int - f_ext (global components) and its tangent (local components).
+
+    Parameters
+    ----------
+    displacement : ndarray, shape (n_nodes, d) [m]
+        Global nodal u.
+
+    Returns
+    -------
+    residual : ndarray, shape (n_nodes, d) [N]
+        Global components.
+    tangent : ndarray, shape (n_nodes, d, n_nodes, d) [N/m]
+        Local components (e, n, b) of ``model.frame``.
+    state : CableState
+    """
+    mesh = model.mesh
+    frame = model.frame
+    force, stiffness, state = internal_force_and_tangent(
+        mesh, model.axis, model.axial_stiffness, displacement, frame)
+    load, load_stiffness = body_load_and_stiffness(
+        mesh, model.mass_per_length, model.field, model.origin, model.axis, displacement,
+        frame)
+    residual = assemble_vector(mesh, force - load)
+    tangent = assemble_matrix(mesh, stiffness - load_stiffness)
+    if model.point_masses:
+        nodes = np.array([node for node, _ in model.point_masses])
+        masses = np.array([mass for _, mass in model.point_masses])
+        x = model.reference_positions(mesh.nodes[nodes]) + displacement[nodes]
+        residual[nodes] -= masses[:, None] * model.field.acceleration(x)
+        gradient = frame.T @ model.field.gradient(x) @ frame
+        for k, node in enumerate(nodes):
+            tangent[node, :, node, :] -= masses[k] * gradient[k]
+    for node, vector in model.dead_loads:
+        residual[node] -= vector
+    return residual, tangent, state
+
+
+def to_local(frame: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """Nodal vectors (n, d) from global to local components."""
+    return vectors @ frame
+
+
+def _scaled_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve with symmetric diagonal (Jacobi) scaling: the stiff axial and the soft
+    transverse DOFs differ by EA/T in scale; scaled, the system is well conditioned."""
+    if not (np.all(np.isfinite(matrix)) and np.all(np.isfinite(rhs))):
+        raise ValueError("non-finite tangent or residual")
+    d = np.sqrt(np.abs(np.diag(matrix)))
+    if np.any(d == 0.0):
+        raise np.linalg.LinAlgError("zero diagonal entry in the tangent (a DOF without "
+                                    "stiffness)")
+    scaled = matrix / d[:, None] / d[None, :]
+    return np.linalg.solve(scaled, rhs / d) / d
+
+
+def solve_statics(model: CableModel, initial_local_displacement: np.ndarray, *,
+                  rtol: float = 1e-12, max_iterations: int = 50) -> StaticSolution:
+    """Newton's method for the static equilibrium, unknown u (local components).
+
+    Parameters
+    ----------
+    model : CableModel
+    initial_local_displacement : ndarray, shape (n_nodes, d) [m]
+        Starting u in local components; held DOFs are overwritten by
+        ``model.prescribed``.
+    rtol : float
+        Converged when the axial step <= rtol * max |u_axial| and the transverse step
+        <= rtol * max(|u_transverse|, L).
+    max_iterations : int
+
+    Raises
+    ------
+    ConvergenceError
+        No convergence, a singular tangent or a non-finite state.
+    """
+    frame = model.frame
+    u = np.array(initial_local_displacement, dtype=float)
+    u[model.held] = model.prescribed[model.held]
+    free = ~model.held.ravel()
+    n = u.size
+    for iteration in range(1, max_iterations + 1):
+        residual, tangent, _ = residual_and_tangent(model, u @ frame.T)
+        r = to_local(frame, residual).ravel()
+        k = tangent.reshape(n, n)
+        try:
+            step = -_scaled_solve(k[np.ix_(free, free)], r[free])
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            raise ConvergenceError(
+                f"Newton statics: singular or non-finite tangent at iteration {iteration} "
+                f"({exc}); the tether may be slack or unstable") from exc
+        u.ravel()[free] += step
+        full_step = np.zeros(n)
+        full_step[free] = step
+        full_step = np.abs(full_step.reshape(u.shape))
+        if not np.all(np.isfinite(u)):
+            raise ConvergenceError(f"Newton statics diverged (non-finite u) at iteration "
+                                   f"{iteration}")
+        # axial: relative to the axial displacement (it carries the tension's digits);
+        # transverse: relative to max(|u_transverse|, L) (round-off of t is ~eps)
+        axial_scale = np.max(np.abs(u[:, 0]))
+        transverse_scale = max(np.max(np.abs(u[:, 1:])), model.mesh.length)
+        if (np.max(full_step[:, 0]) <= rtol * axial_scale
+                and np.max(full_step[:, 1:]) <= rtol * transverse_scale):
+            break
+    else:
+        raise ConvergenceError(
+            f"Newton statics did not converge in {max_iterations} iterations "
+            f"(last step {np.max(full_step):.3e} m, axial |u| {axial_scale:.3e} m)")
+    residual, tangent, state = residual_and_tangent(model, u @ frame.T)
+    reactions = to_local(frame, residual)
+    return StaticSolution(u @ frame.T, u, tangent, reactions, iteration, state)

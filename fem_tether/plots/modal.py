@@ -1,0 +1,63 @@
+"""Figures of the ``modal`` analysis: equilibrium tension profile and mode shapes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from fem_tether.analysis import AnalysisOutput  # noqa: E402
+from fem_tether.model import Case  # noqa: E402
+
+#: Mode shapes drawn per plane.
+SHAPES_SHOWN = 4
+
+
+def tension_profile(case: Case, output: AnalysisOutput, directory: Path) -> Path:
+    """Equilibrium tension T(s) of the FEM statics: ``tension.png``."""
+    eq = output.data.equilibrium
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    ax.plot(eq.s, eq.tension, "-", color="C0", label="FEM statics")
+    ax.set_xlabel("material coordinate s [m]")
+    ax.set_ylabel("tension T [N]")
+    ax.set_title(f"{case.name}: stretched equilibrium")
+    ax.set_xlim(eq.s[0], eq.s[-1])
+    ax.set_ylim(bottom=0.0)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    path = Path(directory) / "tension.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def mode_shapes(case: Case, output: AnalysisOutput, directory: Path, plane: str) -> Path:
+    """First mode shapes of one plane: ``modes_<plane>.png``."""
+    modes = getattr(output.data, plane)
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    for k in range(min(SHAPES_SHOWN, modes.omega.size)):
+        ax.plot(modes.s, modes.shapes[k], label=f"mode {k + 1}: omega = {modes.omega[k]:.6g} "
+                                               f"rad/s")
+    ax.axhline(0.0, color="0.6", linewidth=0.8)
+    ax.set_xlabel("material coordinate s [m]")
+    ax.set_ylabel("normalised deflection w / max|w| [-]")
+    ax.set_title(f"{case.name}: {plane.replace('_', '-')} modes (FEM)")
+    ax.set_xlim(modes.s[0], modes.s[-1])
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    path = Path(directory) / f"modes_{plane}.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[Path]:
+    """All figures of the modal analysis into ``directory``."""
+    return [tension_profile(case, output, directory),
+            mode_shapes(case, output, directory, "in_plane"),
+            mode_shapes(case, output, directory, "out_of_plane")]

@@ -1,0 +1,224 @@
+"""Acceptance tests of the cable FEM modal analysis (issue 2, items 5-6).
+
+References: closed forms (``fem_tether.exact``: taut string, end-mass string, Legendre,
+string with flow) and the independent spectral continuum solver
+(``fem_tether.continuum``), never numbers from the FEM itself.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from fem_tether import exact
+from fem_tether.continuum import continuum_modes
+from fem_tether.errors import SolveError
+from fem_tether.fem import solve_modal
+from fem_tether.model import (
+    Case,
+    Fluid,
+    GravityGradientTension,
+    RotatingTension,
+    Solver,
+    Tether,
+    UniformTension,
+)
+from fem_tether.tension import equilibrium
+
+PLANES = ("in_plane", "out_of_plane")
+
+
+def _case(tether, tension, **kw):
+    return Case(name="test", tether=tether, tension=tension, **kw)
+
+
+def _rel(value, reference):
+    value, reference = np.asarray(value), np.asarray(reference)
+    return np.abs(value - reference) / np.where(reference == 0.0, 1.0, np.abs(reference))
+
+
+TAUT = _case(Tether(100.0, 0.5, 1.0e6), UniformTension(100.0))
+ROTATING = _case(Tether(100.0, 0.5, 1.0e6), RotatingTension(spin_rate=0.2, end_mass=50.0))
+ORBIT = _case(Tether(67780.0, 0.011802891708468575, 1.0e7),
+              GravityGradientTension(lower_mass=1000.0, upper_mass=1000.0,
+                                     lower_radius=6.778e6))
+
+
+def test_taut_string_five_frequencies_default_settings():
+    solution = solve_modal(TAUT)
+    reference = exact.taut_string_omega(np.arange(1, 6), 100.0, 100.0, 0.5, 1.0e6)
+    for plane in PLANES:
+        assert_allclose(getattr(solution, plane).omega[:5], reference, rtol=1e-8, atol=0)
+    # the stretch is really in: the inextensible formula differs by T/(2 EA) = 5e-5
+    inextensible = exact.taut_string_omega(1, 100.0, 100.0, 0.5)
+    assert abs(solution.in_plane.omega[0] / inextensible - 1.0) > 4e-5
+
+
+def test_taut_string_equilibrium_tension_and_supports():
+    solution = solve_modal(TAUT)
+    assert_allclose(solution.equilibrium.tension, 100.0, rtol=1e-12)
+    # supports L (1 + T/EA) apart
+    assert_allclose(solution.equilibrium.axial_position[-1], 100.0 * (1 + 1e-4), rtol=1e-14)
+
+
+def test_end_mass_string_transcendental_and_rigid_translation():
+    case = _case(Tether(100.0, 0.5, 1.0e6), UniformTension(100.0, "free", 10.0))
+    solution = solve_modal(case)
+    reference = exact.end_mass_string_omega(6, 100.0, 100.0, 0.5, 10.0, 1.0e6)
+    for plane in PLANES:
+        omega = getattr(solution, plane).omega
+        assert omega[0] == 0.0  # rigid translation, listed as exactly 0
+        assert_allclose(omega[1:], reference[1:], rtol=1e-8, atol=0)
+    shape = solution.in_plane.shapes[0]
+    assert_allclose(shape, 1.0, atol=1e-10)  # translation, w(0) > 0 convention
+
+
+def test_rotating_free_tip_legendre_inextensible_limit():
+    spin = 0.2
+    case = _case(Tether(100.0, 0.5, 1.0e15), RotatingTension(spin, 0.0, "free"),
+                 solver=Solver(modes=6))
+    solution = solve_modal(case)
+    for plane in PLANES:
+        omega = getattr(solution, plane).omega
+        reference = exact.rotating_free_tip_omega(6, spin, plane)
+        assert_allclose(omega, reference, rtol=1e-8, atol=0)
+    assert solution.in_plane.omega[0] == 0.0  # the rigid swing
+    # shapes: odd Legendre polynomials P_k(s/L), normalised max|w| = 1, w'(0) > 0
+    x = solution.in_plane.s / 100.0
+    assert_allclose(solution.in_plane.shapes[0], x, atol=1e-8)  # swing: w = s/L
+    p3 = (5 * x**3 - 3 * x) / 2
+    assert_allclose(solution.in_plane.shapes[1], -p3, atol=1e-8)
+    assert_allclose(solution.out_of_plane.shapes[1], -p3, atol=1e-8)
+    # holding the tip during the statics removed only the neutral rotation
+    assert solution.equilibrium.tip_reaction <= 1e-10 * solution.equilibrium.tension.max()
+    # zero tension at the free tip, T(0) = rho Omega^2 L^2 / 2
+    assert_allclose(solution.equilibrium.tension[0], 0.5 * 0.04 * 1e4 / 2, rtol=1e-12)
+    assert abs(solution.equilibrium.tension[-1]) <= 1e-9 * solution.equilibrium.tension[0]
+
+
+def test_rotating_free_tip_stretch_effect_is_order_t_over_ea():
+    spin = 0.2
+    stiffness = np.array([1e5, 1e6, 1e7])
+    changes = []
+    for ea in stiffness:
+        case = _case(Tether(100.0, 0.5, float(ea)), RotatingTension(spin, 0.0, "free"),
+                     solver=Solver(modes=3))
+        omega = solve_modal(case).out_of_plane.omega
+        changes.append(np.abs(omega[1] / exact.rotating_free_tip_omega(3, spin,
+                                                                       "out_of_plane")[1] - 1))
+    t_max = 0.5 * spin**2 * 100.0**2 / 2
+    slope = np.polyfit(np.log(t_max / stiffness), np.log(changes), 1)[0]
+    assert abs(slope - 1.0) < 0.05, f"stretch effect ~ (T/EA)^{slope:.3f}, expected 1"
+    assert 0.05 < changes[0] / (t_max / stiffness[0]) < 20.0
+
+
+@pytest.mark.parametrize("case", [ROTATING, ORBIT], ids=["rotating-end-mass", "orbit"])
+def test_against_continuum_both_planes(case):
+    solution = solve_modal(case)
+    for plane in PLANES:
+        reference = continuum_modes(case.tether, case.tension, plane, 6).omega
+        assert_allclose(getattr(solution, plane).omega, reference, rtol=1e-8, atol=0)
+
+
+@pytest.mark.parametrize("case", [ROTATING, ORBIT], ids=["rotating-end-mass", "orbit"])
+def test_statics_tension_matches_integrated_equilibrium(case):
+    solution = solve_modal(case)
+    reference = equilibrium(case.tether, case.tension)
+    fem = solution.equilibrium
+    assert_allclose(fem.tension, reference.tension_at(fem.s), rtol=1e-9)
+    assert_allclose(fem.axial_position, reference.position_at(fem.s), rtol=1e-13)
+    assert fem.tip_reaction <= 1e-10 * fem.tension.max()
+
+
+def test_rotating_free_tip_with_end_mass_against_continuum():
+    case = _case(Tether(100.0, 0.5, 1.0e6), RotatingTension(0.2, 20.0, "free"))
+    solution = solve_modal(case)
+    for plane in PLANES:
+        reference = continuum_modes(case.tether, case.tension, plane, 6).omega
+        assert_allclose(getattr(solution, plane).omega, reference, rtol=1e-8, atol=0)
+    assert solution.in_plane.omega[0] == 0.0  # rigid swing of the free end mass
+
+
+@pytest.mark.parametrize("case", [ROTATING, ORBIT], ids=["rotating-end-mass", "orbit"])
+def test_frame_invariance(case):
+    base = solve_modal(case)
+    turned = solve_modal(case, direction_angle=1.1)
+    for plane in PLANES:
+        assert_allclose(getattr(turned, plane).omega, getattr(base, plane).omega, rtol=1e-10)
+        assert_allclose(getattr(turned, plane).shapes, getattr(base, plane).shapes, atol=1e-8)
+    assert_allclose(turned.in_plane_coriolis, base.in_plane_coriolis, rtol=1e-10)
+    assert_allclose(turned.equilibrium.tension, base.equilibrium.tension, rtol=1e-10)
+    # the tether really lies along the turned direction
+    tip = turned.equilibrium.position[-1]
+    assert_allclose(np.arctan2(tip[1], tip[0]), 1.1, rtol=1e-12)
+
+
+def test_coriolis_effect_vanishes_like_one_over_ea():
+    """Coriolis forces of transverse motion are axial: they act only through axial
+    compliance, so fem_coriolis -> fem as EA -> inf, the difference ~ 1/EA."""
+    stiffness = np.array([1e5, 1e6, 1e7])
+    differences = []
+    for ea in stiffness:
+        case = _case(Tether(100.0, 0.5, float(ea)), RotatingTension(0.2, 50.0),
+                     solver=Solver(modes=3))
+        solution = solve_modal(case)
+        differences.append(abs(solution.in_plane_coriolis[0] / solution.in_plane.omega[0] - 1))
+    assert min(differences) > 1e-9  # the coupling is really there
+    slope = np.polyfit(np.log(stiffness), np.log(differences), 1)[0]
+    assert abs(slope + 1.0) < 0.05, f"Coriolis shift ~ EA^{slope:.3f}, expected -1"
+
+
+def test_coriolis_free_tip_keeps_rigid_swing_and_legendre_limit():
+    case = _case(Tether(100.0, 0.5, 1.0e12), RotatingTension(0.2, 0.0, "free"),
+                 solver=Solver(modes=4))
+    solution = solve_modal(case)
+    reference = exact.rotating_free_tip_omega(4, 0.2, "in_plane")
+    assert solution.in_plane_coriolis[0] == 0.0
+    assert_allclose(solution.in_plane_coriolis[1:], reference[1:], rtol=1e-7)
+
+
+def test_fluid_string_against_exact_stretched():
+    tether = Tether(100.0, 0.5, 2.0e5)
+    fluid = Fluid(mass_per_length=0.3, velocity=2.0)
+    case = _case(tether, UniformTension(80.0), fluid=fluid)
+    solution = solve_modal(case)
+    n = np.arange(1, 7)
+    reference = exact.fluid_string_omega(n, 100.0, 80.0, 0.5, 0.3, 2.0, axial_stiffness=2.0e5)
+    for plane in PLANES:
+        assert_allclose(getattr(solution, plane).omega, reference, rtol=1e-8, atol=0)
+    # the gyroscopic term matters: eq. (30) without it is off by more than 1e-3
+    no_gyro = exact.fluid_string_omega_no_gyro(1, 100.0, 80.0 / (1 + 80.0 / 2e5), 0.5, 0.3, 2.0)
+    assert abs(solution.in_plane.omega[0] / no_gyro - 1) > 1e-3
+
+
+def test_fluid_string_inextensible_limit_matches_paper_form():
+    case = _case(Tether(100.0, 0.5, 1.0e16), UniformTension(80.0),
+                 fluid=Fluid(mass_per_length=0.3, velocity=10.0))
+    solution = solve_modal(case)
+    reference = exact.fluid_string_omega(np.arange(1, 7), 100.0, 80.0, 0.5, 0.3, 10.0)
+    assert_allclose(solution.out_of_plane.omega, reference, rtol=1e-8)
+
+
+def test_fluid_beyond_divergence_speed_is_a_solve_error():
+    # p = 80 / (1 + 80/2e5) -> c_div = sqrt(p / 0.3) = 16.33 m/s
+    case = _case(Tether(100.0, 0.5, 2.0e5), UniformTension(80.0),
+                 fluid=Fluid(mass_per_length=0.3, velocity=16.4))
+    with pytest.raises(SolveError, match="divergence speed"):
+        solve_modal(case)
+
+
+def test_bending_stiffness_is_refused_clearly():
+    case = _case(Tether(100.0, 0.5, 1e6, bending_stiffness=1.0), UniformTension(100.0))
+    with pytest.raises(SolveError, match="EI"):
+        solve_modal(case)
+
+
+def test_shapes_normalisation_convention():
+    solution = solve_modal(ROTATING)
+    for plane in PLANES:
+        modes = getattr(solution, plane)
+        assert_allclose(np.max(np.abs(modes.shapes), axis=1), 1.0, rtol=1e-14)
+        slope0 = (modes.shapes[:, 1] - modes.shapes[:, 0]) / (modes.s[1] - modes.s[0])
+        assert np.all(slope0 > 0.0)
+        assert modes.shapes.shape == (6, modes.s.size)
