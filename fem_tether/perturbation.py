@@ -75,6 +75,8 @@ __all__ = [
     "PerturbationProblem",
     "PerturbationSolution",
     "solve_perturbation",
+    "galerkin_matrices",
+    "ritz_omega_squared",
     "case_problem",
     "rotating_problem",
     "gravity_gradient_problem",
@@ -334,6 +336,28 @@ def solve_perturbation(problem: PerturbationProblem, n_modes: int,
                                 omega_reference_squared=omega_ref_sq[:n_modes],
                                 string_eigenvalue=ref.string_eigenvalue(modes), b=b, b2=b2,
                                 amplitude=amplitude)
+
+
+def ritz_omega_squared(problem: PerturbationProblem, n_modes: int, basis: int = 200
+                       ) -> np.ndarray:
+    """Rayleigh-Ritz eigenvalues omega^2 of the full problem in the sine basis [1/s^2].
+
+    Solves (K0 + K1) c = omega^2 (M0 + M1) c with ``basis`` sine modes: not a
+    perturbation expansion (all orders), converging as the basis grows (the sines
+    meet the fixed-end conditions; the eigenvalue error falls roughly like
+    basis^-3 when T'(0) or T'(l) is non-zero). Used to quantify effects for which no
+    continuum solver of the same equation exists (the paper's eq. 1 without the
+    gravity stiffness).
+    """
+    from scipy.linalg import eigh
+
+    ref = problem.reference
+    k1, m1 = galerkin_matrices(problem, basis)
+    m = np.arange(1, basis + 1)
+    norm = ref.mass_per_length * ref.length / 2.0
+    stiffness = np.diag(norm * ref.omega_squared(m)) + k1
+    mass = np.diag(np.full(basis, norm)) + m1
+    return eigh(stiffness, mass, eigvals_only=True, subset_by_index=[0, n_modes - 1])
 
 
 # --------------------------------------------------------------------------- problems of a case

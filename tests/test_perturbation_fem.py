@@ -129,3 +129,21 @@ def test_gravity_stiffness_is_what_the_fem_sees():
         assert consistent < 1e-3
         assert paper > 5e-3
         assert paper > 10 * consistent
+
+
+@pytest.mark.parametrize("plane", pt.PLANES)
+def test_ritz_sine_basis_matches_continuum_solver(plane):
+    """The sine-basis Rayleigh-Ritz solve (used by the report for the paper's eq. 1 model)
+    converges to the independent continuum solver, error ~ basis^-3 (EA -> inf)."""
+    from fem_tether.continuum import continuum_modes
+    from fem_tether.model import GravityGradientTension
+
+    tether = Tether(length=67780.0, mass_per_length=0.0118, axial_stiffness=1e14)
+    model = GravityGradientTension(lower_mass=1000.0, upper_mass=1000.0, lower_radius=6.778e6)
+    exact = continuum_modes(tether, model, plane, 4).omega
+    problem = pt.case_problem(tether, model, plane)
+    errors = [np.max(np.abs(np.sqrt(pt.ritz_omega_squared(problem, 4, basis)) / exact - 1.0))
+              for basis in (40, 80)]
+    assert errors[1] < 3e-8
+    rate = np.log(errors[0] / errors[1]) / np.log(2.0)
+    assert 2.5 < rate < 3.5, f"observed rate {rate:.2f}"
