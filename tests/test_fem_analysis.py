@@ -1,0 +1,79 @@
+"""The ``modal`` analysis plug-in on the bundled cases: contract fragment and checks."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from fem_tether.analyses import modal
+from fem_tether.cases import load_case
+from fem_tether.errors import SolveError
+from fem_tether.model import Case, Fluid, Tether, UniformTension
+from fem_tether.plots.modal import write_figures
+from fem_tether.resources import bundled_case_paths
+
+MODAL_CASES = [p for p in bundled_case_paths() if "modal" in load_case(p).analyses]
+
+
+@pytest.mark.parametrize("path", MODAL_CASES, ids=lambda p: p.stem)
+def test_bundled_case_verification_checks_pass(path):
+    case = load_case(path)
+    out = modal.run(case, {})
+    assert out.name == "modal"
+    verification = [c for c in out.checks if c.kind == "verification"]
+    frequency = [c for c in verification if ".fem.omega_" in c.name]
+    assert len(frequency) >= case.solver.modes  # at least one plane verified per mode
+    failed = [(c.name, c.rel_error) for c in verification if not c.passed]
+    assert not failed
+    assert len({c.name for c in out.checks}) == len(out.checks)
+    fragment = out.results["modal"]
+    for plane in ("in_plane", "out_of_plane"):
+        fem = fragment[plane]["fem"]
+        omega = np.array(fem["omega"])
+        assert omega.size == case.solver.modes
+        assert np.all(np.diff(omega) > 0.0)
+        assert fem["dofs"] == out.data.dofs
+        modes = np.array(fem["shapes"]["modes"])
+        assert modes.shape == (case.solver.modes, len(fem["shapes"]["s"]))
+        assert_allclose(np.max(np.abs(modes), axis=1), 1.0, rtol=1e-12)
+    has_rotation = case.tension.model in ("rotating", "gravity_gradient")
+    assert ("fem_coriolis" in fragment["in_plane"]) == has_rotation
+    assert out.timing > 0.0
+
+
+def test_tolerance_override_is_used():
+    case = load_case([p for p in MODAL_CASES if p.stem == "taut-string"][0])
+    name = "modal.in_plane.fem.omega_1.vs_exact"
+    strict = dataclasses.replace(case, tolerances={name: 0.0})
+    check = {c.name: c for c in modal.run(strict, {}).checks}[name]
+    assert check.tolerance == 0.0
+    assert check.passed == (check.rel_error == 0.0)
+
+
+def test_fluid_case_checks_against_stretched_exact():
+    case = Case(name="hose", tether=Tether(100.0, 0.5, 2.0e5), tension=UniformTension(80.0),
+                fluid=Fluid(0.3, 2.0))
+    out = modal.run(case, {})
+    names = [c.name for c in out.checks]
+    assert "modal.in_plane.fem.omega_1.vs_exact" in names
+    assert all(c.passed for c in out.checks if c.kind == "verification")
+    assert "fem_coriolis" not in out.results["modal"]["in_plane"]
+
+
+def test_divergent_fluid_case_raises_solve_error():
+    case = Case(name="hose", tether=Tether(100.0, 0.5, 2.0e5), tension=UniformTension(80.0),
+                fluid=Fluid(0.3, 20.0))
+    with pytest.raises(SolveError, match="divergence"):
+        modal.run(case, {})
+
+
+def test_figures_written(tmp_path):
+    case = load_case([p for p in MODAL_CASES if p.stem == "rotating-mass-ratio-1p0"][0])
+    paths = write_figures(case, modal.run(case, {}), tmp_path)
+    assert [p.name for p in paths] == ["tension.png", "modes_in_plane.png",
+                                       "modes_out_of_plane.png"]
+    for p in paths:
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
