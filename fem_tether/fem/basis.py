@@ -8,6 +8,7 @@ keep the Lagrange interpolation well conditioned at high order p.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.polynomial import legendre
@@ -108,6 +109,7 @@ class ReferenceElement:
     shape_derivative: np.ndarray
 
 
+@lru_cache(maxsize=64)
 def reference_element(order: int, quadrature_points: int | None = None) -> ReferenceElement:
     """Build the order-p reference element.
 
@@ -118,9 +120,13 @@ def reference_element(order: int, quadrature_points: int | None = None) -> Refer
     quadrature_points : int, optional
         Gauss points per element; default p + 2 (exact for the consistent mass,
         degree 2p, and for stiffness integrands with a quadratic-in-s tension).
+
+    The result is cached (pure function of its arguments; its arrays are read-only).
     """
     nodes = gll_nodes(order)
     nq = order + 2 if quadrature_points is None else int(quadrature_points)
     xi, weights = gauss_rule(nq)
     shape, shape_derivative = lagrange_basis(nodes, xi)
+    for array in (nodes, xi, weights, shape, shape_derivative):
+        array.flags.writeable = False  # cached and shared: immutable
     return ReferenceElement(order, nodes, xi, weights, shape, shape_derivative)

@@ -154,3 +154,48 @@ def gyroscopic_modes(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.nda
     pick = pick[: (n if count is None else int(count))]
     omega = magnitude[pick]
     return Eigenpairs(omega, z[:n, pick], omega**2)
+
+
+def gyroscopic_frequencies(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.ndarray,
+                           count: int | None = None,
+                           what: str = "gyroscopic eigenproblem") -> np.ndarray:
+    """Lowest frequencies of M x'' + G x' + K x = 0 (M, K SPD, G skew), values only.
+
+    The Hermitian form's real skew matrix S = L^-1 A L^-T (see the module docstring;
+    its blocks are L_M^-1 G L_M^-T, L_M^-1 L_K and -(L_M^-1 L_K)^T) is reduced by
+    orthogonal Householder similarity (``scipy.linalg.hessenberg``) to a skew
+    tridiagonal matrix, which is unitarily similar (a diagonal phase scaling) to i times
+    the symmetric tridiagonal matrix with zero diagonal and the same off-diagonal; its
+    eigenvalues are +-omega, found by bisection (``eigvalsh_tridiagonal``). Absolute
+    round-off ~ eps omega_max, as for the Hermitian ``eigh``, at a fraction of its cost.
+
+    Parameters
+    ----------
+    mass, gyroscopic, stiffness : ndarray, shape (n, n)
+    count : int, optional
+        How many of the lowest frequencies (default all n).
+
+    Returns
+    -------
+    omega : ndarray, shape (count,) [rad/s]
+        Ascending, raw (rigid modes not set to 0).
+    """
+    n = mass.shape[0]
+    count = n if count is None else min(int(count), n)
+    lm = _positive_definite_factor(0.5 * (mass + mass.T))
+    lk = _positive_definite_factor(0.5 * (stiffness + stiffness.T))
+    if lm is None or lk is None:
+        raise SolveError(f"{what}: mass or stiffness not positive definite (a rigid or "
+                         f"divergent mode)")
+    g = 0.5 * (gyroscopic - gyroscopic.T)
+    tmp = scipy.linalg.solve_triangular(lm, g, lower=True)
+    g_hat = scipy.linalg.solve_triangular(lm, tmp.T, lower=True).T
+    coupling = scipy.linalg.solve_triangular(lm, lk, lower=True)
+    skew = np.block([[0.5 * (g_hat - g_hat.T), coupling], [-coupling.T, np.zeros((n, n))]])
+    tridiagonal = scipy.linalg.hessenberg(skew, overwrite_a=True, check_finite=False)
+    off = np.diag(tridiagonal, -1).copy()
+    values = scipy.linalg.eigvalsh_tridiagonal(np.zeros(2 * n), off, select="i",
+                                               select_range=(n, n + count - 1))
+    if np.any(values <= 0.0):
+        raise ConvergenceError(f"{what}: a non-positive frequency in the Hermitian form")
+    return values

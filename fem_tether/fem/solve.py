@@ -26,10 +26,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from fem_tether.errors import SlackTetherError, SolveError
 from fem_tether.fem.bodyforce import CentrifugalField, NoBodyForce, OrbitalField
-from fem_tether.fem.eigen import Eigenpairs, clean_rigid, gyroscopic_modes, symmetric_modes
+from fem_tether.fem.eigen import (
+    Eigenpairs,
+    clean_rigid,
+    gyroscopic_frequencies,
+    gyroscopic_modes,
+    symmetric_modes,
+)
 from fem_tether.fem.elements import scalar_matrix, strain_of
 from fem_tether.fem.mesh import Mesh, uniform_mesh
 from fem_tether.fem.statics import CableModel, StaticSolution, solve_statics
@@ -264,23 +271,21 @@ def _check_tension(case: Case, statics: StaticSolution, mesh: Mesh) -> None:
 
 
 def _normalise(nodal: np.ndarray, values: np.ndarray, slopes0: np.ndarray) -> np.ndarray:
-    """Sample modes (columns of nodal, real) and normalise: max|w| = 1, w'(0) > 0."""
+    """Sample modes (columns of nodal, real) and normalise: max|w| = 1, w'(0) > 0.
+
+    When w'(0) vanishes (|w'(0)| L < 1e-6 max|w|, e.g. a rigid translation), the sign is
+    set by w(0) > 0, else by the first station value above 1e-6 being positive.
+    """
     w = values @ nodal  # (n_s, m)
-    dw0 = slopes0 @ nodal  # (m,)
-    out = np.empty((nodal.shape[1], values.shape[0]))
-    for k in range(nodal.shape[1]):
-        shape = w[:, k]
-        peak = np.max(np.abs(shape))
-        shape = shape / peak
-        slope = dw0[k] / peak
-        slope_scale = np.max(np.abs(np.gradient(shape))) + np.finfo(float).tiny
-        if abs(slope) > 1e-6 * slope_scale * (values.shape[0] - 1):
-            sign = np.sign(slope)
-        else:
-            significant = np.flatnonzero(np.abs(shape) > 1e-6)
-            sign = np.sign(shape[significant[0]])
-        out[k] = sign * shape + 0.0  # no negative zeros
-    return out
+    peak = np.max(np.abs(w), axis=0)
+    w = w / peak
+    slope = (slopes0 @ nodal) / peak  # [1/m]
+    length = 1.0 / max(np.max(np.abs(slopes0)), np.finfo(float).tiny)  # ~ element size
+    significant = np.abs(w) > 1e-6
+    first = np.argmax(significant, axis=0)
+    fallback = np.sign(w[first, np.arange(w.shape[1])])
+    sign = np.where(np.abs(slope) * length > 1e-6, np.sign(slope), fallback)
+    return (w * sign).T + 0.0  # + 0.0: no negative zeros
 
 
 def _real_shapes(vectors: np.ndarray) -> np.ndarray:
@@ -344,7 +349,12 @@ def _coriolis_frequencies(setup: _Setup, tangent: np.ndarray, mass: np.ndarray,
     # a free tip's rigid swing makes K singular (companion form); otherwise K is SPD
     definite = not (isinstance(setup.model.field, CentrifugalField)
                     and np.any(setup.eigen_free[-1, NORMAL:]))
-    count = 2 * n_modes + 4
+    if definite:
+        fast = _coriolis_by_ordering(m[sub], g[sub], k[sub], setup, tangent, mass, n_modes,
+                                     what)
+        if fast is not None:
+            return clean_rigid(fast, what)
+    count = n_modes + 4  # axial modes are usually far above: grow if needed
     while True:
         eig = gyroscopic_modes(m[sub], g[sub], k[sub], definite=definite, what=what,
                                count=count)
@@ -356,6 +366,44 @@ def _coriolis_frequencies(setup: _Setup, tangent: np.ndarray, mass: np.ndarray,
         raise SolveError(f"{what}: only {omega_squared.size} transverse modes found of the "
                          f"{n_modes} asked; refine the mesh")
     return clean_rigid(omega_squared, what)
+
+
+def _coriolis_by_ordering(m, g, k, setup: _Setup, tangent: np.ndarray, mass: np.ndarray,
+                          n_modes: int, what: str) -> np.ndarray | None:
+    """omega^2 of the transverse Coriolis modes without eigenvectors, or None.
+
+    The coupled frequencies (values only, :func:`gyroscopic_frequencies`) are matched in
+    order with the union of the uncoupled transverse and axial frequencies; accepted only
+    when every coupled frequency lies within a quarter of the neighbouring gaps of its
+    uncoupled partner (Coriolis did not reorder the modes). Otherwise None: the caller
+    classifies by eigenvectors (kinetic-energy fraction).
+    """
+    labels, uncoupled = [], []
+    for component in (AXIAL, NORMAL):
+        free = setup.eigen_free[:, component]
+        sub = np.ix_(free, free)
+        size = int(np.count_nonzero(free))
+        values = scipy.linalg.eigh(tangent[:, component, :, component][sub], mass[sub],
+                                   eigvals_only=True,
+                                   subset_by_index=[0, min(size, n_modes + 4) - 1])
+        uncoupled.append(values)
+        labels.append(np.full(values.size, component))
+    order = np.argsort(np.concatenate(uncoupled))
+    union = np.sqrt(np.abs(np.concatenate(uncoupled)[order]))
+    label = np.concatenate(labels)[order]
+    transverse = np.flatnonzero(label == NORMAL)
+    if transverse.size < n_modes:
+        return None
+    needed = transverse[n_modes - 1] + 1
+    if needed >= union.size:  # the last match needs its upper neighbour
+        return None
+    omega = gyroscopic_frequencies(m, g, k, count=needed + 1, what=what)
+    gaps = np.diff(union[: needed + 1])
+    lower = np.concatenate(([np.inf], gaps))[:needed]
+    upper = gaps[:needed]
+    if np.any(np.abs(omega[:needed] - union[:needed]) >= 0.25 * np.minimum(lower, upper)):
+        return None
+    return omega[transverse[:n_modes]] ** 2
 
 
 def _transverse_only(eig: Eigenpairs, setup: _Setup, m_free: np.ndarray) -> np.ndarray:

@@ -1,0 +1,61 @@
+"""Eigen solvers of the FEM: gyroscopic forms against a plain companion linearisation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg
+from numpy.testing import assert_allclose
+
+from fem_tether.errors import SolveError
+from fem_tether.fem.eigen import gyroscopic_frequencies, gyroscopic_modes, symmetric_modes
+
+
+def _system(n=30, seed=3):
+    rng = np.random.default_rng(seed)
+    a = rng.normal(size=(n, n))
+    b = rng.normal(size=(n, n))
+    c = rng.normal(size=(n, n))
+    return a @ a.T + n * np.eye(n), c - c.T, b @ b.T * 10.0 + np.eye(n)
+
+
+def _companion_omega(m, g, k):
+    """Reference: eig of [[0, I], [-M^-1 K, -M^-1 G]], positive imaginary parts."""
+    n = m.shape[0]
+    a = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-np.linalg.solve(m, k), -np.linalg.solve(m, g)]])
+    lam = scipy.linalg.eigvals(a)
+    assert np.max(np.abs(lam.real)) < 1e-8 * np.max(np.abs(lam))  # gyroscopically stable
+    return np.sort(lam.imag[lam.imag > 0])
+
+
+def test_gyroscopic_solvers_agree_with_companion_form():
+    m, g, k = _system()
+    reference = _companion_omega(m, g, k)
+    assert_allclose(gyroscopic_modes(m, g, k).omega, reference, rtol=1e-10)
+    assert_allclose(gyroscopic_frequencies(m, g, k, count=8), reference[:8], rtol=1e-10)
+    assert_allclose(gyroscopic_modes(m, g, k, definite=False).omega, reference, rtol=1e-8)
+
+
+def test_gyroscopic_mode_vectors_satisfy_the_quadratic_problem():
+    m, g, k = _system(12)
+    eig = gyroscopic_modes(m, g, k)
+    for omega, x in zip(eig.omega, eig.vectors.T, strict=True):
+        residual = (-omega**2 * m + 1j * omega * g + k) @ x
+        assert np.linalg.norm(residual) < 1e-9 * np.linalg.norm(k) * np.linalg.norm(x)
+
+
+def test_symmetric_modes_rigid_mode_is_exactly_zero_and_negative_refused():
+    k = np.array([[1.0, -1.0], [-1.0, 1.0]])  # free-free spring: a rigid mode
+    m = np.eye(2)
+    eig = symmetric_modes(k, m, 2)
+    assert eig.omega[0] == 0.0
+    assert_allclose(eig.omega[1], np.sqrt(2.0), rtol=1e-14)
+    with pytest.raises(SolveError, match="unstable"):
+        symmetric_modes(np.diag([-1.0, 2.0]), m, 2)
+
+
+def test_indefinite_stiffness_is_refused_by_the_hermitian_form():
+    m, g, k = _system(6)
+    with pytest.raises(SolveError, match="not positive definite"):
+        gyroscopic_modes(m, g, -k)
