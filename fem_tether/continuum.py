@@ -153,7 +153,7 @@ def _constraint_space(ends: _Ends, degree: int) -> np.ndarray:
 def _solve_degree(tether: Tether, eq: Equilibrium, q_of_s, ends: _Ends, n_modes: int,
                   degree: int):
     length, rho, ea = tether.length, tether.mass_per_length, tether.axial_stiffness
-    xg, wg = legendre.leggauss(max(2 * degree, degree + 64))
+    xg, wg = legendre.leggauss(degree + 64)
     sg = 0.5 * length * (xg + 1.0)
     tension = eq.tension_at(sg)
     p = tension / (1.0 + tension / ea)

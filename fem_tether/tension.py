@@ -29,7 +29,7 @@ import numpy as np
 from numpy.polynomial import chebyshev as cheb
 from scipy.optimize import brentq
 
-from fem_tether.errors import ConvergenceError, SlackTetherError
+from fem_tether.errors import ConvergenceError, SlackTetherError, SolveError
 from fem_tether.loads import axial_body_acceleration, axial_body_acceleration_gradient
 from fem_tether.model import (
     GravityGradientTension,
@@ -312,6 +312,9 @@ def equilibrium(tether: Tether, tension_model: TensionModel) -> Equilibrium:
     SlackTetherError
         The tension is not positive somewhere it must be (zero is allowed only at a
         free end); carries the position s [m] and the tension [N].
+    SolveError
+        No equilibrium: the stretched solution folds back (a rotating tether spun
+        beyond its static limit, k L with k = Omega sqrt(rho/EA) too large).
     ConvergenceError
         Newton's method or the spectral resolution failed.
     """
@@ -320,6 +323,14 @@ def equilibrium(tether: Tether, tension_model: TensionModel) -> Equilibrium:
         profile = _uniform_profile(tether, tension_model)
     else:
         profile = _solve(tether, tension_model, rate)
+    if np.any(1.0 + profile.tension / tether.axial_stiffness <= 0.0) or np.any(
+            np.diff(profile.position) <= 0.0):
+        raise SolveError(
+            f"no stretched equilibrium ({tension_model.model} tension): the solution of "
+            f"x' = 1 + T/EA, T' = -rho a(x) folds back (stretch 1 + T/EA down to "
+            f"{np.min(1.0 + profile.tension / tether.axial_stiffness):.3g}); the body force "
+            f"outgrows the axial stiffness EA = {tether.axial_stiffness:.6g} N (for a rotating "
+            f"tether: the spin rate is beyond the static limit)")
     _check_slack(tether, tension_model, profile)
     holding = None
     if isinstance(tension_model, GravityGradientTension):

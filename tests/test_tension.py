@@ -13,7 +13,7 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
-from fem_tether.errors import SlackTetherError
+from fem_tether.errors import SlackTetherError, SolveError
 from fem_tether.exact import rotating_stretched_equilibrium
 from fem_tether.loads import axial_body_acceleration, transverse_stiffness
 from fem_tether.model import GravityGradientTension, RotatingTension, Tether, UniformTension
@@ -113,6 +113,14 @@ def test_rotating_fixed_tip_without_end_mass_is_slack():
         equilibrium(tether, RotatingTension(spin_rate=0.2, end_mass=0.0, boundary="fixed"))
     assert info.value.position == 100.0
     assert info.value.tension == 0.0
+
+
+def test_rotating_beyond_static_limit_has_no_equilibrium():
+    """k L = 2 > pi/2 (k = Omega sqrt(rho/EA)): the exact solution's D = cos(k L) < 0."""
+    tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=1250.0)
+    with pytest.raises(SolveError, match="static limit") as info:
+        equilibrium(tether, RotatingTension(spin_rate=1.0, end_mass=0.0, boundary="free"))
+    assert not isinstance(info.value, SlackTetherError)
 
 
 def test_rotating_free_tip_without_end_mass_is_allowed():
