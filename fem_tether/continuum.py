@@ -36,10 +36,12 @@ between two degrees to 1e-13.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.polynomial import legendre
 from scipy.linalg import eigh, null_space
+from scipy.special import roots_legendre
 
 from fem_tether.errors import ConvergenceError, SolveError
 from fem_tether.loads import transverse_stiffness
@@ -120,6 +122,15 @@ def _ends(tension_model: TensionModel, eq: Equilibrium, plane: str) -> _Ends:
     raise TypeError(f"unknown tension model {type(tension_model).__name__}")
 
 
+@lru_cache(maxsize=16)
+def _gauss_legendre(n: int):
+    """Gauss-Legendre nodes and weights on [-1, 1] (read-only, cached)."""
+    nodes, weights = roots_legendre(n)
+    nodes.setflags(write=False)
+    weights.setflags(write=False)
+    return nodes, weights
+
+
 def _basis(xi: np.ndarray, degree: int):
     """Constant and derivative-orthonormal integrated Legendre polynomials at ``xi``.
 
@@ -153,7 +164,7 @@ def _constraint_space(ends: _Ends, degree: int) -> np.ndarray:
 def _solve_degree(tether: Tether, eq: Equilibrium, q_of_s, ends: _Ends, n_modes: int,
                   degree: int):
     length, rho, ea = tether.length, tether.mass_per_length, tether.axial_stiffness
-    xg, wg = legendre.leggauss(degree + 64)
+    xg, wg = _gauss_legendre(degree + 64)
     sg = 0.5 * length * (xg + 1.0)
     tension = eq.tension_at(sg)
     p = tension / (1.0 + tension / ea)

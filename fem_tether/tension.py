@@ -60,7 +60,16 @@ def _chebyshev_lobatto(n: int) -> np.ndarray:
     nodes[0], nodes[-1] = -1.0, 1.0
     if n % 2 == 0:
         nodes[n // 2] = 0.0
+    nodes.setflags(write=False)
     return nodes
+
+
+@lru_cache(maxsize=32)
+def _values_to_coefficients(n: int) -> np.ndarray:
+    """Matrix mapping values at the n + 1 nodes to Chebyshev coefficients."""
+    matrix = np.linalg.inv(cheb.chebvander(_chebyshev_lobatto(n), n))
+    matrix.setflags(write=False)
+    return matrix
 
 
 @lru_cache(maxsize=32)
@@ -70,7 +79,9 @@ def _cumulative_integration(n: int) -> np.ndarray:
     vander = cheb.chebvander(xi, n)                          # values = vander @ coefficients
     antideriv = cheb.chebint(np.eye(n + 1), lbnd=-1.0, axis=0)   # coefficients, per basis T_k
     values = cheb.chebval(xi, antideriv).T                   # [j, k] = int_{-1}^{xi_j} T_k
-    return np.linalg.solve(vander.T, values.T).T             # values @ inv(vander)
+    matrix = np.linalg.solve(vander.T, values.T).T           # values @ inv(vander)
+    matrix.setflags(write=False)
+    return matrix
 
 
 def _barycentric(xi_nodes: np.ndarray, values: np.ndarray, xi) -> np.ndarray:
@@ -221,8 +232,7 @@ def _solve_on_nodes(tether: Tether, tension_model: TensionModel, rate: float,
 
 def _resolved(values: np.ndarray, tol: float = 1e-13) -> bool:
     """Chebyshev coefficients of ``values`` have decayed to round-off at the tail."""
-    coefficients = cheb.chebfit(_chebyshev_lobatto(len(values) - 1), values,
-                                len(values) - 1)
+    coefficients = _values_to_coefficients(len(values) - 1) @ values
     scale = np.max(np.abs(coefficients))
     if scale == 0.0:
         return True
