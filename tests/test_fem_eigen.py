@@ -34,7 +34,32 @@ def test_gyroscopic_solvers_agree_with_companion_form():
     reference = _companion_omega(m, g, k)
     assert_allclose(gyroscopic_modes(m, g, k).omega, reference, rtol=1e-10)
     assert_allclose(gyroscopic_frequencies(m, g, k, count=8), reference[:8], rtol=1e-10)
-    assert_allclose(gyroscopic_modes(m, g, k, definite=False).omega, reference, rtol=1e-8)
+
+
+def test_gyroscopic_solvers_with_a_rigid_mode():
+    """K semidefinite (one null vector): the rigid mode is listed once, ~0."""
+    m, g, k = _system(20, seed=5)
+    rng = np.random.default_rng(7)
+    b = rng.normal(size=(20, 19))
+    k = b @ b.T
+    lam = _companion_omega_all(m, g, k)
+    elastic = np.sort(lam.imag[lam.imag > 1e-6])
+    eig = gyroscopic_modes(m, g, k)
+    assert abs(eig.omega[0]) < 1e-10 * elastic[-1]
+    assert_allclose(eig.omega[1:], elastic, rtol=1e-9)
+    fast = gyroscopic_frequencies(m, g, k, count=6)
+    assert abs(fast[0]) < 1e-10 * elastic[-1]
+    assert_allclose(fast[1:], elastic[:5], rtol=1e-9)
+    # the rigid mode's vector is the null vector of K
+    x = eig.vectors[:, 0]
+    assert np.linalg.norm(k @ x) < 1e-10 * np.linalg.norm(k) * np.linalg.norm(x)
+
+
+def _companion_omega_all(m, g, k):
+    n = m.shape[0]
+    a = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-np.linalg.solve(m, k), -np.linalg.solve(m, g)]])
+    return scipy.linalg.eigvals(a)
 
 
 def test_gyroscopic_mode_vectors_satisfy_the_quadratic_problem():
@@ -57,5 +82,7 @@ def test_symmetric_modes_rigid_mode_is_exactly_zero_and_negative_refused():
 
 def test_indefinite_stiffness_is_refused_by_the_hermitian_form():
     m, g, k = _system(6)
-    with pytest.raises(SolveError, match="not positive definite"):
+    with pytest.raises(SolveError, match="not positive semidefinite"):
         gyroscopic_modes(m, g, -k)
+    with pytest.raises(SolveError, match="not positive semidefinite"):
+        gyroscopic_frequencies(m, g, k - 2 * np.max(np.abs(k)) * np.eye(6))

@@ -4,13 +4,17 @@
   (scipy ``eigh`` with ``subset_by_index``). Solving each plane on its own keeps the
   stiff axial DOFs out (their round-off floor eps * lambda_max / lambda_1) and never
   mixes equal frequencies of the two planes.
-* ``gyroscopic_modes``: (-omega^2 M + i omega G + K) x = 0 with G skew (Coriolis
-  2 rho Omega, or the moving fluid's 2 rho_F c). For K positive definite it is solved as
-  a Hermitian eigenproblem: with z = [lambda x; x], B = diag(M, K) = L L^T and the skew
-  A = [[G, K], [-K, 0]], lambda B z + A z = 0, so L^-1 A L^-T is real skew and
-  i L^-1 A L^-T is Hermitian with eigenvalues +-omega (absolute round-off eps*omega_max
-  instead of eps*omega_max^2 of the companion form). A singular K (a rigid mode, e.g. the
-  free-tip swing) falls back to the (scaled) companion linearisation and ``eig``.
+* ``gyroscopic_modes`` / ``gyroscopic_frequencies``: (-omega^2 M + i omega G + K) x = 0
+  with G skew (Coriolis 2 rho Omega, or the moving fluid's 2 rho_F c), M positive
+  definite and K positive semidefinite (a rigid mode such as the free-tip swing allowed).
+  Linearisation: with z = [x; lambda x], lambda P z + Q z = 0, P = [[G, M], [-M, 0]]
+  (skew, invertible), Q = diag(K, M) = R R^T with R = diag(R_K, L_M) (R_K a pivoted
+  Cholesky factor of K, rank r; L_M the Cholesky factor of M). For y = R^T z:
+  S y = -lambda y with the real skew S = R^T P^-1 R = [[0, -C^T], [C, G_hat]],
+  C = L_M^-1 R_K, G_hat = L_M^-1 G L_M^-T, of size r + n. So i S is Hermitian, its
+  eigenvalues are +-omega and n - r zeros (the rigid modes, listed once each), the
+  absolute round-off is eps * omega_max (the companion form's is eps * omega_max^2), and
+  x = L_M^-T y_2.
 """
 
 from __future__ import annotations
@@ -19,9 +23,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack
 
 from fem_tether.errors import ConvergenceError, SolveError
 
+_EPS = np.finfo(float).eps
 #: |omega^2| below this fraction of the largest reported omega^2 is a rigid-body mode.
 RIGID_FRACTION = 1e-8
 
@@ -88,17 +94,60 @@ def _positive_definite_factor(matrix: np.ndarray) -> np.ndarray | None:
         return None
 
 
+def _semidefinite_factor(stiffness: np.ndarray, what: str) -> np.ndarray:
+    """R (n x r) with K = R R^T by pivoted Cholesky of the Jacobi-scaled K.
+
+    Scaling by the diagonal keeps the stiff axial and the soft transverse pivots apart;
+    the rank r drops below n only for a numerically singular K (rigid modes). An
+    indefinite K (a divergent equilibrium) is refused.
+    """
+    k = 0.5 * (stiffness + stiffness.T)
+    d = np.sqrt(np.abs(np.diag(k)))
+    d[d == 0.0] = 1.0
+    scaled = k / d[:, None] / d[None, :]
+    n = k.shape[0]
+    factor, piv, rank, info = scipy.linalg.lapack.dpstrf(scaled, tol=64 * n * _EPS, lower=1)
+    if info < 0:
+        raise ConvergenceError(f"{what}: pivoted Cholesky failed (info {info})")
+    lower = np.tril(factor)[:, :rank]
+    lower[rank:, :] = np.tril(factor)[rank:, :rank]
+    r = np.empty_like(lower)
+    r[piv - 1, :] = lower
+    if rank < n:
+        residual = np.max(np.abs(scaled - r @ r.T))
+        if residual > 1e-9:
+            raise SolveError(f"{what}: the stiffness is not positive semidefinite "
+                             f"(residual {residual:.3g}) - the steady state is statically "
+                             f"unstable (divergence)")
+    return d[:, None] * r
+
+
+def _skew_form(mass, gyroscopic, stiffness, what):
+    """(S, L_M, r) of the Hermitian linearisation (module docstring)."""
+    n = mass.shape[0]
+    lm = _positive_definite_factor(0.5 * (mass + mass.T))
+    if lm is None:
+        raise ConvergenceError(f"{what}: mass matrix not positive definite")
+    r_k = _semidefinite_factor(stiffness, what)
+    rank = r_k.shape[1]
+    g = 0.5 * (gyroscopic - gyroscopic.T)
+    tmp = scipy.linalg.solve_triangular(lm, g, lower=True)
+    g_hat = scipy.linalg.solve_triangular(lm, tmp.T, lower=True).T
+    c = scipy.linalg.solve_triangular(lm, r_k, lower=True)  # (n, r)
+    skew = np.block([[np.zeros((rank, rank)), -c.T], [c, 0.5 * (g_hat - g_hat.T)]])
+    del n
+    return skew, lm, rank
+
+
 def gyroscopic_modes(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.ndarray,
-                     definite: bool = True, what: str = "gyroscopic eigenproblem",
+                     what: str = "gyroscopic eigenproblem",
                      count: int | None = None) -> Eigenpairs:
-    """All frequencies of M x'' + G x' + K x = 0 (M SPD, G skew, K symmetric).
+    """Lowest frequencies and modes of M x'' + G x' + K x = 0 (module docstring).
 
     Parameters
     ----------
     mass, gyroscopic, stiffness : ndarray, shape (n, n)
-    definite : bool
-        K is positive definite (Hermitian form). False when K has a rigid-body null
-        space (companion form and a general eigen solver).
+        M SPD, G skew, K symmetric positive semidefinite.
     what : str
         Name used in error messages.
     count : int, optional
@@ -107,67 +156,36 @@ def gyroscopic_modes(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.nda
     Returns
     -------
     Eigenpairs
-        The n (or ``count``) non-negative frequencies, ascending, raw (rigid modes not yet set to 0:
-        use :func:`clean_rigid` on the subset that is reported); vectors are the complex
+        Non-negative frequencies, ascending, raw (rigid modes ~0, not yet set to 0: use
+        :func:`clean_rigid` on the subset that is reported); vectors are the complex
         displacement parts x of the modes x e^{i omega t} (columns).
+
+    Raises
+    ------
+    SolveError
+        K indefinite (divergence).
     """
     n = mass.shape[0]
-    m = 0.5 * (mass + mass.T)
-    g = 0.5 * (gyroscopic - gyroscopic.T)
-    k = 0.5 * (stiffness + stiffness.T)
-    lm = _positive_definite_factor(m)
-    if lm is None:
-        raise ConvergenceError(f"{what}: mass matrix not positive definite")
-    lk = _positive_definite_factor(k) if definite else None
-    if definite and lk is None:
-        raise SolveError(f"{what}: the stiffness is not positive definite - the steady "
-                         f"state is statically unstable (divergence)")
-    if lk is not None:
-        # Hermitian form, z = [lambda x; x]
-        zero = np.zeros((n, n))
-        a = np.block([[g, k], [-k, zero]])
-        lower = scipy.linalg.block_diag(lm, lk)
-        tmp = scipy.linalg.solve_triangular(lower, a, lower=True)
-        skew = scipy.linalg.solve_triangular(lower, tmp.T, lower=True).T
-        skew = 0.5 * (skew - skew.T)
-        # spectrum -omega_n..-omega_1, omega_1..omega_n: the lowest `count` positive ones
-        count = n if count is None else min(int(count), n)
-        values, y = scipy.linalg.eigh(1j * skew, subset_by_index=[n, n + count - 1])
-        if np.any(values <= 0.0):
-            raise ConvergenceError(f"{what}: a non-positive frequency in the Hermitian form")
-        z = scipy.linalg.solve_triangular(lower.T, y, lower=False)
-        return Eigenpairs(values, z[n:, :], values**2)
-    # companion form, scaled: y = v / scale, [x; y]' = [[0, s I], [-M^-1 K / s, -M^-1 G]]
-    minv_k = scipy.linalg.cho_solve((lm, True), k)
-    minv_g = scipy.linalg.cho_solve((lm, True), g)
-    scale = np.sqrt(np.max(np.abs(minv_k))) or 1.0
-    a = np.block([[np.zeros((n, n)), scale * np.eye(n)], [-minv_k / scale, -minv_g]])
-    lam, z = scipy.linalg.eig(a)
-    magnitude = np.abs(lam)
-    if np.any(np.abs(lam.real) > 1e-6 * np.max(magnitude)):
-        worst = lam[np.argmax(np.abs(lam.real))]
-        raise SolveError(f"{what}: an eigenvalue with a real part ({worst:.6g} 1/s) - "
-                         f"the steady state is unstable (divergence or flutter)")
-    # eigenvalues come in pairs +-i omega (a rigid mode: a pair near 0): one per pair
-    order = np.argsort(magnitude, kind="stable").reshape(-1, 2)
-    pick = np.where(lam[order[:, 0]].imag >= lam[order[:, 1]].imag, order[:, 0], order[:, 1])
-    pick = pick[: (n if count is None else int(count))]
-    omega = magnitude[pick]
-    return Eigenpairs(omega, z[:n, pick], omega**2)
+    count = n if count is None else min(int(count), n)
+    skew, lm, rank = _skew_form(mass, gyroscopic, stiffness, what)
+    # ascending: r negatives, n - r zeros (rigid), r positives
+    values, y = scipy.linalg.eigh(1j * skew, subset_by_index=[rank, rank + count - 1])
+    values = np.abs(values)
+    x = scipy.linalg.solve_triangular(lm.T, y[rank:, :], lower=False)
+    return Eigenpairs(values, x, values**2)
 
 
 def gyroscopic_frequencies(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.ndarray,
                            count: int | None = None,
                            what: str = "gyroscopic eigenproblem") -> np.ndarray:
-    """Lowest frequencies of M x'' + G x' + K x = 0 (M, K SPD, G skew), values only.
+    """Lowest frequencies of M x'' + G x' + K x = 0, values only (fast).
 
-    The Hermitian form's real skew matrix S = L^-1 A L^-T (see the module docstring;
-    its blocks are L_M^-1 G L_M^-T, L_M^-1 L_K and -(L_M^-1 L_K)^T) is reduced by
-    orthogonal Householder similarity (``scipy.linalg.hessenberg``) to a skew
-    tridiagonal matrix, which is unitarily similar (a diagonal phase scaling) to i times
-    the symmetric tridiagonal matrix with zero diagonal and the same off-diagonal; its
-    eigenvalues are +-omega, found by bisection (``eigvalsh_tridiagonal``). Absolute
-    round-off ~ eps omega_max, as for the Hermitian ``eigh``, at a fraction of its cost.
+    The real skew S of the module docstring is reduced by orthogonal Householder
+    similarity (``scipy.linalg.hessenberg``) to a skew tridiagonal matrix, unitarily
+    similar (a diagonal phase scaling) to i times the symmetric tridiagonal matrix with
+    zero diagonal and the same off-diagonal, whose eigenvalues (+-omega, and zeros for
+    rigid modes) are found by bisection (``eigvalsh_tridiagonal``). Same absolute
+    round-off as :func:`gyroscopic_modes` (eps omega_max) at a fraction of its cost.
 
     Parameters
     ----------
@@ -178,24 +196,13 @@ def gyroscopic_frequencies(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: 
     Returns
     -------
     omega : ndarray, shape (count,) [rad/s]
-        Ascending, raw (rigid modes not set to 0).
+        Ascending, raw (rigid modes ~0).
     """
     n = mass.shape[0]
     count = n if count is None else min(int(count), n)
-    lm = _positive_definite_factor(0.5 * (mass + mass.T))
-    lk = _positive_definite_factor(0.5 * (stiffness + stiffness.T))
-    if lm is None or lk is None:
-        raise SolveError(f"{what}: mass or stiffness not positive definite (a rigid or "
-                         f"divergent mode)")
-    g = 0.5 * (gyroscopic - gyroscopic.T)
-    tmp = scipy.linalg.solve_triangular(lm, g, lower=True)
-    g_hat = scipy.linalg.solve_triangular(lm, tmp.T, lower=True).T
-    coupling = scipy.linalg.solve_triangular(lm, lk, lower=True)
-    skew = np.block([[0.5 * (g_hat - g_hat.T), coupling], [-coupling.T, np.zeros((n, n))]])
+    skew, _, rank = _skew_form(mass, gyroscopic, stiffness, what)
     tridiagonal = scipy.linalg.hessenberg(skew, overwrite_a=True, check_finite=False)
     off = np.diag(tridiagonal, -1).copy()
-    values = scipy.linalg.eigvalsh_tridiagonal(np.zeros(2 * n), off, select="i",
-                                               select_range=(n, n + count - 1))
-    if np.any(values <= 0.0):
-        raise ConvergenceError(f"{what}: a non-positive frequency in the Hermitian form")
-    return values
+    values = scipy.linalg.eigvalsh_tridiagonal(np.zeros(skew.shape[0]), off, select="i",
+                                               select_range=(rank, rank + count - 1))
+    return np.abs(values)

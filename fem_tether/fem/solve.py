@@ -49,6 +49,8 @@ from fem_tether.model import (
 
 #: Default Lagrange order of the elements.
 DEFAULT_ORDER = 8
+#: Largest mesh (nodes) of the dense solver (3 DOFs per node in the statics).
+MAX_DENSE_NODES = 2049
 #: Stations at which mode shapes and the equilibrium are sampled.
 STATIONS = 101
 AXIAL, NORMAL, BINORMAL = 0, 1, 2
@@ -346,18 +348,12 @@ def _coriolis_frequencies(setup: _Setup, tangent: np.ndarray, mass: np.ndarray,
     free = np.concatenate((setup.eigen_free[:, AXIAL], setup.eigen_free[:, NORMAL]))
     sub = np.ix_(free, free)
     what = "in-plane Coriolis eigenproblem"
-    # a free tip's rigid swing makes K singular (companion form); otherwise K is SPD
-    definite = not (isinstance(setup.model.field, CentrifugalField)
-                    and np.any(setup.eigen_free[-1, NORMAL:]))
-    if definite:
-        fast = _coriolis_by_ordering(m[sub], g[sub], k[sub], setup, tangent, mass, n_modes,
-                                     what)
-        if fast is not None:
-            return clean_rigid(fast, what)
+    fast = _coriolis_by_ordering(m[sub], g[sub], k[sub], setup, tangent, mass, n_modes, what)
+    if fast is not None:
+        return clean_rigid(fast, what)
     count = n_modes + 4  # axial modes are usually far above: grow if needed
     while True:
-        eig = gyroscopic_modes(m[sub], g[sub], k[sub], definite=definite, what=what,
-                               count=count)
+        eig = gyroscopic_modes(m[sub], g[sub], k[sub], what=what, count=count)
         omega_squared = _transverse_only(eig, setup, m[sub])[:n_modes]
         if omega_squared.size == n_modes or count >= m[sub].shape[0]:
             break
@@ -419,7 +415,8 @@ def _transverse_only(eig: Eigenpairs, setup: _Setup, m_free: np.ndarray) -> np.n
 
 
 def solve_modal(case: Case, *, elements: int | None = None, order: int | None = None,
-                n_modes: int | None = None, direction_angle: float = 0.0) -> ModalSolution:
+                n_modes: int | None = None, direction_angle: float = 0.0,
+                coriolis: bool = True) -> ModalSolution:
     """Stretched equilibrium and transverse modes of ``case`` by the nonlinear cable FEM.
 
     Parameters
@@ -431,6 +428,9 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
         Frequencies per plane; default ``case.solver.modes``.
     direction_angle : float [rad]
         Direction of the tether axis in the plane of rotation (frame-invariance checks).
+    coriolis : bool
+        Also solve the Coriolis-coupled in-plane problem (rotating and orbiting cases);
+        False leaves ``in_plane_coriolis`` None.
 
     Returns
     -------
@@ -452,6 +452,12 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     elements = case.solver.elements if elements is None else elements
     default_elements, order = default_mesh(n_modes, order)
     elements = default_elements if elements is None else int(elements)
+    nodes = elements * order + 1
+    if nodes > MAX_DENSE_NODES:
+        raise SolveError(
+            f"mesh of {elements} elements of order {order} has {nodes} nodes; the dense "
+            f"cable FEM handles at most {MAX_DENSE_NODES} (use fewer elements of a higher "
+            f"order: order 8 reaches 1e-8 with about 0.65 elements per mode)")
     mesh = uniform_mesh(case.tether.length, elements, order)
     frame = _frame(direction_angle)
     setup = _setup(case, mesh, frame)
@@ -478,16 +484,17 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
         stiffness = tangent[:, component, :, component]
         what = f"{name.replace('_', '-')} transverse eigenproblem"
         if case.fluid is not None:
-            fluid_mass, centrifugal, coriolis = _fluid_terms(case, mesh, mass)
-            eig = gyroscopic_modes((mass + fluid_mass)[sub], coriolis[sub],
-                                   (stiffness - centrifugal)[sub], what=what)
+            fluid_mass, centrifugal, fluid_coriolis = _fluid_terms(case, mesh, mass)
+            eig = gyroscopic_modes((mass + fluid_mass)[sub], fluid_coriolis[sub],
+                                   (stiffness - centrifugal)[sub], what=what,
+                                   count=n_modes)
             eig = Eigenpairs(clean_rigid(eig.omega_squared[:n_modes], what),
                              eig.vectors[:, :n_modes], eig.omega_squared[:n_modes])
         else:
             eig = symmetric_modes(stiffness[sub], mass[sub], n_modes, what=what)
         planes[name] = _plane_modes(eig, free, n, values, slopes0, stations)
     coriolis_omega = None
-    if isinstance(case.tension, (RotatingTension, GravityGradientTension)):
+    if coriolis and isinstance(case.tension, (RotatingTension, GravityGradientTension)):
         coriolis_omega = _coriolis_frequencies(setup, tangent, mass, n_modes)
     dofs = int(np.count_nonzero(setup.eigen_free[:, NORMAL]))
     return ModalSolution(planes["in_plane"], planes["out_of_plane"], coriolis_omega, dofs,
