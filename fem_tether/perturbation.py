@@ -257,7 +257,7 @@ def galerkin_matrices(problem: PerturbationProblem, basis: int):
 
     K1_mn = T_0 int delta V_m' V_n' dx + rho_0 int ((1 + eps) q - q_0) V_m V_n dx,
     M1_mn = rho_0 int eps V_m V_n dx, m, n = 1..basis, by composite Gauss-Legendre
-    quadrature (resolving sin(basis pi x / l)^2 with ~12 points per half wave).
+    quadrature (16 points per panel, ~2 waves of sin(basis pi x / l)^2 per panel).
 
     Returns
     -------
@@ -266,8 +266,8 @@ def galerkin_matrices(problem: PerturbationProblem, basis: int):
     """
     ref = problem.reference
     length = ref.length
-    panels = max(16, basis)
-    u, w = _gauss_legendre(20, panels)
+    panels = basis // 2 + 4                      # ~2 waves of sin(m pi x/l)^2 per panel
+    u, w = _gauss_legendre(16, panels)
     x = u * length
     weights = w * length
     m = np.arange(1, basis + 1)
