@@ -601,6 +601,7 @@ def simulate_uniform(
     samples: int | None = None,
     output_dir=None,
     dim: int | None = None,
+    newton_tolerance: float = 1e-6,
 ) -> ExudynTransient:
     """Release a ``uniform`` line from a(sin pi s/L) at rest and integrate in time.
 
@@ -617,8 +618,8 @@ def simulate_uniform(
     elements : int, optional
         Default ``case.exudyn.elements``.
     step_size : float [s], optional
-        Default ``case.exudyn.step_size`` or, if None, 1/200 of the period of
-        the line at rest.
+        Default ``case.exudyn.step_size`` or, if None, 1/400 of the period of
+        the line at rest (period error of the trapezoidal rule (w h)^2/12 = 2e-5).
     convention : {"galerkin", "contract"}
         ``galerkin`` (default): the line of the Galerkin model (no stretch).
     samples : int, optional
@@ -628,6 +629,10 @@ def simulate_uniform(
         Where Exudyn may write its solver information file (nothing by default).
     dim : {2, 3}, optional
         3 for out-of-plane motion (no fluid).
+    newton_tolerance : float [-]
+        Relative Newton tolerance; Exudyn's default 1e-8 stalls on round-off
+        (relative error ~1e-8) when the ends are free (dead loads, axial
+        rigid-body motion).
 
     Returns
     -------
@@ -650,7 +655,7 @@ def simulate_uniform(
     rho = case.tether.mass_per_length + (case.fluid.mass_per_length if case.fluid else 0.0)
     omega_rest = math.pi / case.tether.length * math.sqrt(case.tension.value / rho)
     if step_size is None:
-        step_size = case.exudyn.step_size or (2.0 * math.pi / omega_rest) / 200.0
+        step_size = case.exudyn.step_size or (2.0 * math.pi / omega_rest) / 400.0
     per_sample = max(1, math.ceil(duration / step_size / (samples - 1)))
     n_steps = per_sample * (samples - 1)
     step_size = duration / n_steps
@@ -666,11 +671,17 @@ def simulate_uniform(
     ss.timeIntegration.endTime = duration
     ss.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
     ss.timeIntegration.newton.useModifiedNewton = True
+    # fixed steps: a Newton failure must raise, not crawl on with tiny steps
+    ss.timeIntegration.adaptiveStep = False
+    ss.timeIntegration.newton.relativeTolerance = newton_tolerance
     ss.solution.sensors.writePeriod = step_size
     start = time.perf_counter()
     with _quiet():
         model.mbs.Assemble()
-        ok = model.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        try:
+            ok = model.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        except exu.SolverError:
+            ok = False
     wall = time.perf_counter() - start
     if not ok:
         raise ConvergenceError(f"Exudyn time integration failed (h = {step_size:g} s, "
@@ -684,3 +695,110 @@ def simulate_uniform(
     midspan = data[rows, 2]
     midspan_out = data[rows, 3] if dim == 3 else np.zeros(samples)
     return ExudynTransient(t_grid, midspan, midspan_out, step_size, elements, wall)
+
+
+# ---------------------------------------------------------------------------
+# Signal metrics of the transient cross-checks
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SignalFit:
+    """Frequency and growth rate fitted to a history.
+
+    Parameters
+    ----------
+    omega : float [rad/s]
+        Least-squares frequency of x(t) = exp(sigma t) (A cos wt + B sin wt).
+    growth_rate : float [1/s]
+        sigma.
+    residual : float [-]
+        RMS residual of the fit over RMS of the signal.
+    """
+
+    omega: float
+    growth_rate: float
+    residual: float
+
+
+def fit_damped_sine(t: np.ndarray, x: np.ndarray, omega_guess: float) -> SignalFit:
+    """Fit x(t) ~ exp(sigma t) (A cos wt + B sin wt) by variable projection.
+
+    A and B enter linearly (solved exactly for each (w, sigma)); w and sigma
+    by ``scipy.optimize.least_squares`` from ``omega_guess`` and sigma = 0.
+
+    Parameters
+    ----------
+    t : ndarray [s]
+    x : ndarray [m]
+    omega_guess : float [rad/s]
+
+    Returns
+    -------
+    SignalFit
+    """
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, float)
+    x = np.asarray(x, float)
+    scale = np.sqrt(np.mean(x**2))
+
+    def residual(p):
+        w, sig = p
+        env = np.exp(sig * (t - t[0]))
+        basis = np.column_stack([env * np.cos(w * t), env * np.sin(w * t)])
+        coef, *_ = np.linalg.lstsq(basis, x, rcond=None)
+        return (basis @ coef - x) / scale
+
+    # coarse scan around the guess (the cost is multimodal in w)
+    ws = omega_guess * np.linspace(0.9, 1.1, 201)
+    w0 = ws[np.argmin([np.sum(residual((w, 0.0)) ** 2) for w in ws])]
+    sol = least_squares(residual, x0=[w0, 0.0], x_scale=[omega_guess * 1e-3, 1e-4],
+                        xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    return SignalFit(float(sol.x[0]), float(sol.x[1]),
+                     float(np.sqrt(np.mean(sol.fun**2))))
+
+
+def windowed_growth_rate(t: np.ndarray, x: np.ndarray, window: float,
+                         start: float | None = None) -> float:
+    """Growth rate [1/s] of the RMS of x over consecutive windows.
+
+    log RMS(x) over windows of length ``window`` (e.g. a few pulsation
+    periods, so the beating of modes averages out) fitted by a straight line
+    from ``start`` (default: after the first 15 % of the run).
+
+    Parameters
+    ----------
+    t : ndarray [s]
+    x : ndarray [m]
+    window : float [s]
+    start : float [s], optional
+
+    Returns
+    -------
+    float [1/s]
+    """
+    t = np.asarray(t, float)
+    x = np.asarray(x, float)
+    n_win = int((t[-1] - t[0]) // window)
+    if n_win < 4:
+        raise SolveError(f"growth-rate fit: {n_win} windows of {window:g} s in the run; need 4")
+    edges = t[0] + window * np.arange(n_win + 1)
+    centres, rms = [], []
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        sel = (t >= lo) & (t < hi)
+        centres.append(t[sel].mean())
+        rms.append(np.sqrt(np.mean(x[sel] ** 2)))
+    centres = np.array(centres)
+    start = t[0] + 0.15 * (t[-1] - t[0]) if start is None else start
+    sel = centres >= start
+    if sel.sum() < 3:
+        raise SolveError("growth-rate fit: fewer than 3 windows after the start")
+    return float(np.polyfit(centres[sel], np.log(np.array(rms)[sel]), 1)[0])
+
+
+def normalised_rms_difference(x: np.ndarray, reference: np.ndarray) -> float:
+    """RMS(x - reference) / RMS(reference) [-] over the whole history."""
+    x = np.asarray(x, float)
+    reference = np.asarray(reference, float)
+    return float(np.sqrt(np.mean((x - reference) ** 2) / np.mean(reference**2)))
