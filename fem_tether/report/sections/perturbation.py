@@ -117,10 +117,28 @@ def table1_reading(data: dict, swap_rows: bool, formula: str, printed: bool) -> 
     return np.array(out)
 
 
-def _gravity_case(big_l: float, mu: float, ea: float = EA_TABLE, modes: int = 5) -> Case:
+def table1_reading_eq20(data: dict, printed: bool, formula: str = "sqrt",
+                        upper_mass: float = M_2) -> np.ndarray:
+    """Eq. (20) with c = Omega^2 r_1^3/GM from the equilibrium eq. (16), rows swapped, as
+    the table's rows x columns [%] (c depends on l/r_1, M_T/M_1 and M_2/M_1 only)."""
+    out = []
+    for row in data["row"]:
+        big_l = {0.010: 0.015, 0.015: 0.010}.get(row["length_ratio"], row["length_ratio"])
+        values = []
+        for mu in data["mass_ratios"]:
+            case = _gravity_case(big_l, mu, upper_mass=upper_mass)
+            c = pt.gravity_gradient_rate_parameter(case.tether, case.tension)
+            form = pt.gravity_gradient_beta_printed if printed else pt.gravity_gradient_beta
+            values.append(float(pt.percent_change(form(row["n"], mu, big_l, c), formula)))
+        out.append(values)
+    return np.array(out)
+
+
+def _gravity_case(big_l: float, mu: float, ea: float = EA_TABLE, modes: int = 5,
+                  upper_mass: float = M_2) -> Case:
     length = big_l * R_1
     tether = Tether(length=length, mass_per_length=mu * M_1 / length, axial_stiffness=ea)
-    model = GravityGradientTension(lower_mass=M_1, upper_mass=M_2, lower_radius=R_1)
+    model = GravityGradientTension(lower_mass=M_1, upper_mass=upper_mass, lower_radius=R_1)
     return Case(name=f"table1-{big_l}-{mu}", tether=tether, tension=model,
                 analyses=("modal",), solver=Solver(modes=modes))
 
@@ -269,7 +287,17 @@ def _table1(figure_dir: Path) -> tuple[list, list[Check]]:
                                                                            True),
         "eq. (21) printed, 100 b/2": table1_reading(data, True, "half", True),
         "eq. (21) printed, 100 b": table1_reading(data, True, "linear", True),
+        "eq. (20) printed, Omega from eq. (16) with M_2 = M_1, 100(sqrt(1+b)-1)":
+            table1_reading_eq20(data, True),
+        "eq. (20) printed, Omega from eq. (16), series": table1_reading_eq20(data, True,
+                                                                               "series3"),
+        "eq. (20) corrected, Omega from eq. (16), 100(sqrt(1+b)-1)":
+            table1_reading_eq20(data, False),
     }
+    m2_best = min(float(np.max(np.abs(table1_reading_eq20(data, printed_form, formula,
+                                                          ratio * M_1) - printed)))
+                  for ratio in (1e-3, 1e-1, 1.0, 10.0, 1e3, 1e6)
+                  for printed_form in (True, False) for formula in ("sqrt", "series3"))
     reading_rows = tuple((label, f"{np.max(np.abs(v - printed)):.4f}")
                          for label, v in readings.items())
     best = readings["eq. (21) printed, 100(b/2 - b^2/8 + b^3/16), rows 0.010/0.015 swapped"]
@@ -325,7 +353,10 @@ def _table1(figure_dir: Path) -> tuple[list, list[Check]]:
             "`validation/paper/table1.toml`, is reproduced to every printed digit "
             f"(max residual {residual:.4f} percentage points, half a unit of the last digit "
             "is 0.0005) by exactly one reading: **eq. (21) as printed** (i.e. "
-            "Omega^2 r_1^3/GM taken as 0, so no Omega, M_2 or r_1 enters), the percent "
+            "Omega^2 r_1^3/GM taken as 0, so no Omega, M_2 or r_1 enters; with Omega from the "
+            "equilibrium eq. (16), which depends on r_1 only through l/r_1, no M_2 from "
+            f"1e-3 to 1e6 M_1 comes within {m2_best:.1f} percentage points with eq. (20) "
+            "printed or corrected), the percent "
             "change computed as **100 (b/2 - b^2/8 + b^3/16)** (the binomial series of "
             "100 (sqrt(1+b) - 1) cut after three terms), and **the rows labelled "
             "l/r_1 = 0.010 and 0.015 swapped** (the n = 5 minus n = 1 differences, "

@@ -1,0 +1,50 @@
+"""The report's Section II: built in-process from the physics functions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from fem_tether.report.blocks import Figure, Section, Table
+from fem_tether.report.sections import perturbation as section
+
+
+def test_table1_readings_and_gravity_point():
+    data = section._table1_data()
+    printed = np.array([row["values"] for row in data["row"]])
+    best = section.table1_reading(data, True, "series3", True)
+    assert np.max(np.abs(best - printed)) <= 0.5 * data["precision"] + 1e-9
+    # Omega from the equilibrium (eq. 16) cannot reproduce the table with eq. (20)
+    eq20 = section.table1_reading_eq20(data, printed=True)
+    assert np.max(np.abs(eq20 - printed)) > 1.0
+    point = section.gravity_point(0.010, 0.8)
+    for plane in ("in_plane", "out_of_plane"):
+        # second order vs FEM (stretched, EA = 1e7 N): within 0.05 percentage points
+        assert_allclose(point.second[plane], point.fem[plane], rtol=0, atol=0.05)
+        # the consistent Ritz solution is the inextensible counterpart of the FEM
+        assert_allclose(point.consistent_exact[plane], point.fem[plane], rtol=0, atol=0.05)
+    assert point.gravity_effect("in_plane")[0] > 1.0          # mode 1: > 1 percentage point
+    assert abs(point.gravity_effect("in_plane")[4]) < 0.2
+
+
+@pytest.mark.slow
+def test_section_builds_with_figures(tmp_path):
+    result = section.build([], tmp_path)
+    assert isinstance(result, Section)
+    figures, tables = [], []
+
+    def walk(block):
+        if isinstance(block, Section):
+            for b in block.blocks:
+                walk(b)
+        elif isinstance(block, Figure):
+            figures.append(block)
+        elif isinstance(block, Table):
+            tables.append(block)
+
+    walk(result)
+    assert len(figures) >= 7
+    assert all(f.path.is_file() and f.path.stat().st_size > 10_000 for f in figures)
+    assert any(len(t.rows) == 18 for t in tables)           # Table 1 three ways
+    assert all(c.passed for c in result.checks if c.kind == "verification")
