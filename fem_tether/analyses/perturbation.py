@@ -9,7 +9,10 @@ For a rotating (eq. 13) or gravity-gradient (eq. 17) case, per plane:
 - ``perturbation_paper``: first order of the paper's eq. (1) as written (q = -Omega^2
   in plane, 0 out of plane), i.e. without the gravity stiffness (gravity gradient only).
 
-All use the paper's inextensible tension (EA -> inf). Checks:
+All use the paper's inextensible tension (EA -> inf). Where the reference string of
+eq. (7) is unstable (in plane, omega*_n^2 <= 0 when M_T/M_E >= n^2 pi^2) or an order
+predicts omega^2 < 0, that entry is left out of the plane (the method does not apply),
+with no checks. Checks:
 
 - ``verification``: each closed form (eqs. 14, 15, 20, 22, corrected) against the
   quadrature of its defining integrals, to 1e-10;
@@ -169,7 +172,8 @@ def _fem_checks(case: Case, plane: str, sol: pt.PerturbationSolution, fem_omega:
     checks = []
     first, second = sol.omega_first, sol.omega_second
     for i, k in enumerate(sol.modes):
-        if i >= len(fem_omega) or not np.isfinite(first[i]) or fem_omega[i] == 0.0:
+        if (i >= len(fem_omega) or not np.isfinite(first[i]) or not np.isfinite(second[i])
+                or fem_omega[i] == 0.0 or sol.omega_reference_squared[i] <= 0.0):
             continue
         size_first = abs(second[i] - first[i]) / first[i]
         size_second = size_first * max(max_delta, 1e-3)
@@ -241,11 +245,15 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
         fem_omega, fem_s, fem_shapes = _fem_modes(previous, plane)
         planes[plane] = PlanePerturbation(plane, consistent, paper, x, shapes,
                                           fem_omega, fem_s, fem_shapes)
-        entry = {"perturbation": _fragment(consistent, False),
-                 "perturbation_2nd": _fragment(consistent, True)}
-        if isinstance(model, GravityGradientTension):
-            entry["perturbation_paper"] = _fragment(paper, False)
-        results["modal"][plane] = entry
+        entry = {}
+        if np.all(consistent.omega_reference_squared > 0.0):
+            entry = {key: _fragment(sol, second) for key, sol, second in (
+                ("perturbation", consistent, False), ("perturbation_2nd", consistent, True),
+                ("perturbation_paper", paper, False))
+                if (key != "perturbation_paper" or paper is not consistent)}
+            entry = {k: v for k, v in entry.items() if np.all(np.isfinite(v["omega"]))}
+        if entry:
+            results["modal"][plane] = entry
         if isinstance(model, RotatingTension) or plane == "out_of_plane":
             checks += _closed_form_checks(case, plane, consistent, rate)
     for plane, data in planes.items():
