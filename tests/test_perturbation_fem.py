@@ -147,3 +147,13 @@ def test_ritz_sine_basis_matches_continuum_solver(plane):
     assert errors[1] < 3e-8
     rate = np.log(errors[0] / errors[1]) / np.log(2.0)
     assert 2.5 < rate < 3.5, f"observed rate {rate:.2f}"
+
+
+def test_unstable_reference_is_left_out_not_nan():
+    """M_T/M_E = 25 > pi^2: in plane omega_1*^2 of eq. (7) < 0, the theory does not apply."""
+    case = _case(25.0, ea=1e9, modes=4)
+    out = analysis.run(case, {})
+    assert "in_plane" not in out.results["modal"]
+    entry = out.results["modal"]["out_of_plane"]["perturbation"]["omega"]
+    assert len(entry) == 4 and np.all(np.isfinite(entry))
+    assert not [c for c in out.checks if "fem_vs" in c.name]
