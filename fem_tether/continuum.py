@@ -258,6 +258,11 @@ def continuum_modes(tether: Tether, tension_model: TensionModel, plane: str, n_m
     def q_of_s(s):
         return transverse_stiffness(tension_model, eq.rate, eq.position_at(s)).for_plane(plane)
 
+    # the first string eigenvalue scale: a floor of "largest reported omega^2" for
+    # the agreement and rigid-mode tests when only rigid modes are asked for
+    p_mean = float(np.mean(eq.tension / (1.0 + eq.tension / tether.axial_stiffness)))
+    natural = (np.pi / tether.length) ** 2 * p_mean / tether.mass_per_length
+
     if degree is not None:
         omega_squared, coefficients = _solve_degree(tether, eq, q_of_s, ends, n_modes, degree)
     else:
@@ -269,9 +274,13 @@ def continuum_modes(tether: Tether, tension_model: TensionModel, plane: str, n_m
             omega_squared, coefficients = _solve_degree(tether, eq, q_of_s, ends, n_modes,
                                                         finer)
             degree = finer
-            scale = np.max(np.abs(omega_squared))
+            scale = max(float(np.max(np.abs(omega_squared))), natural)
+            # rigid modes (omega^2 ~ 0 at both degrees) are settled by definition
+            flexible = (np.abs(omega_squared) >= _RIGID * scale) | (
+                np.abs(previous) >= _RIGID * scale)
             change = float(np.max(np.abs(omega_squared - previous)
-                                  / np.maximum(np.abs(omega_squared), 1e-4 * scale)))
+                                  / np.maximum(np.abs(omega_squared), 1e-4 * scale),
+                                  where=flexible, initial=0.0))
             if change <= _AGREEMENT:
                 break
             if change < _ROUND_OFF and change > 0.5 * last_change:
@@ -281,7 +290,7 @@ def continuum_modes(tether: Tether, tension_model: TensionModel, plane: str, n_m
                     f"continuum modes not converged at degree {degree}: largest relative "
                     f"change {change:.3g} between the last two degrees")
             previous, last_change = omega_squared, change
-    scale = np.max(np.abs(omega_squared))
+    scale = max(float(np.max(np.abs(omega_squared))), natural)
     rigid = np.abs(omega_squared) < _RIGID * scale
     if np.any(omega_squared[~rigid] < 0.0):
         raise SolveError(

@@ -199,6 +199,14 @@ def test_spectral_convergence(model):
     assert np.max(_relative(adaptive, converged)) < 1e-12
 
 
+def test_single_rigid_mode_is_zero():
+    """Only the rigid swing asked for: still listed as exactly 0."""
+    tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=1.0e6)
+    modes = continuum_modes(tether, RotatingTension(0.2, 5.0, "free"), "in_plane", 1)
+    assert modes.omega.tolist() == [0.0]
+    assert abs(modes.omega_squared[0]) < 1e-12 * 0.2**2
+
+
 # --------------------------------------------------------------------------- errors
 def test_slack_tether_propagates():
     tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=1.0e6)
