@@ -19,7 +19,7 @@ from matplotlib.colors import LogNorm  # noqa: E402
 
 from fem_tether import perturbation as pt  # noqa: E402
 from fem_tether.analysis import AnalysisOutput  # noqa: E402
-from fem_tether.model import Case  # noqa: E402
+from fem_tether.model import Case, GravityGradientTension  # noqa: E402
 
 #: Modes drawn in the shape comparison (the paper's Figs. 2-4).
 SHAPES_SHOWN = 3
@@ -33,7 +33,8 @@ def _save(fig, path: Path) -> Path:
 
 
 def draw_shape_comparison(ax, n: int, x, sine, first, exact_s=None, exact=None,
-                          exact_label: str = "FEM") -> None:
+                          exact_label: str = "FEM",
+                          ends: str = "spin centre x = 0, tip x = l") -> None:
     """One mode: unperturbed sine, first-order shape and an exact shape, nodes marked."""
     length = x[-1]
     ax.plot(x / length, sine, ":", color="0.4", label="unperturbed sin(n pi x/l)")
@@ -46,7 +47,7 @@ def draw_shape_comparison(ax, n: int, x, sine, first, exact_s=None, exact=None,
         ax.axvline(node, color="0.4", linewidth=0.8, linestyle=":")
     ax.axhline(0.0, color="0.7", linewidth=0.6)
     ax.set_xlim(0.0, 1.0)
-    ax.set_xlabel("x / l [-]  (root x = 0, tip x = l)")
+    ax.set_xlabel(f"x / l [-]  ({ends})")
     ax.set_ylabel(f"mode {n}: w / max|w| [-]")
     ax.grid(True, alpha=0.3)
 
@@ -55,12 +56,15 @@ def shape_comparison(case: Case, output: AnalysisOutput, directory: Path, plane:
     """``perturbation_shapes_<plane>.png``: modes 1-3 (the paper's Figs. 2-4)."""
     data = output.data.planes[plane]
     count = min(SHAPES_SHOWN, len(data.consistent.modes))
+    ends = ("M_1 at x = 0, M_2 at x = l" if isinstance(case.tension, GravityGradientTension)
+            else "spin centre x = 0, tip x = l")
     fig, axes = plt.subplots(count, 1, figsize=(6.5, 2.6 * count), squeeze=False)
     for i in range(count):
         n = i + 1
         sine = pt.normalise_shape(data.s, np.sin(n * np.pi * data.s / data.s[-1]))
         fem = None if data.fem_shapes is None else data.fem_shapes[i]
-        draw_shape_comparison(axes[i, 0], n, data.s, sine, data.shapes[i], data.fem_s, fem)
+        draw_shape_comparison(axes[i, 0], n, data.s, sine, data.shapes[i], data.fem_s, fem,
+                              ends=ends)
     axes[0, 0].set_title(f"{case.name}: {plane.replace('_', '-')} mode shapes, "
                          f"mass ratio {output.data.mass_ratio:.3g}")
     axes[0, 0].legend(fontsize=7, loc="lower left")
