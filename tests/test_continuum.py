@@ -82,6 +82,14 @@ def test_uniform_free_end_masses(end_mass, plane):
     assert modes.omega[0] == 0.0                 # the rigid translation
     assert_allclose(modes.shapes[0], 1.0, rtol=1e-10)
     assert np.all(_relative(modes.omega, reference) < 1e-12), _relative(modes.omega, reference)
+    # shapes: cos / sin(beta (s - L/2)), beta = omega sqrt(rho/p), alternating families
+    p = 80.0 / (1.0 + 80.0 / 2.0e4)
+    y = modes.s - 50.0
+    for n in range(2, 8):
+        beta = reference[n - 1] * np.sqrt(0.5 / p)
+        w = np.sin(beta * y) if n % 2 == 0 else np.cos(beta * y)
+        w *= np.sign(np.gradient(w, modes.s)[0]) / np.max(np.abs(w))
+        assert_allclose(modes.shapes[n - 1], w, atol=1e-10)
 
 
 @pytest.mark.parametrize("end_mass", [0.0, 5.0, 50.0])
