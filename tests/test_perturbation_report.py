@@ -48,3 +48,18 @@ def test_section_builds_with_figures(tmp_path):
     assert all(f.path.is_file() and f.path.stat().st_size > 10_000 for f in figures)
     assert any(len(t.rows) == 18 for t in tables)           # Table 1 three ways
     assert all(c.passed for c in result.checks if c.kind == "verification")
+
+
+def test_case_figures_written(tmp_path):
+    from fem_tether.analyses import perturbation as analysis
+    from fem_tether.model import Case, RotatingTension, Solver, Tether
+    from fem_tether.plots import perturbation as plots
+
+    tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=1e9)
+    case = Case(name="fig", tether=tether, tension=RotatingTension(0.2, 50.0),
+                analyses=("perturbation",), solver=Solver(modes=3))
+    out = analysis.run(case, {})
+    paths = plots.write_figures(case, out, tmp_path)
+    assert sorted(p.name for p in paths) == ["perturbation_shapes_in_plane.png",
+                                             "perturbation_shapes_out_of_plane.png"]
+    assert all(p.stat().st_size > 10_000 for p in paths)

@@ -144,8 +144,8 @@ def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
     f_1 = float(inextensible_tension(tether, model, np.array([0.0]), rate=rate)[0])
     m = np.arange(1, cubic.amplitude.shape[1] + 1)
     worst = 0.0
-    # the cubic problem is dimensionless (T_0 = 1): rescale its delta to F_1 units by
-    # building a_m from I with the case's F_1 expressed through c (eq. 18)
+    # a_m depends on delta only (not on T_0, rho_0), so the dimensionless cubic problem's
+    # a_m are compared with eq. (22) evaluated with the case's F_1 (eq. 18) and Omega
     for i, k in enumerate(n):
         other = m != k
         integral = pt.gravity_gradient_amplitude_integral(
