@@ -255,3 +255,28 @@ def end_mass_string_omega(n_modes, length, tension, mass_per_length, end_mass,
             roots.append(brentq(f, a, b, xtol=1e-15 * b, rtol=4 * np.finfo(float).eps))
     k = np.array(roots[:n_modes])
     return k * np.sqrt(p / mass_per_length)
+
+
+def pinned_beam_string_omega(n, length, tension, mass_per_length, bending_stiffness,
+                             axial_stiffness=np.inf):
+    """Tensioned beam with pinned (w = w'' = 0) ends: sine modes are exact.
+
+    rho w_tt = p w_ss - EI w_ssss with p = T / (1 + T/EA) (stretched, material
+    coordinate, per unstretched length): omega_n^2 = (p k^2 + EI k^4) / rho, k = n pi / L.
+
+    Parameters
+    ----------
+    n : int or array of int
+    length : float [m]
+    tension : float [N]
+    mass_per_length : float [kg/m]
+    bending_stiffness : float [N m^2]
+    axial_stiffness : float [N]
+
+    Returns
+    -------
+    omega : float or ndarray [rad/s]
+    """
+    k = np.asarray(n, dtype=float) * np.pi / length
+    p = tension / (1.0 + tension / axial_stiffness)
+    return np.sqrt((p * k**2 + bending_stiffness * k**4) / mass_per_length)

@@ -11,7 +11,7 @@ from numpy.testing import assert_allclose
 from fem_tether.analyses import modal
 from fem_tether.cases import load_case
 from fem_tether.errors import SolveError
-from fem_tether.model import Case, Fluid, Tether, UniformTension
+from fem_tether.model import Case, Fluid, RotatingTension, Tether, UniformTension
 from fem_tether.plots.modal import write_figures
 from fem_tether.resources import bundled_case_paths
 
@@ -77,3 +77,19 @@ def test_figures_written(tmp_path):
                                        "modes_out_of_plane.png"]
     for p in paths:
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bending_cases_verified_where_a_closed_form_exists():
+    beam = Case(name="beam", tether=Tether(100.0, 0.5, 1e6, bending_stiffness=50.0),
+                tension=UniformTension(100.0))
+    out = modal.run(beam, {})
+    names = [c.name for c in out.checks]
+    assert "modal.out_of_plane.fem.omega_6.vs_exact" in names
+    assert all(c.passed for c in out.checks)
+    rotating = Case(name="stiff", tether=Tether(100.0, 0.5, 1e6, bending_stiffness=50.0),
+                    tension=RotatingTension(0.2, 50.0))
+    out = modal.run(rotating, {})
+    # no independent bending solution: only the equilibrium is verified
+    assert not any(".fem.omega_" in c.name for c in out.checks)
+    assert all(c.passed for c in out.checks)
+    assert len(out.results["modal"]["in_plane"]["fem_coriolis"]["omega"]) == 6

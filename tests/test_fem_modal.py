@@ -208,10 +208,47 @@ def test_fluid_beyond_divergence_speed_is_a_solve_error():
         solve_modal(case)
 
 
-def test_bending_stiffness_is_refused_clearly():
-    case = _case(Tether(100.0, 0.5, 1e6, bending_stiffness=1.0), UniformTension(100.0))
-    with pytest.raises(SolveError, match="EI"):
-        solve_modal(case)
+@pytest.mark.parametrize("bending", [1e-3, 10.0, 1e4])
+def test_bending_pinned_beam_string_exact(bending):
+    case = _case(Tether(100.0, 0.5, 1e6, bending_stiffness=bending), UniformTension(100.0))
+    solution = solve_modal(case)
+    reference = exact.pinned_beam_string_omega(np.arange(1, 7), 100.0, 100.0, 0.5, bending,
+                                               1e6)
+    for plane in PLANES:
+        assert_allclose(getattr(solution, plane).omega, reference, rtol=1e-8, atol=0)
+    # bending really enters (at EI = 1e4 N m^2 the first mode is ~6 % stiffer)
+    if bending == 1e4:
+        string = exact.taut_string_omega(1, 100.0, 100.0, 0.5, 1e6)
+        assert solution.in_plane.omega[0] / string - 1 > 0.01
+
+
+@pytest.mark.parametrize("order", [3, 4])
+def test_bending_convergence_order(order):
+    """Bending-dominated (EI k^2 >> T): C1 elements of degree q = p + 1 have eigenvalue
+    errors ~ h^(2 (q - 1)) = h^(2p) for the fourth-order problem."""
+    case = _case(Tether(100.0, 0.5, 1e6, bending_stiffness=1e6), UniformTension(100.0),
+                 solver=Solver(modes=3))
+    reference = exact.pinned_beam_string_omega(3, 100.0, 100.0, 0.5, 1e6, 1e6)
+    elements = np.array([4, 6, 8, 12])
+    errors = [abs(solve_modal(case, elements=int(n), order=order).in_plane.omega[2]
+                  / reference - 1) for n in elements]
+    assert min(errors) > 1e-11
+    rate = np.polyfit(np.log(100.0 / elements), np.log(errors), 1)[0]
+    assert abs(rate - 2 * order) < 0.3, f"observed order {rate:.3f}, expected {2 * order}"
+
+
+def test_small_bending_approaches_the_cable_continuum():
+    """EI -> 0 with moment-free ends: the cable frequencies (rotating, both planes)."""
+    tension = RotatingTension(spin_rate=0.2, end_mass=50.0)
+    base = Tether(100.0, 0.5, 1.0e6)
+    solution = solve_modal(_case(Tether(100.0, 0.5, 1.0e6, bending_stiffness=1e-4), tension))
+    for plane in PLANES:
+        cable = continuum_modes(base, tension, plane, 6).omega
+        shift = getattr(solution, plane).omega / cable - 1
+        assert np.all(shift > 0.0)  # bending stiffens
+        assert np.all(shift < 1e-7)
+    assert_allclose(solution.in_plane_coriolis, solve_modal(ROTATING).in_plane_coriolis,
+                    rtol=1e-6)
 
 
 def test_shapes_normalisation_convention():

@@ -8,10 +8,12 @@ Verification checks (default relative tolerance 1e-7, overridable by
 
 - ``modal.<plane>.fem.omega_<n>.vs_exact``: closed forms where they are exact for the
   stretched model: taut string (uniform, fixed), string with flow (uniform + fluid,
-  T -> p = T/(1 + T/EA)), end-mass string (uniform, free);
+  T -> p = T/(1 + T/EA)), end-mass string (uniform, free), pinned tensioned beam
+  (uniform, fixed, EI > 0, no fluid);
 - ``modal.<plane>.fem.omega_<n>.vs_continuum``: rotating and gravity-gradient cases
   against the independent spectral solution of (p w')' + rho (omega^2 - q) w = 0
-  (``fem_tether.continuum``);
+  (``fem_tether.continuum``; EI = 0 only: with EI > 0 and no closed form there is no
+  frequency verification);
 - ``modal.equilibrium.root_tension.vs_integrated`` / ``tip_tension.vs_integrated``:
   the FEM statics against the integrated body force (``fem_tether.tension``);
 - ``modal.equilibrium.tip_holding_force``: the transverse force that held the tip in
@@ -50,10 +52,17 @@ def _exact_omega(case: Case, plane: str, n_modes: int) -> np.ndarray | None:
     if not isinstance(model, UniformTension):
         return None
     n = np.arange(1, n_modes + 1)
-    if case.fluid is not None:
+    if case.fluid is not None and tether.bending_stiffness == 0.0:
         return exact.fluid_string_omega(n, tether.length, model.value, tether.mass_per_length,
                                         case.fluid.mass_per_length, case.fluid.velocity,
                                         axial_stiffness=tether.axial_stiffness)
+    if tether.bending_stiffness > 0.0:
+        if model.boundary == "fixed" and case.fluid is None:
+            return exact.pinned_beam_string_omega(n, tether.length, model.value,
+                                                  tether.mass_per_length,
+                                                  tether.bending_stiffness,
+                                                  tether.axial_stiffness)
+        return None
     if model.boundary == "fixed":
         return exact.taut_string_omega(n, tether.length, model.value, tether.mass_per_length,
                                        tether.axial_stiffness)
@@ -70,7 +79,7 @@ def _frequency_checks(case: Case, solution: ModalSolution) -> list[Check]:
         omega = getattr(solution, plane).omega
         reference = _exact_omega(case, plane, omega.size)
         label = "vs_exact"
-        if reference is None:
+        if reference is None and case.tether.bending_stiffness == 0.0:
             from fem_tether.continuum import continuum_modes
 
             try:

@@ -8,9 +8,10 @@
 3. Linearise: material + geometric stiffness + load stiffness (the gradient of the
    body force, so centrifugal softening and gravity stiffness come from the field).
 4. Per plane (in-plane transverse n, out-of-plane transverse b) a generalized symmetric
-   eigenproblem; for rotating and orbiting cases also the in-plane Coriolis-coupled
-   quadratic eigenproblem (transverse + axial DOFs) in state space; with a fluid the
-   gyroscopic problem of the moving fluid mass.
+   eigenproblem (with EI > 0 on C1 Hermite elements, ``fem_tether.fem.bending``, fed
+   with the statics' tension and body-force gradient); for rotating and orbiting cases
+   also the in-plane Coriolis-coupled quadratic eigenproblem (transverse + axial DOFs)
+   in state space; with a fluid the gyroscopic problem of the moving fluid mass.
 
 Fluid model (``case.fluid``): rho_F is per unstretched length and the fluid moves at
 speed c along the material coordinate (ds/dt = c for a fluid particle), so its
@@ -29,6 +30,8 @@ import numpy as np
 import scipy.linalg
 
 from fem_tether.errors import SlackTetherError, SolveError
+from fem_tether.fem.basis import lagrange_basis
+from fem_tether.fem.bending import HermiteMesh, beam_matrices
 from fem_tether.fem.bodyforce import CentrifugalField, NoBodyForce, OrbitalField
 from fem_tether.fem.eigen import (
     Eigenpairs,
@@ -298,18 +301,18 @@ def _real_shapes(vectors: np.ndarray) -> np.ndarray:
     return np.real(vectors * (np.abs(phase) / phase)[None, :])
 
 
-def _plane_modes(eig: Eigenpairs, free: np.ndarray, n_nodes: int, values: np.ndarray,
+def _plane_modes(eig: Eigenpairs, free: np.ndarray, values: np.ndarray,
                  slopes0: np.ndarray, stations: np.ndarray) -> PlaneModes:
     vectors = eig.vectors
     if np.iscomplexobj(vectors):
         vectors = _real_shapes(vectors)
-    nodal = np.zeros((n_nodes, vectors.shape[1]))
+    nodal = np.zeros((free.size, vectors.shape[1]))
     nodal[free] = vectors
     return PlaneModes(np.asarray(eig.omega, dtype=float), stations,
                       _normalise(nodal, values, slopes0))
 
 
-def _fluid_terms(case: Case, mesh: Mesh, mass: np.ndarray):
+def _fluid_terms(case: Case, block: _Block):
     fluid = case.fluid
     rho_f, c = float(fluid.mass_per_length), float(fluid.velocity)
     model = case.tension
@@ -323,9 +326,9 @@ def _fluid_terms(case: Case, mesh: Mesh, mass: np.ndarray):
             f"fluid speed c0 = {c:.6g} m/s is at or beyond the divergence speed "
             f"sqrt(p/rho_F) = {np.sqrt(p / rho_f):.6g} m/s (p = T/(1 + T/EA) = {p:.6g} N, "
             f"rho_F = {rho_f:.6g} kg/m): the straight line buckles, no oscillation")
-    fluid_mass = rho_f * scalar_matrix(mesh, "mass")
-    centrifugal = rho_f * c**2 * scalar_matrix(mesh, "stiffness")
-    coriolis = 2.0 * rho_f * c * scalar_matrix(mesh, "convection")
+    fluid_mass = rho_f * block.scalar_mass
+    centrifugal = rho_f * c**2 * block.slope_matrix
+    coriolis = 2.0 * rho_f * c * block.convection
     return fluid_mass, centrifugal, coriolis
 
 
@@ -336,26 +339,121 @@ def _point_mass_matrix(n_nodes: int, point_masses: tuple) -> np.ndarray:
     return extra
 
 
+@dataclass(frozen=True)
+class _Block:
+    """One plane's transverse eigenproblem before the supports are applied."""
+
+    stiffness: np.ndarray
+    mass: np.ndarray
+    free: np.ndarray
+    values: np.ndarray  # DOFs -> w at the stations
+    slopes0: np.ndarray  # DOFs -> w'(0)
+    #: mass coupling with the axial (Lagrange) DOFs, (n_nodes, n_dofs), for Coriolis
+    cross_mass: np.ndarray
+    #: stiffness coupling with the axial DOFs (the tangent's, round-off on a straight line)
+    cross_stiffness: np.ndarray
+    #: int N_a' N_b', int N_a N_b' and int N_a N_b (fluid terms)
+    slope_matrix: np.ndarray
+    convection: np.ndarray
+    scalar_mass: np.ndarray
+
+
+def _lagrange_blocks(setup: _Setup, mesh: Mesh, tangent: np.ndarray, mass: np.ndarray,
+                     stations: np.ndarray) -> dict:
+    values = mesh.interpolation(stations)
+    slopes0 = mesh.interpolation(np.array([0.0]), derivative=True)[0]
+    slope_matrix = scalar_matrix(mesh, "stiffness")
+    convection = scalar_matrix(mesh, "convection")
+    scalar_mass = scalar_matrix(mesh, "mass")
+    return {name: _Block(tangent[:, c, :, c], mass, setup.eigen_free[:, c], values, slopes0,
+                         mass, tangent[:, AXIAL, :, c], slope_matrix, convection,
+                         scalar_mass)
+            for name, c in PLANES.items()}
+
+
+def _hermite_blocks(case: Case, setup: _Setup, statics: StaticSolution, mesh: Mesh,
+                    stations: np.ndarray) -> dict:
+    """Transverse blocks with bending (EI > 0) on C1 elements of degree p + 1.
+
+    p = T/|x'| and the body-force gradient come from the cable FEM's statics at this
+    mesh's Gauss points; end masses add their mass and load stiffness at the end w DOF.
+    """
+    model = setup.model
+    beam = HermiteMesh(mesh.length, mesh.elements, max(mesh.order + 1, 3))
+    xi, weights, s = beam.quadrature()
+    points = s.ravel()
+    slopes = mesh.interpolation(points, derivative=True) @ statics.displacement
+    strain, stretch = strain_of(model.axis, slopes)
+    tension = (model.axial_stiffness * strain / stretch).reshape(s.shape)
+    position = (model.reference_positions(points)
+                + mesh.interpolation(points) @ statics.displacement)
+    gradient = model.frame.T @ model.field.gradient(position) @ model.frame
+    rho = case.tether.mass_per_length
+    ei = case.tether.bending_stiffness
+    # cross mass int rho N^Lagrange_i N^Hermite_j (same elements, same Gauss points)
+    lag_values, _ = lagrange_basis(mesh.reference.nodes, xi)
+    element_cross = rho * np.einsum("q,qa,qb->ab", weights, lag_values, beam.basis(xi))
+    cross = np.zeros((mesh.n_nodes, beam.n_dofs))
+    dofs = beam.element_dofs()
+    for e in range(mesh.elements):
+        cross[np.ix_(mesh.connectivity[e], dofs[e])] += element_cross
+    tip_dof = beam.value_dof(mesh.elements)
+    values = beam.interpolation(stations)
+    slopes0 = beam.interpolation(np.array([0.0]), derivative=1)[0]
+    ones = np.ones_like(tension)
+    slope_matrix = beam.weighted(1, 1, ones)
+    convection = beam.weighted(0, 1, ones)
+    scalar_mass = beam.weighted(0, 0, ones)
+    blocks = {}
+    for name, c in PLANES.items():
+        stiffness, mass = beam_matrices(beam, rho, ei, tension,
+                                        gradient[:, c, c].reshape(s.shape))
+        cross_c = cross.copy()
+        for node, point_mass in setup.point_masses:
+            dof = beam.value_dof(0 if node == 0 else mesh.elements)
+            x = model.reference_positions(mesh.nodes[[node]]) + statics.displacement[[node]]
+            g = model.frame.T @ model.field.gradient(x)[0] @ model.frame
+            mass[dof, dof] += point_mass
+            stiffness[dof, dof] -= point_mass * g[c, c]
+            cross_c[node, dof] += point_mass
+        free = np.ones(beam.n_dofs, dtype=bool)
+        free[0] = setup.eigen_free[0, c]
+        free[tip_dof] = setup.eigen_free[-1, c]
+        blocks[name] = _Block(stiffness, mass, free, values, slopes0, cross_c,
+                              np.zeros((mesh.n_nodes, beam.n_dofs)), slope_matrix,
+                              convection, scalar_mass)
+    return blocks
+
+
 def _coriolis_frequencies(setup: _Setup, tangent: np.ndarray, mass: np.ndarray,
-                          n_modes: int) -> np.ndarray:
-    """Low transverse frequencies of the in-plane problem with Coriolis 2 rho Omega."""
-    n = mass.shape[0]
-    k = np.block([[tangent[:, AXIAL, :, AXIAL], tangent[:, AXIAL, :, NORMAL]],
-                  [tangent[:, NORMAL, :, AXIAL], tangent[:, NORMAL, :, NORMAL]]])
-    zero = np.zeros((n, n))
-    m = np.block([[mass, zero], [zero, mass]])
-    g = 2.0 * setup.rate * np.block([[zero, -mass], [mass, zero]])
-    free = np.concatenate((setup.eigen_free[:, AXIAL], setup.eigen_free[:, NORMAL]))
-    sub = np.ix_(free, free)
+                          block: _Block, n_modes: int) -> np.ndarray:
+    """Low transverse frequencies of the in-plane problem with Coriolis 2 rho Omega.
+
+    Unknowns: the axial (Lagrange) DOFs and the in-plane transverse DOFs of ``block``;
+    the Coriolis force 2 rho Omega z x u_t couples them through the (cross) mass matrix.
+    """
+    free_a = setup.eigen_free[:, AXIAL]
+    free_n = block.free
+    k_aa = tangent[:, AXIAL, :, AXIAL][np.ix_(free_a, free_a)]
+    m_aa = mass[np.ix_(free_a, free_a)]
+    k_nn = block.stiffness[np.ix_(free_n, free_n)]
+    m_nn = block.mass[np.ix_(free_n, free_n)]
+    m_an = block.cross_mass[np.ix_(free_a, free_n)]
+    k_an = block.cross_stiffness[np.ix_(free_a, free_n)]
+    na, nn = m_aa.shape[0], m_nn.shape[0]
+    m = np.block([[m_aa, np.zeros((na, nn))], [np.zeros((nn, na)), m_nn]])
+    k = np.block([[k_aa, k_an], [k_an.T, k_nn]])
+    g = 2.0 * setup.rate * np.block([[np.zeros((na, na)), -m_an],
+                                     [m_an.T, np.zeros((nn, nn))]])
     what = "in-plane Coriolis eigenproblem"
-    fast = _coriolis_by_ordering(m[sub], g[sub], k[sub], setup, tangent, mass, n_modes, what)
+    fast = _coriolis_by_ordering(m, g, k, [(k_aa, m_aa), (k_nn, m_nn)], n_modes, what)
     if fast is not None:
         return clean_rigid(fast, what)
     count = n_modes + 4  # axial modes are usually far above: grow if needed
     while True:
-        eig = gyroscopic_modes(m[sub], g[sub], k[sub], what=what, count=count)
-        omega_squared = _transverse_only(eig, setup, m[sub])[:n_modes]
-        if omega_squared.size == n_modes or count >= m[sub].shape[0]:
+        eig = gyroscopic_modes(m, g, k, what=what, count=count)
+        omega_squared = _transverse_only(eig, na, m)[:n_modes]
+        if omega_squared.size == n_modes or count >= m.shape[0]:
             break
         count *= 2
     if omega_squared.size < n_modes:
@@ -364,30 +462,28 @@ def _coriolis_frequencies(setup: _Setup, tangent: np.ndarray, mass: np.ndarray,
     return clean_rigid(omega_squared, what)
 
 
-def _coriolis_by_ordering(m, g, k, setup: _Setup, tangent: np.ndarray, mass: np.ndarray,
-                          n_modes: int, what: str) -> np.ndarray | None:
+def _coriolis_by_ordering(m, g, k, uncoupled_blocks, n_modes: int,
+                          what: str) -> np.ndarray | None:
     """omega^2 of the transverse Coriolis modes without eigenvectors, or None.
 
     The coupled frequencies (values only, :func:`gyroscopic_frequencies`) are matched in
-    order with the union of the uncoupled transverse and axial frequencies; accepted only
-    when every coupled frequency lies within a quarter of the neighbouring gaps of its
-    uncoupled partner (Coriolis did not reorder the modes). Otherwise None: the caller
-    classifies by eigenvectors (kinetic-energy fraction).
+    order with the union of the uncoupled axial and transverse frequencies
+    (``uncoupled_blocks`` = [(K_aa, M_aa), (K_nn, M_nn)]); accepted only when every coupled
+    frequency lies within a quarter of the neighbouring gaps of its uncoupled partner
+    (Coriolis did not reorder the modes). Otherwise None: the caller classifies by
+    eigenvectors (kinetic-energy fraction).
     """
     labels, uncoupled = [], []
-    for component in (AXIAL, NORMAL):
-        free = setup.eigen_free[:, component]
-        sub = np.ix_(free, free)
-        size = int(np.count_nonzero(free))
-        values = scipy.linalg.eigh(tangent[:, component, :, component][sub], mass[sub],
-                                   eigvals_only=True,
+    for label, (kb, mb) in enumerate(uncoupled_blocks):
+        size = kb.shape[0]
+        values = scipy.linalg.eigh(kb, mb, eigvals_only=True,
                                    subset_by_index=[0, min(size, n_modes + 4) - 1])
         uncoupled.append(values)
-        labels.append(np.full(values.size, component))
+        labels.append(np.full(values.size, label))
     order = np.argsort(np.concatenate(uncoupled))
     union = np.sqrt(np.abs(np.concatenate(uncoupled)[order]))
     label = np.concatenate(labels)[order]
-    transverse = np.flatnonzero(label == NORMAL)
+    transverse = np.flatnonzero(label == 1)
     if transverse.size < n_modes:
         return None
     needed = transverse[n_modes - 1] + 1
@@ -402,9 +498,8 @@ def _coriolis_by_ordering(m, g, k, setup: _Setup, tangent: np.ndarray, mass: np.
     return omega[transverse[:n_modes]] ** 2
 
 
-def _transverse_only(eig: Eigenpairs, setup: _Setup, m_free: np.ndarray) -> np.ndarray:
+def _transverse_only(eig: Eigenpairs, n_axial: int, m_free: np.ndarray) -> np.ndarray:
     """omega^2 of the modes whose kinetic energy is mostly transverse."""
-    n_axial = int(np.count_nonzero(setup.eigen_free[:, AXIAL]))
     x = eig.vectors
     total = np.real(np.einsum("im,ij,jm->m", x.conj(), m_free, x))
     xt = x.copy()
@@ -439,14 +534,9 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     Raises
     ------
     SolveError
-        EI > 0 (not supported yet), divergence (fluid), an unstable equilibrium.
+        Divergence (fluid), an unstable equilibrium, a mesh too large.
     SlackTetherError, ConvergenceError
     """
-    if case.tether.bending_stiffness > 0.0:
-        raise SolveError(
-            f"bending stiffness EI = {case.tether.bending_stiffness:g} N m^2 > 0 is not "
-            f"supported by the cable FEM yet (Lagrange C0 elements); set "
-            f"tether.bending_stiffness = 0")
     n_modes = case.solver.modes if n_modes is None else int(n_modes)
     order = case.solver.order if order is None else order
     elements = case.solver.elements if elements is None else elements
@@ -475,28 +565,30 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     scale = np.sqrt(np.max(diagonal[:, AXIAL]) * np.max(diagonal[:, NORMAL:]))
     axial_coupling = float(np.max(np.abs(tangent[:, AXIAL, :, NORMAL:])) / scale)
 
-    values = mesh.interpolation(stations)
-    slopes0 = mesh.interpolation(np.array([0.0]), derivative=True)[0]
+    if case.tether.bending_stiffness > 0.0:
+        blocks = _hermite_blocks(case, setup, statics, mesh, stations)
+    else:
+        blocks = _lagrange_blocks(setup, mesh, tangent, mass, stations)
     planes = {}
-    for name, component in PLANES.items():
-        free = setup.eigen_free[:, component]
+    for name, block in blocks.items():
+        free = block.free
         sub = np.ix_(free, free)
-        stiffness = tangent[:, component, :, component]
         what = f"{name.replace('_', '-')} transverse eigenproblem"
         if case.fluid is not None:
-            fluid_mass, centrifugal, fluid_coriolis = _fluid_terms(case, mesh, mass)
-            eig = gyroscopic_modes((mass + fluid_mass)[sub], fluid_coriolis[sub],
-                                   (stiffness - centrifugal)[sub], what=what,
+            fluid_mass, centrifugal, fluid_coriolis = _fluid_terms(case, block)
+            eig = gyroscopic_modes((block.mass + fluid_mass)[sub], fluid_coriolis[sub],
+                                   (block.stiffness - centrifugal)[sub], what=what,
                                    count=n_modes)
             eig = Eigenpairs(clean_rigid(eig.omega_squared[:n_modes], what),
                              eig.vectors[:, :n_modes], eig.omega_squared[:n_modes])
         else:
-            eig = symmetric_modes(stiffness[sub], mass[sub], n_modes, what=what)
-        planes[name] = _plane_modes(eig, free, n, values, slopes0, stations)
+            eig = symmetric_modes(block.stiffness[sub], block.mass[sub], n_modes, what=what)
+        planes[name] = _plane_modes(eig, free, block.values, block.slopes0, stations)
     coriolis_omega = None
     if coriolis and isinstance(case.tension, (RotatingTension, GravityGradientTension)):
-        coriolis_omega = _coriolis_frequencies(setup, tangent, mass, n_modes)
-    dofs = int(np.count_nonzero(setup.eigen_free[:, NORMAL]))
+        coriolis_omega = _coriolis_frequencies(setup, tangent, mass, blocks["in_plane"],
+                                               n_modes)
+    dofs = int(np.count_nonzero(blocks["in_plane"].free))
     return ModalSolution(planes["in_plane"], planes["out_of_plane"], coriolis_omega, dofs,
                          elements, order, equilibrium, statics.iterations, axial_coupling,
                          setup.rate)

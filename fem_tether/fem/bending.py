@@ -1,0 +1,156 @@
+"""C1 (Hermite) transverse elements for a tether with bending stiffness EI > 0.
+
+About the straight stretched equilibrium the transverse motion of one plane obeys
+
+    rho w_tt = (p w')' - (EI w'')'' - rho q w,    p = T / |x'|,
+
+(material coordinate s, primes d/ds; bending energy (EI/2) int (w'')^2 ds in the
+material coordinate, a convention that differs from others by O(T/EA)). The Lagrange
+(C0) cable elements cannot carry w'', so each plane's transverse block is discretised
+with C1 elements: cubic Hermite functions (nodal w and w') plus element bubbles
+(1 - xi^2)^2 P_k(xi), k = 0 .. degree - 4, which keep w and w' continuous. The
+tension p and the load stiffness q come from the cable FEM's own statics and
+body-force gradient (see ``fem_tether.fem.solve``), evaluated at this mesh's Gauss points.
+
+Boundary conditions: a held end has w = 0 with w' free (moment-free, as the contract's
+ends); a free end is natural (zero moment, shear balanced by the end mass).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial import Legendre, Polynomial
+
+
+def _reference_functions(degree: int) -> list[Polynomial]:
+    """Hermite cubic (w_-, w'_-, w_+, w'_+ in xi) and bubbles on [-1, 1]."""
+    xi = Polynomial([0.0, 1.0])
+    one = Polynomial([1.0])
+    functions = [
+        (one - xi) ** 2 * (2 * one + xi) / 4,
+        (one - xi) ** 2 * (one + xi) / 4,
+        (one + xi) ** 2 * (2 * one - xi) / 4,
+        -((one + xi) ** 2) * (one - xi) / 4,
+    ]
+    wall = (one - xi**2) ** 2
+    for k in range(degree - 3):
+        legendre = Legendre.basis(k).convert(kind=Polynomial)
+        functions.append(wall * legendre)
+    return functions
+
+
+@dataclass(frozen=True)
+class HermiteMesh:
+    """Uniform C1 mesh of ``elements`` elements of polynomial ``degree`` >= 3 on [0, L].
+
+    Global DOFs: (w, w') at each of the elements + 1 nodes (2 per node, node-major),
+    then the bubbles of each element.
+    """
+
+    length: float
+    elements: int
+    degree: int
+
+    @property
+    def n_dofs(self) -> int:
+        return 2 * (self.elements + 1) + self.elements * (self.degree - 3)
+
+    @property
+    def element_length(self) -> float:
+        return self.length / self.elements
+
+    def element_dofs(self) -> np.ndarray:
+        """Global DOF numbers of each element, shape (elements, degree + 1)."""
+        e = np.arange(self.elements)
+        nodal = np.stack([2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3], axis=1)
+        nb = self.degree - 3
+        bubbles = 2 * (self.elements + 1) + e[:, None] * nb + np.arange(nb)[None, :]
+        return np.concatenate([nodal, bubbles], axis=1)
+
+    def value_dof(self, node: int) -> int:
+        """DOF of w at element-boundary node ``node`` (0 .. elements)."""
+        return 2 * (node % (self.elements + 1))
+
+    def basis(self, xi: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """d^k/ds^k of the element functions at xi, shape (len(xi), degree + 1).
+
+        The slope functions are scaled by h/2 so their DOFs are dw/ds [-].
+        """
+        h = self.element_length
+        scale = np.ones(self.degree + 1)
+        scale[[1, 3]] = h / 2
+        out = np.empty((np.size(xi), self.degree + 1))
+        for a, f in enumerate(_reference_functions(self.degree)):
+            out[:, a] = f.deriv(derivative)(xi) if derivative else f(xi)
+        return out * scale * (2.0 / h) ** derivative
+
+    def quadrature(self, points: int | None = None) -> tuple[np.ndarray, np.ndarray,
+                                                            np.ndarray]:
+        """Gauss points xi (nq,), weights w h/2 (nq,), material s (elements, nq)."""
+        nq = self.degree + 3 if points is None else points
+        xi, w = np.polynomial.legendre.leggauss(nq)
+        h = self.element_length
+        s = (np.arange(self.elements) * h)[:, None] + 0.5 * h * (xi[None, :] + 1.0)
+        return xi, 0.5 * h * w, s
+
+    def assemble(self, element_matrices: np.ndarray) -> np.ndarray:
+        """Sum (elements, degree+1, degree+1) into (n_dofs, n_dofs)."""
+        dofs = self.element_dofs()
+        out = np.zeros((self.n_dofs, self.n_dofs))
+        rows = np.broadcast_to(dofs[:, :, None], element_matrices.shape)
+        cols = np.broadcast_to(dofs[:, None, :], element_matrices.shape)
+        np.add.at(out, (rows, cols), element_matrices)
+        return out
+
+    def weighted(self, left: int, right: int, coefficient: np.ndarray) -> np.ndarray:
+        """Assembled int c(s) d^left N_a d^right N_b ds, c at the Gauss points (ne, nq)."""
+        xi, w, _ = self.quadrature()
+        a = self.basis(xi, left)
+        b = self.basis(xi, right)
+        element = np.einsum("q,eq,qa,qb->eab", w, coefficient, a, b)
+        return self.assemble(element)
+
+    def interpolation(self, stations: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """Matrix mapping DOFs to d^k w/ds^k at ``stations``, shape (m, n_dofs)."""
+        stations = np.atleast_1d(np.asarray(stations, dtype=float))
+        h = self.element_length
+        element = np.clip(np.floor(stations / h).astype(int), 0, self.elements - 1)
+        xi = 2.0 * (stations - element * h) / h - 1.0
+        local = self.basis(xi, derivative)
+        out = np.zeros((stations.size, self.n_dofs))
+        dofs = self.element_dofs()[element]
+        np.add.at(out, (np.repeat(np.arange(stations.size), self.degree + 1), dofs.ravel()),
+                  local.ravel())
+        return out
+
+
+def beam_matrices(mesh: HermiteMesh, mass_per_length: float, bending_stiffness: float,
+                  tension_coefficient: np.ndarray, load_gradient: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Stiffness and mass of one transverse plane (point masses not included).
+
+    Parameters
+    ----------
+    mesh : HermiteMesh
+    mass_per_length : float [kg/m]
+    bending_stiffness : float [N m^2]
+    tension_coefficient : ndarray, shape (elements, nq) [N]
+        p = T / |x'| at the Gauss points.
+    load_gradient : ndarray, shape (elements, nq) [1/s^2]
+        The plane's diagonal component of the body-force gradient db/dx at the Gauss
+        points (its negative is q).
+
+    Returns
+    -------
+    stiffness : ndarray [N/m]
+        int p w'v' + EI w''v'' - rho (db/dx) w v ds.
+    mass : ndarray [kg]
+    """
+    ones = np.ones_like(tension_coefficient)
+    stiffness = (mesh.weighted(1, 1, tension_coefficient)
+                 + mesh.weighted(2, 2, bending_stiffness * ones)
+                 - mesh.weighted(0, 0, mass_per_length * load_gradient))
+    mass = mesh.weighted(0, 0, mass_per_length * ones)
+    return stiffness, mass
