@@ -202,7 +202,7 @@ def test_impossible_tolerance_fails_the_report_and_shows_fail(good_report, tmp_p
                   if c["kind"] == "verification" and c["rel_error"] > 0)
     failing = TAUT + f'\n[tolerances]\n"{target["name"]}" = 1e-300\n'
     path = _write(tmp_path / "in", "taut", failing)
-    bad = build_report([path], tmp_path / "out", progress=False)
+    bad = build_report([path], tmp_path / "out", progress=False, sections=())
     assert bad.exit_code == 1
     entry = next(e for e in bad.checks if e["case"] == "small-taut"
                  and e["name"] == target["name"])
@@ -217,7 +217,7 @@ def test_bad_case_file_wins_with_exit_2_and_progress_lines(tmp_path, capsys):
     good = _write(tmp_path / "in", "taut", TAUT)
     bad = _write(tmp_path / "in", "broken", TAUT.replace('value = 60.0', 'value = "sixty"'))
     slack = _write(tmp_path / "in", "slack", SLACK_ORBIT)
-    outcome = build_report([good, bad, slack], tmp_path / "out", progress=None)
+    outcome = build_report([good, bad, slack], tmp_path / "out", progress=None, sections=())
     assert outcome.exit_code == 2
     err = capsys.readouterr().err
     assert "[1/3] small-taut: exit 0" in err
@@ -227,7 +227,7 @@ def test_bad_case_file_wins_with_exit_2_and_progress_lines(tmp_path, capsys):
     md = outcome.md_path.read_text(encoding="utf-8")
     assert "broken.toml" in md and "bad input" in md
     assert "no solution (exit 3)" in md
-    only_slack = build_report([slack], tmp_path / "out3", progress=False)
+    only_slack = build_report([slack], tmp_path / "out3", progress=False, sections=())
     assert only_slack.exit_code == 3
     assert all(e["case"] != "broken" for e in outcome.checks)
 
@@ -243,10 +243,19 @@ def test_raising_section_is_shown_and_fails_missing_one_is_reported(tmp_path, mo
     monkeypatch.setattr(report_build, "TOPIC_SECTIONS", (
         ("raising_for_test", "Raising section"), ("absent_for_test", "Absent section")))
     path = _write(tmp_path / "in", "taut", TAUT)
-    outcome = build_report([path], tmp_path / "out", progress=False)
+    outcome = build_report([path], tmp_path / "out", progress=False,
+                           sections=("raising_for_test", "absent_for_test"))
     assert outcome.exit_code == 1
     assert all(e["passed"] for e in outcome.checks if e["kind"] == "verification")
     md = outcome.md_path.read_text(encoding="utf-8")
     assert "deliberate failure of a test section" in md
     assert "ZeroDivisionError" in md
     assert "## Absent section" in md and "Not available in this build" in md
+    assert "## Verification against exact solutions" in md  # skipped, still shown
+    assert "Skipped in this run" in md
+
+
+def test_unknown_section_name_is_refused_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="unknown report sections"):
+        build_report([], tmp_path / "out", sections=("verificaton",))
+    assert not (tmp_path / "out").exists()

@@ -50,7 +50,8 @@ def _chromium() -> str | None:
 def test_index_html_renders_in_headless_chromium(tmp_path: Path):
     case = tmp_path / "case.toml"
     case.write_text(CASE, encoding="utf-8")
-    outcome = build_report([case], tmp_path / "report", progress=False)
+    outcome = build_report([case], tmp_path / "report", progress=False,
+                           sections=())
     shot = tmp_path / "screenshot.png"
     profile = tmp_path / "chromium-profile"  # fresh: no state from other runs
     cmd = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",

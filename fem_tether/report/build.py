@@ -18,7 +18,7 @@ import shutil
 import sys
 import time
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
@@ -38,6 +38,9 @@ TOPIC_SECTIONS = (
     ("flow", "Section III of the paper: flow-induced vibrations"),
     ("exudyn", "Exudyn cross-checks"),
 )
+
+#: Sections ``build_report(sections=...)`` can leave out.
+OPTIONAL_SECTIONS = ("verification", *(m for m, _ in TOPIC_SECTIONS))
 
 CHECK_FIELDS = ("name", "kind", "value", "reference", "rel_error", "tolerance", "passed")
 REPORT_TITLE = "fem-tether validation report"
@@ -227,7 +230,8 @@ def _copy_figures(section: Section, figure_dir: Path, prefix: str = "") -> Secti
 
 
 def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
-                 progress: bool | None = None) -> ReportOutcome:
+                 progress: bool | None = None,
+                 sections: Collection[str] | None = None) -> ReportOutcome:
     """Run every case and write the validation report into ``out_dir``.
 
     Parameters
@@ -239,6 +243,10 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
     progress : bool or None
         None: a progress bar on a terminal, per-case lines otherwise (stderr);
         True: the bar; False: quiet.
+    sections : collection of str, optional
+        Which optional sections to build, of ``OPTIONAL_SECTIONS`` (``verification``
+        and the topic sections); None: all. A section left out is shown as skipped,
+        never silently missing (its checks are then absent from summary.json).
 
     Returns
     -------
@@ -247,6 +255,11 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
     from fem_tether.report.sections import assumptions, cases, errata, provenance, verification
     from fem_tether.resources import bundled_case_paths
 
+    optional = ("verification", *(m for m, _ in TOPIC_SECTIONS))
+    chosen = set(optional if sections is None else sections)
+    unknown = sorted(chosen - set(optional))
+    if unknown:
+        raise ValueError(f"unknown report sections {unknown}; choose from {list(optional)}")
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     paths = [Path(p) for p in (bundled_case_paths() if case_paths is None else case_paths)]
@@ -285,10 +298,18 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
         if problem:
             section_problems.append(problem)
 
-    add(_own_section(lambda: verification.build(solved, figure_dir),
-                     "Verification against exact solutions"))
+
+    def skipped(title: str) -> tuple[Section, None]:
+        return Section(title, (Paragraph(
+            "Skipped in this run (not among the sections asked for); the full report "
+            "builds it."),)), None
+
+    title = "Verification against exact solutions"
+    add(_own_section(lambda: verification.build(solved, figure_dir), title)
+        if "verification" in chosen else skipped(title))
     for module, title in TOPIC_SECTIONS:
-        add(_topic_section(module, title, solved, figure_dir))
+        add(_topic_section(module, title, solved, figure_dir) if module in chosen
+            else skipped(title))
     add(_own_section(errata.build, "Errata of the paper"))
     add(_own_section(assumptions.build, "Assumptions and limits of each model"))
     add(_own_section(lambda: provenance.build(runs), "Provenance"))

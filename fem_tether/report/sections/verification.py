@@ -150,7 +150,7 @@ def converge(problem: Problem) -> list[ConvergenceSeries]:
     for order, element_counts in problem.meshes.items():
         dofs, errors, omega = [], [], None
         for elements in element_counts:
-            sol = solve_modal(problem.case, elements=elements, order=order)
+            sol = solve_modal(problem.case, elements=elements, order=order, coriolis=False)
             om, n = _omega_and_dofs(sol, problem.plane)
             omega = om[list(problem.modes)]
             dofs.append(n)
