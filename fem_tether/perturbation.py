@@ -60,6 +60,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from fem_tether.errors import SlackTetherError
 from fem_tether.loads import transverse_stiffness
 from fem_tether.model import (
     GravityGradientTension,
@@ -67,7 +68,7 @@ from fem_tether.model import (
     TensionModel,
     Tether,
 )
-from fem_tether.tension import inextensible_tension, orbit_rate_inextensible
+from fem_tether.tension import orbit_rate_inextensible
 
 __all__ = [
     "PLANES",
@@ -80,6 +81,7 @@ __all__ = [
     "case_problem",
     "rotating_problem",
     "gravity_gradient_problem",
+    "gravity_gradient_tension",
     "gravity_gradient_cubic_problem",
     "gravity_gradient_rate_parameter",
     "b_from_beta",
@@ -405,13 +407,42 @@ def _orbit_rate(tether: Tether, model: GravityGradientTension) -> float:
     return orbit_rate_inextensible(tether, model)
 
 
+def gravity_gradient_tension(tether: Tether, model: GravityGradientTension, x,
+                             rate: float) -> np.ndarray:
+    """Inextensible tension of the radial tether, integrated down from M_2 [N].
+
+    T(r) = M_2 (Omega^2 r_2 - GM/r_2^2) + rho [Omega^2 (r_2^2 - r^2)/2 - GM (1/r - 1/r_2)],
+    r = r_1 + x, r_2 = r_1 + l: M_2 in radial equilibrium (contract), M_1 held at r_1.
+    At the equilibrium rate of eq. (16) it is eq. (17) with T(r_1) = F_1 of eq. (18); at
+    another rate the difference is the holding force on M_1.
+
+    Parameters
+    ----------
+    tether, model
+    x : array_like [m]
+        Distance from M_1 (eq. 19).
+    rate : float [rad/s]
+    """
+    r = model.lower_radius + np.asarray(x, dtype=float)
+    r_2 = model.lower_radius + tether.length
+    gm, rho = model.gm, tether.mass_per_length
+    top = model.upper_mass * (rate**2 * r_2 - gm / r_2**2)
+    return top + rho * (rate**2 * (r_2**2 - r**2) / 2.0 - gm * (1.0 / r - 1.0 / r_2))
+
+
 def gravity_gradient_problem(tether: Tether, model: GravityGradientTension,
                              plane: str = "in_plane", *, rate: float | None = None,
                              gravity_stiffness: bool = True) -> PerturbationProblem:
     """Gravity-gradient tether, eqs. (17)-(19), inextensible, x = r - r_1.
 
-    T_0 = F_1 = GM M_1/r_1^2 - M_1 r_1 Omega^2 (eq. 18, the tension at M_1), delta from
-    the exact eq. (17) (no expansion in l/r_1), eps = 0.
+    T_0 = T(r_1), the tension at M_1 (= F_1 of eq. 18 at the equilibrium rate), delta from
+    the exact tension (:func:`gravity_gradient_tension`, = eq. 17 at the equilibrium
+    rate; no expansion in l/r_1), eps = 0.
+
+    Raises
+    ------
+    SlackTetherError
+        The inextensible tension is not positive somewhere.
 
     Parameters
     ----------
@@ -427,14 +458,19 @@ def gravity_gradient_problem(tether: Tether, model: GravityGradientTension,
     _check_plane(plane)
     omega = _orbit_rate(tether, model) if rate is None else float(rate)
     length, rho = tether.length, tether.mass_per_length
-    f_1 = float(inextensible_tension(tether, model, np.array([0.0]), rate=omega)[0])
-    if f_1 <= 0.0:
-        raise ValueError(f"the tension at M_1, F_1 = {f_1:.6g} N (eq. 18), must be > 0 for "
-                         f"the perturbation reference T_0 = F_1")
+    probe = np.linspace(0.0, length, 401)
+    tension = gravity_gradient_tension(tether, model, probe, omega)
+    if np.min(tension) <= 0.0:
+        j = int(np.argmin(tension))
+        raise SlackTetherError(
+            f"gravity-gradient tether slack at Omega = {omega:.6g} rad/s: inextensible "
+            f"tension {tension[j]:.6g} N at s = {probe[j]:.6g} m (must be > 0)",
+            float(probe[j]), float(tension[j]))
+    f_1 = float(tension[0])
     q0 = -(omega**2) if plane == "in_plane" else 0.0
 
     def delta(x):
-        return inextensible_tension(tether, model, np.asarray(x), rate=omega) / f_1 - 1.0
+        return gravity_gradient_tension(tether, model, np.asarray(x), omega) / f_1 - 1.0
 
     stiffness = None
     if gravity_stiffness:

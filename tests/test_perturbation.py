@@ -344,3 +344,20 @@ def test_errata_file_is_complete_and_points_to_existing_tests():
             assert entry[key].strip(), f"{entry['equation']}: empty {key}"
         path, name = entry["test"].split("::")
         assert f"def {name}(" in (root / path).read_text(encoding="utf-8"), entry["test"]
+
+
+def test_gravity_tension_from_the_top_is_eq17_at_the_equilibrium_rate():
+    from fem_tether.tension import inextensible_tension
+
+    tether = Tether(length=67780.0, mass_per_length=0.0118, axial_stiffness=1e7)
+    model = GravityGradientTension(lower_mass=1000.0, upper_mass=700.0, lower_radius=6.778e6)
+    s = np.linspace(0.0, tether.length, 50)
+    rate = orbit_rate_inextensible(tether, model)
+    eq17 = inextensible_tension(tether, model, s, rate=rate)
+    assert_allclose(pt.gravity_gradient_tension(tether, model, s, rate), eq17, rtol=1e-9)
+    # at another rate they differ by the force that holds M_1 at r_1
+    other = 1.001 * rate
+    diff = pt.gravity_gradient_tension(tether, model, s, other) - inextensible_tension(
+        tether, model, s, rate=other)
+    assert_allclose(diff, diff[0], rtol=1e-9)
+    assert abs(diff[0]) > 1e-3 * abs(eq17[0])

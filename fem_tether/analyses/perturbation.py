@@ -141,7 +141,8 @@ def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
         checks.append(make_check(f"perturbation.beta_{k}.eq20_vs_quadrature",
                                  "verification", closed_beta[i], cubic.beta[i],
                                  CLOSED_FORM_TOLERANCE, tol))
-    f_1 = float(inextensible_tension(tether, model, np.array([0.0]), rate=rate)[0])
+    f_1 = model.lower_mass * (model.gm / model.lower_radius**2
+                              - model.lower_radius * rate**2)                   # eq. (18)
     m = np.arange(1, cubic.amplitude.shape[1] + 1)
     worst = 0.0
     # a_m depends on delta only (not on T_0, rho_0), so the dimensionless cubic problem's
@@ -223,7 +224,10 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     tether = case.tether
     x = np.linspace(0.0, tether.length, _STATIONS)
     stations = np.linspace(0.0, tether.length, 2001)
-    t_inext = inextensible_tension(tether, model, stations, rate=rate)
+    if isinstance(model, GravityGradientTension):
+        t_inext = pt.gravity_gradient_tension(tether, model, stations, rate)
+    else:
+        t_inext = inextensible_tension(tether, model, stations, rate=rate)
     stretch = float(np.max(np.abs(t_inext)) / tether.axial_stiffness)
     mass_ratio = tether.mass / (model.end_mass if isinstance(model, RotatingTension)
                                 else model.lower_mass)
