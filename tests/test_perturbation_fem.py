@@ -157,3 +157,13 @@ def test_unstable_reference_is_left_out_not_nan():
     entry = out.results["modal"]["out_of_plane"]["perturbation"]["omega"]
     assert len(entry) == 4 and np.all(np.isfinite(entry))
     assert not [c for c in out.checks if "fem_vs" in c.name]
+
+
+def test_free_tip_is_outside_the_theory():
+    tether = Tether(length=LENGTH, mass_per_length=RHO, axial_stiffness=1e9)
+    for model in (RotatingTension(SPIN, 20.0, boundary="free"),
+                  RotatingTension(SPIN, 0.0, boundary="free")):
+        case = Case(name="free", tether=tether, tension=model, solver=Solver(modes=3))
+        assert not analysis.applies(case)
+        out = analysis.run(case, {})
+        assert out.results == {} and out.checks == () and out.data is None

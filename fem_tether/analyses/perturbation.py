@@ -203,22 +203,39 @@ def _fragment(sol: pt.PerturbationSolution, second: bool) -> dict:
             "b": [float(v) for v in (sol.b + sol.b2 if second else sol.b)]}
 
 
+def applies(case: Case) -> bool:
+    """Whether the paper's perturbation theory describes the case.
+
+    It expands about a string held at both ends: rotating tethers with an end mass
+    M_E > 0 and ``boundary = "fixed"``, and gravity-gradient tethers (both ends held).
+    """
+    model = case.tension
+    if isinstance(model, RotatingTension):
+        return model.end_mass > 0.0 and model.boundary == "fixed"
+    return isinstance(model, GravityGradientTension) and model.boundary == "fixed"
+
+
 def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     """Perturbation theory of the case, compared with the FEM when it ran first.
+
+    A rotating tether with a free tip (or no end mass) is outside the theory
+    (:func:`applies`): the output is then empty (no results, no checks, ``data`` None).
 
     Raises
     ------
     CaseError
-        The case is not a rotating tether with end mass or a gravity-gradient tether.
+        The case is neither a rotating nor a gravity-gradient tether.
     """
     model = case.tension
     if not isinstance(model, RotatingTension | GravityGradientTension):
         raise CaseError(f"{case.source or case.name}: analyses: 'perturbation' applies to the "
                         f"rotating and gravity_gradient tension models, not {model.model!r}")
-    if isinstance(model, RotatingTension) and model.end_mass <= 0.0:
-        raise CaseError(f"{case.source or case.name}: tension.end_mass: 'perturbation' needs "
-                        f"an end mass > 0 kg (the reference string T_0 = M_E L Omega^2)")
     start = time.perf_counter()
+    if not applies(case):
+        # the paper's reference (a string held at both ends, T_0 = M_E L Omega^2) does not
+        # exist for a free tip: the method is left out (contract), nothing is reported
+        return AnalysisOutput(name="perturbation", results={}, checks=(),
+                              timing=time.perf_counter() - start, data=None)
     n_modes = case.solver.modes
     rate = _rate(case)
     tether = case.tether

@@ -100,7 +100,9 @@ def frequency_differences(case: Case, output: AnalysisOutput, directory: Path) -
 
 
 def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[Path]:
-    """All figures of the perturbation analysis into ``directory``."""
+    """All figures of the perturbation analysis into ``directory`` (none if it was left out)."""
+    if output.data is None:
+        return []
     paths = [shape_comparison(case, output, directory, plane) for plane in output.data.planes]
     extra = frequency_differences(case, output, directory)
     return paths + ([extra] if extra is not None else [])
