@@ -470,7 +470,7 @@ def _cases(results: Sequence) -> list:
     for result in results:
         outputs = getattr(result, "outputs", {}) or {}
         out = outputs.get("perturbation")
-        if out is None:
+        if out is None or out.data is None:
             continue
         data = out.data
         for plane, p in data.planes.items():
