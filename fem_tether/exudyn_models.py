@@ -601,7 +601,7 @@ def simulate_uniform(
     samples: int | None = None,
     output_dir=None,
     dim: int | None = None,
-    newton_tolerance: float = 1e-6,
+    newton_tolerance: float = 1e-8,
 ) -> ExudynTransient:
     """Release a ``uniform`` line from a(sin pi s/L) at rest and integrate in time.
 
@@ -630,9 +630,10 @@ def simulate_uniform(
     dim : {2, 3}, optional
         3 for out-of-plane motion (no fluid).
     newton_tolerance : float [-]
-        Relative Newton tolerance; Exudyn's default 1e-8 stalls on round-off
-        (relative error ~1e-8) when the ends are free (dead loads, axial
-        rigid-body motion).
+        Relative Newton tolerance (Exudyn's default). The absolute tolerance is
+        1e-8 T [N]: Exudyn's default 1e-10 stalls on round-off when the ends are
+        free (dead loads, axial rigid-body motion); 1e-8 T changes the midspan
+        history by < 1e-8 relative (measured against 1e-10 where that converges).
 
     Returns
     -------
@@ -674,6 +675,7 @@ def simulate_uniform(
     # fixed steps: a Newton failure must raise, not crawl on with tiny steps
     ss.timeIntegration.adaptiveStep = False
     ss.timeIntegration.newton.relativeTolerance = newton_tolerance
+    ss.timeIntegration.newton.absoluteTolerance = 1e-8 * case.tension.value
     ss.solution.sensors.writePeriod = step_size
     start = time.perf_counter()
     with _quiet():

@@ -1,0 +1,236 @@
+"""The ``exudyn`` analysis: the independent multibody cross-checks (opt-in).
+
+results.json fragment (contract): ``modal.in_plane.exudyn.omega``,
+``modal.out_of_plane.exudyn.omega`` (not for a fluid line: the ALE cable is in plane
+only), ``transient.exudyn`` (t, midspan) for a fluid line with a ``[transient]`` table.
+
+Verification checks (a priori tolerances, overridable by ``case.tolerances``):
+
+- ``modal.<plane>.exudyn.omega_<n>.vs_exact`` (1e-6; absolute 1e-6 rad/s for a rigid
+  mode): Exudyn's linearised system at the equilibrium (contract convention) against
+  the stretched taut string, the end-mass string, or the gyroscopic string with flow;
+- ``transient.exudyn.midspan.rms_vs_galerkin`` (absolute 2e-2): RMS(x_E - x_G)/RMS(x_G)
+  over the run, Exudyn on the Galerkin model's line (no stretch, T_EFF at length L);
+- ``transient.exudyn.omega.vs_galerkin`` (1e-4): damped-sine fit of both histories;
+- ``transient.exudyn.growth_rate.vs_galerkin`` (5 %): pulsating flow, growth of the
+  windowed RMS, when the Galerkin response grows or decays by more than 10 % over the
+  run (otherwise the rate is noise).
+
+Comparison (reported, never failing): ``modal.<plane>.exudyn.omega_<n>.vs_fem``
+(1e-5) when the modal analysis ran.
+
+Rotating cases are not simulated by this version (SolveError); gravity-gradient cases
+are not represented (Exudyn has no position-dependent body loads for cables): SolveError,
+never a number that is not one.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from fem_tether import exact, galerkin
+from fem_tether.analysis import AnalysisOutput
+from fem_tether.checks import Check, make_check
+from fem_tether.errors import SolveError
+from fem_tether.exudyn_models import (
+    ExudynModes,
+    ExudynTransient,
+    fit_damped_sine,
+    linearized_modes,
+    normalised_rms_difference,
+    simulate_uniform,
+    windowed_growth_rate,
+)
+from fem_tether.model import Case, UniformTension
+
+EIGEN_TOLERANCE = 1e-6
+FEM_TOLERANCE = 1e-5
+RMS_TOLERANCE = 2e-2
+FREQUENCY_TOLERANCE = 1e-4
+GROWTH_TOLERANCE = 5e-2
+#: Galerkin modes used for the reference history (pulsating flow converges slowly in
+#: the number of modes: the rho_F c_t (l/2 - x) term of eq. (26); measured 8 modes
+#: -24 %, 16 modes -5 %, 32 modes 0.05 % from the converged growth rate).
+GALERKIN_MODES_STEADY = 8
+GALERKIN_MODES_PULSATING = 32
+#: Pulsation periods per RMS window of the growth-rate fit.
+GROWTH_WINDOW_PERIODS = 2.0
+
+
+@dataclass(frozen=True)
+class ExudynCrossCheck:
+    """Everything the Exudyn analysis computed (for figures and the report).
+
+    Parameters
+    ----------
+    modes : dict of str to ExudynModes
+        By plane.
+    exact_omega : dict of str to ndarray [rad/s]
+        The closed-form reference of each plane.
+    transient : ExudynTransient or None
+    galerkin : galerkin.GalerkinTransient or None
+        The reference history (``galerkin_modes`` modes).
+    galerkin_modes : int
+    """
+
+    modes: dict
+    exact_omega: dict
+    transient: ExudynTransient | None = None
+    galerkin: object | None = None
+    galerkin_modes: int = 0
+
+
+def exact_omega(case: Case, n_modes: int) -> np.ndarray:
+    """Closed form of a ``uniform`` case in the contract convention [rad/s]."""
+    t, model = case.tether, case.tension
+    n = np.arange(1, n_modes + 1)
+    if case.fluid is not None:
+        if model.boundary != "fixed":
+            raise SolveError("exudyn: no exact reference for a fluid line with free ends")
+        return exact.fluid_string_omega(n, t.length, model.value, t.mass_per_length,
+                                        case.fluid.mass_per_length, case.fluid.velocity,
+                                        axial_stiffness=t.axial_stiffness)
+    if model.boundary == "fixed":
+        return exact.taut_string_omega(n, t.length, model.value, t.mass_per_length,
+                                       t.axial_stiffness)
+    return exact.end_mass_string_omega(n_modes, t.length, model.value, t.mass_per_length,
+                                       model.end_mass, t.axial_stiffness)
+
+
+def modal_elements(case: Case) -> int:
+    """Elements of the eigen cross-check: at least 6 per reported mode (even).
+
+    The cubic ANCF cable converges at order 6 in the eigenvalues (measured rate
+    5.9-6.1); with N >= 6 n the n-th frequency is within 1e-6 (measured 6e-7 for
+    n = 6, N = 32, taut string; end-mass string alike). The ALE fluid line converges
+    more slowly (2.5e-6 for n = 6, N = 36, c_0 = 8 m/s): 8 per mode.
+    """
+    per_mode = 8 if case.fluid is not None else 6
+    n = max(case.exudyn.elements, per_mode * case.solver.modes)
+    return n + n % 2
+
+
+def _modal_checks(case: Case, plane: str, modes: ExudynModes, reference: np.ndarray,
+                  previous: Mapping[str, AnalysisOutput]) -> list[Check]:
+    tol = dict(case.tolerances)
+    checks = []
+    for i, (value, ref) in enumerate(zip(modes.omega, reference, strict=True)):
+        checks.append(make_check(f"modal.{plane}.exudyn.omega_{i + 1}.vs_exact",
+                                 "verification", value, ref, EIGEN_TOLERANCE, tol))
+    modal = previous.get("modal")
+    if modal is not None and modal.data is not None:
+        fem = getattr(modal.data, plane).omega
+        for i, (value, ref) in enumerate(zip(modes.omega, fem, strict=False)):
+            checks.append(make_check(f"modal.{plane}.exudyn.omega_{i + 1}.vs_fem",
+                                     "comparison", value, ref, FEM_TOLERANCE, tol))
+    return checks
+
+
+def transient_cross_check(case: Case):
+    """Exudyn and Galerkin histories of a fluid line, and their agreement checks.
+
+    Returns
+    -------
+    (ExudynTransient, GalerkinTransient, int, list of Check)
+    """
+    tol = dict(case.tolerances)
+    fluid = case.fluid
+    pulsating = fluid.pulsation_amplitude > 0.0
+    n_gal = max(case.transient.modes,
+                GALERKIN_MODES_PULSATING if pulsating else GALERKIN_MODES_STEADY)
+    gal = galerkin.simulate(case, modes=n_gal)
+    exu = simulate_uniform(case, convention="galerkin")
+    checks = [make_check("transient.exudyn.midspan.rms_vs_galerkin", "verification",
+                         normalised_rms_difference(exu.midspan, gal.midspan), 0.0,
+                         RMS_TOLERANCE, tol)]
+    guess = float(exact.fluid_string_omega(1, case.tether.length, case.tension.value,
+                                           case.tether.mass_per_length, fluid.mass_per_length,
+                                           fluid.velocity))
+    if pulsating:
+        window = GROWTH_WINDOW_PERIODS * 2.0 * math.pi / fluid.pulsation_frequency
+        g_ref = windowed_growth_rate(gal.t, gal.midspan, window)
+        if abs(g_ref) * (gal.t[-1] - gal.t[0]) > math.log(1.1):
+            g_exu = windowed_growth_rate(exu.t, exu.midspan, window)
+            checks.append(make_check("transient.exudyn.growth_rate.vs_galerkin", "verification",
+                                     g_exu, g_ref, GROWTH_TOLERANCE, tol))
+    else:
+        f_ref = fit_damped_sine(gal.t, gal.midspan, guess)
+        f_exu = fit_damped_sine(exu.t, exu.midspan, guess)
+        checks.append(make_check("transient.exudyn.omega.vs_galerkin", "verification",
+                                 f_exu.omega, f_ref.omega, FREQUENCY_TOLERANCE, tol))
+    return exu, gal, n_gal, checks
+
+
+def end_mass_transient_check(case: Case):
+    """Release a line without fluid from a sin(pi s/L); fit the frequency.
+
+    Verification: the fitted frequency against the exact mode nearest the pinned
+    string's omega_1 (end-mass string for ``free``, taut string for ``fixed``),
+    contract convention, tolerance 1e-4. Comparison: against the Galerkin model's
+    pinned-end omega_1 = (pi/L) sqrt(T/rho) (the paper's idealisation; with c = 0 its
+    linear solution is a cos(omega_1 t)), tolerance the exact shift plus 1e-4.
+
+    Returns
+    -------
+    (ExudynTransient, list of Check)
+    """
+    tol = dict(case.tolerances)
+    t = case.tether
+    pinned = float(exact.taut_string_omega(1, t.length, case.tension.value, t.mass_per_length))
+    spectrum = exact_omega(case, max(case.solver.modes, 4))
+    target = float(spectrum[np.argmin(np.abs(spectrum - pinned))])
+    exu = simulate_uniform(case, convention="contract")
+    fit = fit_damped_sine(exu.t, exu.midspan, target)
+    shift = abs(target / pinned - 1.0)
+    return exu, [
+        make_check("transient.exudyn.omega.vs_exact", "verification", fit.omega, target,
+                   FREQUENCY_TOLERANCE, tol),
+        make_check("transient.exudyn.omega.vs_pinned_ends", "comparison", fit.omega, pinned,
+                   1.1 * shift + FREQUENCY_TOLERANCE, tol),
+    ]
+
+
+def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
+    """Exudyn cross-checks of one case (see the module docstring)."""
+    model = case.tension
+    if model.model == "gravity_gradient":
+        raise SolveError(
+            f"case {case.name!r}: exudyn does not represent the gravity gradient: its cable "
+            "loads depend on time only (no position-dependent body force), so the "
+            "GM/r^3 stiffness cannot be applied faithfully; no Exudyn result is given")
+    if not isinstance(model, UniformTension):
+        raise SolveError(
+            f"case {case.name!r}: the Exudyn inertial-frame simulation of a rotating tether "
+            "is not implemented in this version; no Exudyn result is given")
+    start = time.perf_counter()
+    planes = ["in_plane"] if case.fluid is not None else ["in_plane", "out_of_plane"]
+    reference = exact_omega(case, case.solver.modes)
+    modes, checks, fragment = {}, [], {"modal": {}}
+    for plane in planes:
+        m = linearized_modes(case, plane, elements=modal_elements(case))
+        modes[plane] = m
+        checks += _modal_checks(case, plane, m, reference, previous)
+        fragment["modal"][plane] = {"exudyn": {"omega": [float(w) for w in m.omega],
+                                               "elements": m.elements,
+                                               "dofs": m.dofs}}
+    transient = gal = None
+    n_gal = 0
+    if case.transient is not None:
+        if case.fluid is not None:
+            transient, gal, n_gal, more = transient_cross_check(case)
+        else:
+            transient, more = end_mass_transient_check(case)
+        checks += more
+        fragment["transient"] = {"exudyn": {
+            "t": [float(v) for v in transient.t],
+            "midspan": [float(v) for v in transient.midspan],
+            "step_size": transient.step_size, "elements": transient.elements,
+            "galerkin_modes": n_gal}}
+    elapsed = time.perf_counter() - start
+    data = ExudynCrossCheck(modes, {p: reference for p in planes}, transient, gal, n_gal)
+    return AnalysisOutput("exudyn", fragment, tuple(checks), elapsed, data)

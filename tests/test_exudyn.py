@@ -1,0 +1,209 @@
+"""Exudyn cross-checks: real Exudyn ANCF cable models against exact solutions and the
+Galerkin model. References are closed forms (fem_tether.exact, derived independently),
+an independent root solve of the end-mass frequency equation, and the Galerkin model.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from scipy.optimize import brentq
+
+from fem_tether import exact
+from fem_tether.model import Case, ExudynSettings, Fluid, Solver, Tether, Transient, UniformTension
+
+exudyn_models = pytest.importorskip("fem_tether.exudyn_models")
+
+L, RHO, EA, T = 100.0, 0.5, 1.0e6, 100.0
+
+
+def taut_case(**kw) -> Case:
+    return Case(name="t", tether=Tether(L, RHO, EA), tension=UniformTension(T), **kw)
+
+
+def end_mass_case(mass: float, **kw) -> Case:
+    return Case(name="m", tether=Tether(L, RHO, EA), tension=UniformTension(T, "free", mass),
+                **kw)
+
+
+def end_mass_roots(mass: float, n: int) -> np.ndarray:
+    """Independent reference: symmetric tan(kL/2) = -M k/rho, antisymmetric
+    tan(kL/2) = rho/(M k) (derived from p w'(L) = M w_tt(L)), p = T/(1 + T/EA)."""
+    p = T / (1.0 + T / EA)
+
+    def sym(k):
+        return np.sin(k * L / 2) + mass * k / RHO * np.cos(k * L / 2)
+
+    def anti(k):
+        return RHO * np.cos(k * L / 2) - mass * k * np.sin(k * L / 2)
+
+    k = np.linspace(1e-9, (n + 1) * np.pi / L, 40001)
+    roots = [0.0]
+    for f in (sym, anti):
+        v = f(k)
+        for i in np.nonzero(v[:-1] * v[1:] < 0)[0]:
+            roots.append(brentq(f, k[i], k[i + 1], xtol=1e-16))
+    return np.sort(roots)[:n] * math.sqrt(p / RHO)
+
+
+@pytest.mark.exudyn
+@pytest.mark.parametrize("plane", ["in_plane", "out_of_plane"])
+def test_taut_cable_vs_exact_stretched_string(plane):
+    modes = exudyn_models.linearized_modes(taut_case(), plane, elements=36, n_modes=6)
+    ref = exact.taut_string_omega(np.arange(1, 7), L, T, RHO, EA)
+    assert_allclose(modes.omega, ref, rtol=1e-6, atol=0)
+    # the stretch is resolved: the inextensible formula is 5e-5 away
+    assert np.all(np.abs(modes.omega / exact.taut_string_omega(np.arange(1, 7), L, T, RHO)
+                         - 1) > 4e-5)
+
+
+@pytest.mark.exudyn
+def test_taut_cable_3d_in_plane_equals_2d():
+    two = exudyn_models.linearized_modes(taut_case(), "in_plane", elements=16, n_modes=6)
+    three = exudyn_models.linearized_modes(taut_case(), "in_plane", elements=16, n_modes=6,
+                                           dim=3)
+    assert_allclose(three.omega, two.omega, rtol=1e-12)
+
+
+@pytest.mark.exudyn
+def test_eigenvalue_convergence_rate():
+    ref = exact.taut_string_omega(2, L, T, RHO, EA)
+    counts = np.array([8, 16, 32])
+    err = np.array([np.abs(exudyn_models.linearized_modes(taut_case(), elements=n,
+                                                          n_modes=2).omega[1] / ref - 1)
+                    for n in counts])
+    rate = -np.polyfit(np.log(counts), np.log(err), 1)[0]
+    assert abs(rate - 6.0) < 0.3, f"observed order {rate:.2f}, expected 6 (cubic Hermite)"
+
+
+@pytest.mark.exudyn
+@pytest.mark.parametrize("mass", [500.0, 5.0])
+def test_end_mass_tether_vs_transcendental_equation(mass):
+    case = end_mass_case(mass)
+    ref = end_mass_roots(mass, 6)
+    for plane in ("in_plane", "out_of_plane"):
+        modes = exudyn_models.linearized_modes(case, plane, elements=36, n_modes=6)
+        assert modes.omega[0] == 0.0  # rigid translation, listed as exactly 0
+        assert_allclose(modes.omega[1:], ref[1:], rtol=1e-6)
+    assert_allclose(exact.end_mass_string_omega(6, L, T, RHO, mass, EA)[1:], ref[1:],
+                    rtol=1e-10)
+
+
+@pytest.mark.exudyn
+def test_fluid_line_gyroscopic_vs_exact():
+    case = taut_case(fluid=Fluid(0.25, 5.0))
+    modes = exudyn_models.linearized_modes(case, elements=48, n_modes=6)
+    assert modes.gyroscopic
+    p = T / (1.0 + T / EA)
+    ref = exact.fluid_string_omega(np.arange(1, 7), L, p, RHO, 0.25, 5.0)
+    assert_allclose(modes.omega, ref, rtol=1e-6)
+    no_gyro = exact.fluid_string_omega_no_gyro(1, L, p, RHO, 0.25, 5.0)
+    assert abs(modes.omega[0] / no_gyro - 1) > 1e-2  # gyroscopic term is in
+
+
+@pytest.mark.exudyn
+def test_galerkin_convention_is_the_unstretched_line():
+    modes = exudyn_models.linearized_modes(taut_case(), elements=36, n_modes=6,
+                                           convention="galerkin")
+    assert_allclose(modes.omega, exact.taut_string_omega(np.arange(1, 7), L, T, RHO),
+                    rtol=1e-6)
+
+
+@pytest.mark.exudyn
+def test_short_transient_vs_galerkin_steady_flow_damped():
+    galerkin = pytest.importorskip("fem_tether.galerkin")
+    case = Case(name="f", tether=Tether(L, RHO, EA, damping_ratio=0.01),
+                tension=UniformTension(T), fluid=Fluid(0.25, 5.0),
+                transient=Transient(duration=100.0, initial_midspan=0.01, modes=8,
+                                    samples=1001))
+    gal = galerkin.simulate(case)
+    exu = exudyn_models.simulate_uniform(case)
+    assert_allclose(exu.t, gal.t, rtol=0, atol=1e-12)
+    rms = exudyn_models.normalised_rms_difference(exu.midspan, gal.midspan)
+    assert rms < 2e-2
+    guess = float(exact.fluid_string_omega(1, L, T, RHO, 0.25, 5.0))
+    fe = exudyn_models.fit_damped_sine(exu.t, exu.midspan, guess)
+    fg = exudyn_models.fit_damped_sine(gal.t, gal.midspan, guess)
+    assert_allclose(fe.omega, fg.omega, rtol=1e-4)
+    # damping kappa_0 rho_T r_t applied in Exudyn through the consistent mass matrix
+    assert fg.growth_rate < -1e-3
+    assert_allclose(fe.growth_rate, fg.growth_rate, rtol=5e-2)
+
+
+@pytest.mark.exudyn
+def test_heavy_end_masses_approach_pinned_ends():
+    """Released from sin(pi s/L): the Exudyn frequency is the exact end-mass mode,
+    and the pinned-end (Galerkin) idealisation error shrinks with the end mass."""
+    pinned = float(exact.taut_string_omega(1, L, T, RHO))
+    shifts = []
+    for mass in (5000.0, 500.0):
+        case = end_mass_case(mass, transient=Transient(duration=300.0, initial_midspan=0.001,
+                                                       modes=1, samples=2001))
+        exu = exudyn_models.simulate_uniform(case, convention="contract")
+        spectrum = exact.end_mass_string_omega(4, L, T, RHO, mass, EA)
+        target = spectrum[np.argmin(np.abs(spectrum - pinned))]
+        fit = exudyn_models.fit_damped_sine(exu.t, exu.midspan, target)
+        assert_allclose(fit.omega, target, rtol=1e-4)
+        shifts.append(fit.omega / pinned - 1)
+    assert 0 < shifts[0] < shifts[1]
+    assert_allclose(shifts[1] / shifts[0], 10.0, rtol=0.1)  # ~ M_T / M
+
+
+@pytest.mark.exudyn
+def test_no_files_in_working_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    case = taut_case(fluid=Fluid(0.25, 5.0),
+                     transient=Transient(duration=20.0, initial_midspan=0.01, modes=4,
+                                         samples=501))
+    exudyn_models.simulate_uniform(case)
+    exudyn_models.linearized_modes(case, elements=8, n_modes=2)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cable_map_contract_is_the_stretched_line():
+    cm = exudyn_models.cable_map(taut_case(), "contract")
+    e = T / EA
+    assert_allclose(cm.reference_length, L * (1 + e), rtol=1e-15)
+    assert_allclose(cm.mass_per_length * cm.reference_length, RHO * L, rtol=1e-15)
+    # axial force at the reference: EA_ref (1 - 1 - eps0) = T
+    assert_allclose(-cm.axial_stiffness * cm.reference_axial_strain, T, rtol=1e-14)
+    # incremental stiffness d force / d(|dr/ds|) = EA_ref / (1 + e) = EA
+    assert_allclose(cm.axial_stiffness / cm.length_factor, EA, rtol=1e-15)
+
+
+def test_fit_damped_sine_recovers_known_signal():
+    t = np.linspace(0.0, 100.0, 2001)
+    x = 0.3 * np.exp(-0.01 * t) * np.cos(0.7 * t + 0.4)
+    fit = exudyn_models.fit_damped_sine(t, x, 0.68)
+    assert_allclose([fit.omega, fit.growth_rate], [0.7, -0.01], rtol=1e-9)
+    growth = exudyn_models.windowed_growth_rate(t, np.exp(0.02 * t) * np.sin(3.0 * t),
+                                                2 * math.pi / 3.0 * 2)
+    assert_allclose(growth, 0.02, rtol=2e-2)
+
+
+@pytest.mark.exudyn
+def test_plugin_checks_pass_on_taut_case():
+    from fem_tether.analyses import exudyn as plugin
+
+    case = taut_case(analyses=("exudyn",), solver=Solver(modes=4),
+                     exudyn=ExudynSettings(elements=16))
+    out = plugin.run(case, {})
+    names = [c.name for c in out.checks]
+    assert "modal.out_of_plane.exudyn.omega_4.vs_exact" in names
+    assert all(c.passed for c in out.checks), [c for c in out.checks if not c.passed]
+    assert len(out.results["modal"]["in_plane"]["exudyn"]["omega"]) == 4
+
+
+@pytest.mark.exudyn
+def test_plugin_refuses_gravity_gradient():
+    from fem_tether.analyses import exudyn as plugin
+    from fem_tether.errors import SolveError
+    from fem_tether.model import GravityGradientTension
+
+    case = Case(name="g", tether=Tether(2e4, 0.02, 2e6),
+                tension=GravityGradientTension(1000.0, 1000.0, 6.778e6))
+    with pytest.raises(SolveError, match="does not represent the gravity gradient"):
+        plugin.run(case, {})
