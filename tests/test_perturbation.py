@@ -361,3 +361,28 @@ def test_gravity_tension_from_the_top_is_eq17_at_the_equilibrium_rate():
         tether, model, s, rate=other)
     assert_allclose(diff, diff[0], rtol=1e-9)
     assert abs(diff[0]) > 1e-3 * abs(eq17[0])
+
+
+@pytest.mark.parametrize("plane_q0", [-np.pi**2 / 2.0, 0.0])
+def test_general_tension_and_mass_gradient_orders(plane_q0):
+    """Any delta(x), eps(x) (eqs. 2-3): first-order error ~ eta^2, second ~ eta^3, with
+    Omega fixed (q_0 = -Omega^2 or 0); reference: Chebyshev with variable T and rho."""
+    etas = np.array([0.01, 0.02, 0.04, 0.08])
+    e1, e2 = [], []
+    for eta in etas:
+        problem = pt.PerturbationProblem(
+            pt.ReferenceString(1.0, 1.0, 1.0, plane_q0),
+            tension_gradient=lambda x, eta=eta: eta * (0.5 - np.asarray(x) ** 2),
+            mass_gradient=lambda x, eta=eta: eta * np.sin(2.0 * np.asarray(x)))
+        sol = pt.solve_perturbation(problem, 4)
+        w2, _, _ = reference_modes(1.0, lambda x, eta=eta: 1.0 + eta * (0.5 - x**2),
+                                   lambda x, eta=eta: 1.0 + eta * np.sin(2.0 * x),
+                                   lambda x: plane_q0, 4, nodes=64)
+        e1.append(np.abs(sol.omega_squared_first / w2 - 1.0))
+        e2.append(np.abs(sol.omega_squared_second / w2 - 1.0))
+    e1, e2 = np.array(e1), np.array(e2)
+    for k in range(4):
+        s1 = np.polyfit(np.log(etas), np.log(e1[:, k]), 1)[0]
+        s2 = np.polyfit(np.log(etas), np.log(e2[:, k]), 1)[0]
+        assert abs(s1 - 2.0) < 0.1, f"mode {k + 1}: first-order slope {s1:.3f}"
+        assert abs(s2 - 3.0) < 0.15, f"mode {k + 1}: second-order slope {s2:.3f}"
