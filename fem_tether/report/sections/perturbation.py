@@ -487,7 +487,10 @@ def _cases(results: Sequence) -> list:
     return [Table(("case", "plane", "mass ratio", "max |1st/FEM - 1|", "max |2nd/FEM - 1|",
                    "max T/EA"), tuple(rows),
                   caption="Bundled cases: perturbation theory (inextensible) vs the FEM "
-                          "(stretched); the second-order residual is mostly the stretch.")]
+                          "(stretched), worst mode. max T/EA bounds the stretch effect the "
+                          "theory leaves out (for the rotating tether it largely cancels: "
+                          "the stretched tip raises the tension). At M_T/M_E = 5 the series "
+                          "no longer converges: second order is worse than first.")]
 
 
 def build(results: Sequence, figure_dir: Path) -> Section:
