@@ -489,8 +489,8 @@ def _cases(results: Sequence) -> list:
                   caption="Bundled cases: perturbation theory (inextensible) vs the FEM "
                           "(stretched), worst mode. max T/EA bounds the stretch effect the "
                           "theory leaves out (for the rotating tether it largely cancels: "
-                          "the stretched tip raises the tension). At M_T/M_E = 5 the series "
-                          "no longer converges: second order is worse than first.")]
+                          "the stretched tip raises the tension). At M_T/M_E = 5 the expansion "
+                          "is out of its range: second order is worse than first.")]
 
 
 def build(results: Sequence, figure_dir: Path) -> Section:
