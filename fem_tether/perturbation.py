@@ -33,8 +33,11 @@ Derivation (Galerkin matrices in the sine basis, exact for the operator):
 First order (eqs. 9-10, corrected):
 
     a_m = (K1_mn - omega*_n^2 M1_mn) / (rho_0 k_m (omega*_n^2 - omega*_m^2))       (10a)
-        = [T_0 int (delta V_n')' V_m + rho_0 (omega*_n^2 - q_0) int eps V_n V_m
+        = [T_0 int (delta V_n')' V_m + rho_0 omega*_n^2 int eps V_n V_m
            - rho_0 int ((1+eps) q - q_0) V_n V_m] / [k_m rho_0 (omega*_m^2 - omega*_n^2)]
+
+(for q = q_0 = -Omega^2 the eps terms combine to rho_0 (omega*_n^2 + Omega^2) int eps V_n V_m,
+the numerator of the printed eq. 10a)
     omega*_n^2 b_n = (K1_nn - omega*_n^2 M1_nn) / (rho_0 k_n)                       (10b)
 
 (the printed (10a) has a spurious factor (1 + Omega^2/omega_n^2) in the denominator,

@@ -146,7 +146,7 @@ def accuracy_map_figure(path: Path, mass_ratio, modes, errors: dict, title: str)
     floor = 1e-12
     finite = [np.nanmax(e) for e in errors.values()]
     vmax = max(max(finite), 1e-1)
-    norm = LogNorm(vmin=1e-8, vmax=vmax)
+    norm = LogNorm(vmin=1e-10, vmax=vmax)
     for ax, (label, err) in zip(axes[0], errors.items(), strict=True):
         err = np.where(np.isfinite(err), np.maximum(err, floor), vmax)
         mesh = ax.pcolormesh(mass_ratio, modes, err, norm=norm, cmap="viridis",
