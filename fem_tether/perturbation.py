@@ -28,7 +28,8 @@ plane (q_0 = 0) the two coincide. Both give the same first-order omega_n^2.
 Derivation (Galerkin matrices in the sine basis, exact for the operator):
 
     K_mn = int T V_m' V_n' dx + int rho q V_m V_n dx,   M_mn = int rho V_m V_n dx
-    K = K0 + K1, M = M0 + M1, K0 = rho_0 k_n lambda*_n ... diagonal, k_n = l/2   (12)
+    K = K0 + K1, M = M0 + M1, K0 = diag(rho_0 k_n omega*_n^2), M0 = diag(rho_0 k_n),
+    k_n = int V_n^2 dx = l/2                                                      (12)
 
 First order (eqs. 9-10, corrected):
 
@@ -36,11 +37,11 @@ First order (eqs. 9-10, corrected):
         = [T_0 int (delta V_n')' V_m + rho_0 omega*_n^2 int eps V_n V_m
            - rho_0 int ((1+eps) q - q_0) V_n V_m] / [k_m rho_0 (omega*_m^2 - omega*_n^2)]
 
-(for q = q_0 = -Omega^2 the eps terms combine to rho_0 (omega*_n^2 + Omega^2) int eps V_n V_m,
-the numerator of the printed eq. 10a)
     omega*_n^2 b_n = (K1_nn - omega*_n^2 M1_nn) / (rho_0 k_n)                       (10b)
 
-(the printed (10a) has a spurious factor (1 + Omega^2/omega_n^2) in the denominator,
+(for q = q_0 = -Omega^2 the eps terms of a_m combine to rho_0 (omega*_n^2 + Omega^2)
+int eps V_n V_m, the numerator of the printed eq. 10a;
+the printed (10a) has a spurious factor (1 + Omega^2/omega_n^2) in the denominator,
 from the wrong index n in eq. (11); the printed (10b) squares [delta V_n'] instead of
 differentiating it). Integrals int (delta V_n')' V_m are evaluated in the weak form
 -int delta V_n' V_m' (V_m vanishes at both ends), so delta' is never needed.
