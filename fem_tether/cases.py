@@ -136,10 +136,16 @@ _EXUDYN_KEYS = {
 _TABLES = ("case", "tether", "tension", "fluid", "transient", "solver", "tolerances", "exudyn")
 
 
-def applicable_analyses(tension_model: str, has_fluid: bool) -> tuple[str, ...]:
-    """Analyses the contract defines for a kind of case, in pipeline order."""
+def applicable_analyses(tension_model: str, has_fluid: bool,
+                        boundary: str = "fixed") -> tuple[str, ...]:
+    """Analyses the contract defines for a kind of case, in pipeline order.
+
+    The paper's perturbation theory expands about a string held at both ends, so it
+    applies to rotating and orbiting tethers with ``boundary = "fixed"`` only (a free
+    tip has no reference string: with M_E = 0 its T_0 = M_E L Omega^2 vanishes).
+    """
     out = ["modal"]
-    if tension_model in ("rotating", "gravity_gradient"):
+    if tension_model in ("rotating", "gravity_gradient") and boundary == "fixed":
         out.append("perturbation")
     if tension_model == "uniform" and has_fluid:
         out += ["transient", "stability"]
@@ -282,11 +288,14 @@ def parse_case(data: dict, source: str = "<case>", sha256: str | None = None) ->
             fluid = Fluid(**ft)
 
     analyses_given = case_t.get("analyses")
-    applicable = applicable_analyses(model_name, fluid is not None) if model_name else ANALYSIS_ORDER
+    boundary = getattr(tension, "boundary", "fixed")
+    applicable = (applicable_analyses(model_name, fluid is not None, boundary) if model_name
+                  else ANALYSIS_ORDER)
     if analyses_given is not None:
         for a in analyses_given:
             if model_name and a not in applicable:
-                what = f"tension.model = '{model_name}'" + (" with a [fluid]" if fluid else "")
+                what = (f"tension.model = '{model_name}', boundary = '{boundary}'"
+                        + (" with a [fluid]" if fluid else ""))
                 col.error(f"case.analyses = {analyses_given}",
                           f"'{a}' does not apply to {what}; applicable: {', '.join(applicable)}")
         analyses = tuple(a for a in ANALYSIS_ORDER if a in analyses_given)

@@ -2,23 +2,31 @@
 
 from __future__ import annotations
 
-import argparse
-import sys
-import time
-import tomllib
-from pathlib import Path
+import os
 
-from fem_tether import __version__
-from fem_tether.cases import load_case
-from fem_tether.errors import CaseError
-from fem_tether.pipeline import (
+# fem-tether's dense matrices are small (tens to a few hundred rows): BLAS threads
+# only add overhead, and on a loaded 2-core machine they made matrix products ~100x
+# slower (measured). Set before numpy loads; a user's explicit setting wins.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+import tomllib  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from fem_tether import __version__  # noqa: E402
+from fem_tether.cases import load_case  # noqa: E402
+from fem_tether.errors import CaseError  # noqa: E402
+from fem_tether.pipeline import (  # noqa: E402
     EXIT_BAD_INPUT,
     EXIT_NO_SOLUTION,
     EXIT_OK,
     run_case,
     worst_exit_code,
 )
-from fem_tether.resources import bundled_case_paths
+from fem_tether.resources import bundled_case_paths  # noqa: E402
 
 
 def _err(message: str) -> None:

@@ -155,6 +155,14 @@ def test_bad_values(tmp_path, edit, fragment):
     assert any(fragment in m for m in errors_of(tmp_path, text)), fragment
 
 
+def test_perturbation_refused_for_free_tip(tmp_path):
+    text = ROTATING.replace('model = "rotating"', 'model = "rotating"\nboundary = "free"')
+    assert load_case(write(tmp_path, text)).analyses == ("modal",)
+    text = text.replace("[case]", '[case]\nanalyses = ["modal", "perturbation"]')
+    assert any("'perturbation' does not apply to tension.model = 'rotating', boundary = 'free'"
+               in m for m in errors_of(tmp_path, text))
+
+
 def test_pulsation_needs_frequency(tmp_path):
     text = HOSE.replace("pulsation_frequency = 0.9\n", "")
     assert any("fluid.pulsation_frequency = 0.0: expected > 0 [rad/s]" in m
