@@ -14,8 +14,9 @@ Figures are written by a separate function of the plotting layer,
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from fem_tether.checks import Check
 

@@ -12,9 +12,10 @@ import hashlib
 import math
 import re
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from fem_tether.errors import CaseError
 from fem_tether.model import (

@@ -127,7 +127,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("run", help="solve cases; writes OUT/<case.name>/results.json (+ figures)")
-    p.add_argument("cases", nargs="+", metavar="CASE", help="case file (.toml) or bundled case name")
+    p.add_argument("cases", nargs="+", metavar="CASE",
+                   help="case file (.toml) or bundled case name")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--no-figures", action="store_true", help="write results.json only")
     p.add_argument("-v", "--verbose", action="store_true", help="progress lines on stderr")

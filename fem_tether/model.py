@@ -7,9 +7,10 @@ functions elsewhere (``tension``, ``fem``, ``perturbation``, ``galerkin`` ...).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Literal, Mapping
+from typing import Literal
 
 #: Standard gravitational parameter of the Earth [m^3/s^2] (contract default).
 GM_EARTH = 3.986004418e14

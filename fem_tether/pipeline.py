@@ -12,9 +12,9 @@ import importlib
 import shutil
 import sys
 import tempfile
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Mapping
 
 from fem_tether.analysis import AnalysisOutput
 from fem_tether.errors import SolveError

@@ -20,7 +20,8 @@ def _data_dir(package: str, repo_folder: str) -> Path:
     repo = _REPO_ROOT / repo_folder
     if repo.is_dir():
         return repo  # a source checkout or an editable install
-    raise FileNotFoundError(f"package data {package!r} not found (looked in {installed} and {repo})")
+    raise FileNotFoundError(
+        f"package data {package!r} not found (looked in {installed} and {repo})")
 
 
 def cases_dir() -> Path:

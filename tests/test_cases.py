@@ -170,7 +170,8 @@ def test_pulsation_needs_frequency(tmp_path):
 
 
 def test_gravity_gradient_free_is_refused(tmp_path):
-    text = ORBIT.replace('model = "gravity_gradient"', 'model = "gravity_gradient"\nboundary = "free"')
+    text = ORBIT.replace('model = "gravity_gradient"',
+                         'model = "gravity_gradient"\nboundary = "free"')
     assert any("not defined yet" in m for m in errors_of(tmp_path, text))
 
 
