@@ -22,9 +22,9 @@ from __future__ import annotations
 import math
 import os
 import sys
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
-from typing import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
