@@ -32,6 +32,9 @@ th, td { border: 1px solid #ccc; padding: .2em .5em; text-align: left;
          vertical-align: top; }
 th { background: #eee; }
 tr:nth-child(even) td { background: #fafafa; }
+td:first-child { white-space: nowrap; }
+td code { overflow-wrap: anywhere; }
+div.table { max-width: 100%; overflow-x: auto; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 td.pass { background: #d9f2d9 !important; color: #145214; font-weight: bold; }
 td.fail { background: #f8d0d0 !important; color: #8b0000; font-weight: bold; }
@@ -100,7 +103,7 @@ def _cell_class(text: str) -> str:
 
 
 def _table(table: Table) -> str:
-    rows = ["<table>"]
+    rows = ['<div class="table"><table>']
     if table.caption:
         rows.append(f"<caption>{inline(table.caption)}</caption>")
     rows.append("<thead><tr>" + "".join(f"<th>{inline(h)}</th>" for h in table.header)
@@ -109,7 +112,7 @@ def _table(table: Table) -> str:
     for row in table.rows:
         cells = "".join(f"<td{_cell_class(str(c))}>{inline(str(c))}</td>" for c in row)
         rows.append(f"<tr>{cells}</tr>")
-    rows.append("</tbody></table>")
+    rows.append("</tbody></table></div>")
     return "\n".join(rows)
 
 

@@ -65,9 +65,10 @@ def build(directory: Path | None = None) -> Section:
     if errata:
         rows = tuple((str(e["equation"]), f"`{e['printed']}`", f"`{e['corrected']}`",
                       str(e["evidence"]) + (f" (test: `{e['test']}`)" if e.get("test") else ""),
-                      f"`{e['file']}`") for e in errata)
+                      str(e["file"])) for e in errata)
+        files = len({e["file"] for e in errata})
         blocks.append(Table(("equation", "printed", "corrected", "evidence", "source"), rows,
-                            caption=f"{len(errata)} erratum/errata"))
+                            caption=f"{len(errata)} errata, from {files} file(s)"))
     else:
         blocks.append(Paragraph("No errata recorded yet (`validation/errata/` is empty)."))
     return Section("Errata of the paper", tuple(blocks))

@@ -73,7 +73,19 @@ def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
     failed = [c for c in ver if not c["passed"]]
     outside = [c for c in cmp_ if not c["passed"]]
     blocks = []
-    verdict = (f"{len(ver) - len(failed)} of {len(ver)} verification checks passed; "
+    n_bad = sum(line.exit_code == 2 for line in cases)
+    n_unsolved = sum(line.exit_code == 3 for line in cases)
+    reasons = []
+    if failed:
+        reasons.append(f"{len(failed)} verification check(s) failed")
+    if n_bad:
+        reasons.append(f"{n_bad} bad case file(s)")
+    if n_unsolved:
+        reasons.append(f"{n_unsolved} case(s) without solution")
+    if problems and not reasons:
+        reasons.append("a report section failed")
+    verdict = (("; ".join(reasons) + ". ") if reasons else "") + (
+               f"{len(ver) - len(failed)} of {len(ver)} verification checks passed; "
                f"{len(cmp_) - len(outside)} of {len(cmp_)} comparison checks are within their "
                f"expected size; {len(cases)} case(s); exit code {exit_code} "
                f"({EXIT_MEANING.get(exit_code, '?')}); built in {fmt.seconds(total_seconds)}.")
