@@ -804,3 +804,256 @@ def normalised_rms_difference(x: np.ndarray, reference: np.ndarray) -> float:
     x = np.asarray(x, float)
     reference = np.asarray(reference, float)
     return float(np.sqrt(np.mean((x - reference) ** 2) / np.mean(reference**2)))
+
+
+# ---------------------------------------------------------------------------
+# Rotating tether, simulated in the inertial frame
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RotatingTransient:
+    """Small vibrations of a spinning tether seen in the rotating frame.
+
+    Parameters
+    ----------
+    t : ndarray [s]
+    in_plane : ndarray [m]
+        v = -sin(Omega t) X + cos(Omega t) Y at the station (rotating-frame
+        transverse displacement in the plane of rotation).
+    out_of_plane : ndarray [m]
+        Z at the station.
+    station : float [m]
+        Material coordinate s of the sampled node.
+    step_size : float [s]
+    elements : int
+    wall_time : float [s]
+    """
+
+    t: np.ndarray
+    in_plane: np.ndarray
+    out_of_plane: np.ndarray
+    station: float
+    step_size: float
+    elements: int
+    wall_time: float
+
+
+def simulate_rotating(
+    case: Case,
+    *,
+    elements: int | None = None,
+    step_size: float = 0.02,
+    duration: float = 400.0,
+    amplitude: float | None = None,
+    station: float = 0.37,
+    n_shape: int = 3,
+    output_dir=None,
+) -> RotatingTransient:
+    """Spin a ``rotating`` case in the inertial frame and record a station.
+
+    Exudyn has no rotating frame for cables, so the hub turns: the inner end is
+    pinned at the origin, the tip (end mass M_E on the tip node) is held on the
+    radial line through the rotating frame (``fixed``: -sin(Omega t) X + cos(Omega t) Y
+    = 0 by ``ObjectConnectorCoordinateVector`` with user functions, and Z = 0)
+    or free. The initial state is the exact stretched equilibrium
+    (``exact.rotating_stretched_equilibrium``) rigidly rotating (velocities
+    Omega x r for positions and slopes), perturbed by a sum of ``n_shape``
+    string shapes of amplitude ``amplitude`` (default 1e-4 L: linear) in both
+    transverse directions, at rest in the rotating frame.
+
+    Parameters
+    ----------
+    case : Case
+        ``tension.model == "rotating"``.
+    elements : int, optional
+        Default ``case.exudyn.elements``.
+    step_size : float [s]
+        Trapezoidal rule (generalized-alpha, spectral radius 1).
+    duration : float [s]
+    amplitude : float [m], optional
+    station : float [-]
+        Sampled node at about this fraction of L (away from mode nodes).
+    n_shape : int
+        Initial shape sum_k sin(k pi s/L) (fixed) or sin((k - 1/2) pi s/L) (free).
+    output_dir : path, optional
+
+    Returns
+    -------
+    RotatingTransient
+    """
+    import time
+
+    import exudyn as exu
+    from exudyn.itemInterface import (
+        CoordinateConstraint,
+        MarkerNodeCoordinate,
+        MarkerNodeCoordinates,
+        NodePointGround,
+        NodePointSlope1,
+        ObjectANCFCable,
+        ObjectConnectorCoordinateVector,
+        ObjectMassPoint,
+        SensorNode,
+    )
+
+    from fem_tether import exact
+
+    model = case.tension
+    if model.model != "rotating":
+        raise SolveError(f"simulate_rotating: needs a rotating case, got {model.model!r}")
+    tether = case.tether
+    elements = elements or case.exudyn.elements
+    length = tether.length
+    om = model.spin_rate
+    amplitude = 1e-4 * length if amplitude is None else amplitude
+    s = np.linspace(0.0, length, elements + 1)
+    eq = exact.rotating_stretched_equilibrium(s, length, tether.mass_per_length,
+                                              tether.axial_stiffness, om, model.end_mass)
+    x = eq.position
+    slope_x = 1.0 + eq.tension / tether.axial_stiffness
+    k = np.arange(1, n_shape + 1)
+    if model.boundary == "fixed":
+        waves = k[:, None] * np.pi / length
+    else:
+        waves = (k[:, None] - 0.5) * np.pi / length
+    shape = np.sum(np.sin(waves * s), axis=0) / n_shape
+    dshape = np.sum(waves * np.cos(waves * s), axis=0) / n_shape
+    y, dy = amplitude * shape, amplitude * dshape
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+    nodes = []
+    for i in range(elements + 1):
+        # positions (X, Y, Z) = (x, y, y); slopes (x', y', y'); at rest in the rotating
+        # frame: velocity Omega e_z x r, slope velocity Omega e_z x r'
+        nodes.append(mbs.AddNode(NodePointSlope1(
+            referenceCoordinates=[s[i], 0.0, 0.0, 1.0, 0.0, 0.0],
+            initialCoordinates=[x[i] - s[i], y[i], y[i], slope_x[i] - 1.0, dy[i], dy[i]],
+            initialVelocities=[-om * y[i], om * x[i], 0.0, -om * dy[i], om * slope_x[i], 0.0],
+        )))
+    le = length / elements
+    for i in range(elements):
+        mbs.AddObject(ObjectANCFCable(
+            length=le, massPerLength=tether.mass_per_length,
+            bendingStiffness=tether.bending_stiffness, axialStiffness=tether.axial_stiffness,
+            nodeNumbers=[nodes[i], nodes[i + 1]]))
+    for coordinate in range(3):
+        marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[0], coordinate=coordinate))
+        mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
+    tip = nodes[-1]
+    if model.end_mass > 0.0:
+        mbs.AddObject(ObjectMassPoint(mass=model.end_mass, nodeNumber=tip))
+    if model.boundary == "fixed":
+        marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=tip, coordinate=2))
+        mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
+
+        def radial(mbs_, t, item, q, q_t, velocity_level):  # noqa: ARG001
+            c, sn = math.cos(om * t), math.sin(om * t)
+            if velocity_level:
+                return [-sn * q_t[0] + c * q_t[1] - om * (c * q[0] + sn * q[1])]
+            return [-sn * q[0] + c * q[1]]
+
+        def radial_jacobian(mbs_, t, item, q, q_t, velocity_level):  # noqa: ARG001
+            jac = np.zeros((1, len(q)))
+            jac[0, 0], jac[0, 1] = -math.sin(om * t), math.cos(om * t)
+            return jac
+
+        m_ground_all = mbs.AddMarker(MarkerNodeCoordinates(nodeNumber=ground))
+        m_tip_all = mbs.AddMarker(MarkerNodeCoordinates(nodeNumber=tip))
+        mbs.AddObject(ObjectConnectorCoordinateVector(
+            markerNumbers=[m_ground_all, m_tip_all], scalingMarker0=np.zeros((1, 6)),
+            constraintUserFunction=radial, jacobianUserFunction=radial_jacobian))
+    i_station = int(round(station * elements))
+    sensor = mbs.AddSensor(SensorNode(nodeNumber=nodes[i_station], storeInternal=True,
+                                      writeToFile=False,
+                                      outputVariableType=exu.OutputVariableType.Position))
+    n_steps = int(round(duration / step_size))
+    step_size = duration / n_steps
+    ss = _settings(output_dir)
+    ss.timeIntegration.numberOfSteps = n_steps
+    ss.timeIntegration.endTime = duration
+    ss.timeIntegration.generalizedAlpha.spectralRadius = 1.0
+    # index-3 constraints with the undamped trapezoidal rule drift off (Newton fails
+    # after ~700 steps); index-2 (velocity-level) constraints are stable
+    ss.timeIntegration.generalizedAlpha.useIndex2Constraints = True
+    ss.timeIntegration.generalizedAlpha.useNewmark = True
+    ss.timeIntegration.adaptiveStep = False
+    ss.timeIntegration.newton.absoluteTolerance = 1e-8 * float(np.max(eq.tension))
+    ss.solution.sensors.writePeriod = step_size
+    start = time.perf_counter()
+    with _quiet():
+        mbs.Assemble()
+        try:
+            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        except exu.SolverError:
+            ok = False
+    wall = time.perf_counter() - start
+    if not ok:
+        raise ConvergenceError(f"Exudyn rotating-tether integration failed (h = {step_size:g} s,"
+                               f" {elements} elements)")
+    data = mbs.GetSensorStoredData(sensor)
+    t = data[:, 0]
+    v = -np.sin(om * t) * data[:, 1] + np.cos(om * t) * data[:, 2]
+    return RotatingTransient(t, v, data[:, 3], float(s[i_station]), step_size, elements, wall)
+
+
+def trapezoidal_frequency(omega_numerical: np.ndarray | float, step_size: float):
+    """Undo the trapezoidal rule's period error on a linear oscillation [rad/s].
+
+    The trapezoidal rule (generalized-alpha with spectral radius 1) advances a
+    linear oscillator of frequency w by the phase 2 arctan(w h / 2) per step
+    without amplitude error, so a fitted w_num gives w = (2/h) tan(w_num h/2)
+    exactly (leading error (w h)^2/12 removed).
+    """
+    return 2.0 / step_size * np.tan(0.5 * np.asarray(omega_numerical) * step_size)
+
+
+def fit_frequencies(t: np.ndarray, x: np.ndarray, guesses) -> np.ndarray:
+    """Least-squares frequencies [rad/s] of x(t) = sum_k A_k cos w_k t + B_k sin w_k t.
+
+    Variable projection (amplitudes linear), ``scipy.optimize.least_squares``
+    from ``guesses`` (e.g. the FFT peaks or an independent estimate), plus a
+    constant. Undamped model: the trapezoidal rule has no amplitude error.
+
+    Parameters
+    ----------
+    t : ndarray [s]
+    x : ndarray [m]
+    guesses : sequence of float [rad/s]
+
+    Returns
+    -------
+    ndarray [rad/s], sorted
+    """
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, float)
+    x = np.asarray(x, float)
+    scale = np.sqrt(np.mean(x**2))
+    guesses = np.asarray(guesses, float)
+
+    def residual(w):
+        cols = [np.ones_like(t)]
+        for wk in w:
+            cols += [np.cos(wk * t), np.sin(wk * t)]
+        basis = np.column_stack(cols)
+        coef, *_ = np.linalg.lstsq(basis, x, rcond=None)
+        return (basis @ coef - x) / scale
+
+    # refine each guess on a grid first (FFT resolution 2 pi / duration)
+    resolution = 2.0 * np.pi / (t[-1] - t[0])
+    w = guesses.copy()
+    for k in range(w.size):
+        grid = w[k] + resolution * np.linspace(-1.0, 1.0, 41)
+        costs = []
+        for g in grid:
+            trial = w.copy()
+            trial[k] = g
+            costs.append(np.sum(residual(trial) ** 2))
+        w[k] = grid[int(np.argmin(costs))]
+    sol = least_squares(residual, x0=w, x_scale=resolution * 1e-2, xtol=1e-15, ftol=1e-15,
+                        gtol=1e-15)
+    return np.sort(sol.x)

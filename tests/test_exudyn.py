@@ -144,7 +144,7 @@ def test_heavy_end_masses_approach_pinned_ends():
                                                        modes=1, samples=2001))
         exu = exudyn_models.simulate_uniform(case, convention="contract")
         spectrum = exact.end_mass_string_omega(4, L, T, RHO, mass, EA)
-        target = spectrum[np.argmin(np.abs(spectrum - pinned))]
+        target = spectrum[2]  # first symmetric flexible mode (0, antisym., sym., ...)
         fit = exudyn_models.fit_damped_sine(exu.t, exu.midspan, target)
         assert_allclose(fit.omega, target, rtol=1e-4)
         shifts.append(fit.omega / pinned - 1)

@@ -169,8 +169,8 @@ def transient_cross_check(case: Case):
 def end_mass_transient_check(case: Case):
     """Release a line without fluid from a sin(pi s/L); fit the frequency.
 
-    Verification: the fitted frequency against the exact mode nearest the pinned
-    string's omega_1 (end-mass string for ``free``, taut string for ``fixed``),
+    Verification: the fitted frequency against the exact first symmetric mode
+    (end-mass string for ``free``, taut string for ``fixed``),
     contract convention, tolerance 1e-4. Comparison: against the Galerkin model's
     pinned-end omega_1 = (pi/L) sqrt(T/rho) (the paper's idealisation; with c = 0 its
     linear solution is a cos(omega_1 t)), tolerance the exact shift plus 1e-4.
@@ -183,7 +183,11 @@ def end_mass_transient_check(case: Case):
     t = case.tether
     pinned = float(exact.taut_string_omega(1, t.length, case.tension.value, t.mass_per_length))
     spectrum = exact_omega(case, max(case.solver.modes, 4))
-    target = float(spectrum[np.argmin(np.abs(spectrum - pinned))])
+    # sin(pi s/L) is symmetric about midspan: with free ends it excites the rigid
+    # translation and the symmetric modes; the first symmetric flexible mode is the
+    # third of the spectrum (0, antisymmetric, symmetric, ... interlace), from omega_1
+    # (heavy end masses) to 2 omega_1 (light)
+    target = float(spectrum[2] if case.tension.boundary == "free" else spectrum[0])
     exu = simulate_uniform(case, convention="contract")
     fit = fit_damped_sine(exu.t, exu.midspan, target)
     shift = abs(target / pinned - 1.0)

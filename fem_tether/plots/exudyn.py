@@ -1,0 +1,74 @@
+"""Figures of the ``exudyn`` analysis: eigenvalue errors and transient overlays."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from fem_tether.analysis import AnalysisOutput  # noqa: E402
+from fem_tether.model import Case  # noqa: E402
+
+
+def eigen_errors(case: Case, output: AnalysisOutput, directory: Path) -> Path:
+    """|omega_Exudyn / omega_exact - 1| per mode and plane: ``exudyn_eigen.png``."""
+    data = output.data
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    for plane, modes in data.modes.items():
+        ref = data.exact_omega[plane][: modes.omega.size]
+        flexible = ref > 0
+        n = np.arange(1, ref.size + 1)[flexible]
+        err = np.abs(modes.omega[flexible] / ref[flexible] - 1.0)
+        ax.semilogy(n, np.maximum(err, 1e-16), "o-", label=f"{plane.replace('_', '-')}, "
+                    f"{modes.elements} elements")
+    ax.axhline(1e-6, color="C3", linestyle="--", label="tolerance 1e-6")
+    ax.set_xlabel("mode number n [-]")
+    ax.set_ylabel("relative error |omega / omega_exact - 1| [-]")
+    ax.set_title(f"{case.name}: Exudyn eigenvalues vs exact")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    path = Path(directory) / "exudyn_eigen.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def transient_overlay(case: Case, output: AnalysisOutput, directory: Path) -> Path:
+    """Midspan histories of Exudyn and of the reference: ``exudyn_transient.png``."""
+    data = output.data
+    tr = data.transient
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.0, 5.5), sharex=True)
+    top.plot(tr.t, tr.midspan, "-", color="C0", linewidth=1.0,
+             label=f"Exudyn ({tr.elements} elements, h = {tr.step_size:.3g} s)")
+    if data.galerkin is not None:
+        top.plot(data.galerkin.t, data.galerkin.midspan, "--", color="C1", linewidth=1.0,
+                 label=f"Galerkin ({data.galerkin_modes} modes)")
+        bottom.plot(tr.t, tr.midspan - data.galerkin.midspan, color="C2", linewidth=0.8)
+        bottom.set_ylabel("Exudyn - Galerkin [m]")
+    else:
+        bottom.plot(tr.t, tr.midspan, color="C2", linewidth=0.8)
+        bottom.set_ylabel("midspan [m]")
+    top.set_ylabel("midspan deflection [m]")
+    top.set_title(f"{case.name}: Exudyn transient")
+    top.legend(fontsize=8)
+    bottom.set_xlabel("time t [s]")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+    path = Path(directory) / "exudyn_transient.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[Path]:
+    """All figures of the Exudyn analysis into ``directory``."""
+    paths = [eigen_errors(case, output, directory)]
+    if output.data.transient is not None:
+        paths.append(transient_overlay(case, output, directory))
+    return paths
