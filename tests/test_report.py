@@ -192,7 +192,10 @@ def test_report_md_links_figures_beside_it(good_report):
     for title in ("## Summary", "## Verification against exact solutions", "## Errata",
                   "## Assumptions and limits", "## Provenance"):
         assert title in md
-    assert md.index("## Summary") < md.index("## Verification") < md.index("## Provenance")
+    order = ["## Summary", "## Verification", "## Section II", "## Section III", "## Exudyn",
+             "## Errata", "## Assumptions", "## Provenance", "## Appendix: cases"]
+    positions = [md.index(title) for title in order]
+    assert positions == sorted(positions)
 
 
 def test_impossible_tolerance_fails_the_report_and_shows_fail(good_report, tmp_path):

@@ -123,6 +123,10 @@ class _Progress:
     def message(self, text: str) -> None:
         if self.style == "lines":
             self._write(text + "\n")
+        elif self.style == "bar":
+            elapsed = time.perf_counter() - self.start
+            self._write(f"\r[{'#' * 30}] {self.total}/{self.total} {elapsed:6.1f} s  "
+                        f"{text[:40]:<40}")
 
     def finish(self, text: str) -> None:
         if self.style == "bar":
@@ -288,16 +292,21 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
     solved = [r.result for r in runs if r.result is not None
               and r.exit_code in (EXIT_OK, EXIT_CHECK_FAILED)]
 
-    bar.message("building sections ...")
     body: list[Section] = []
     section_problems: list[str] = []
+    timings: list[tuple[str, float]] = [("cases (solve, figures, results.json)",
+                                         sum(r.seconds for r in runs))]
 
-    def add(pair: tuple[Section, str | None]) -> None:
-        section, problem = pair
+    def add(label: str, make: Callable[[], tuple[Section, str | None]]) -> None:
+        bar.message(f"section {label} ...")
+        t = time.perf_counter()
+        section, problem = make()
+        timings.append((f"section {label}", time.perf_counter() - t))
+        bar.message(f"section {label}: done in {timings[-1][1]:.2f} s"
+                    + (" (FAILED)" if problem else ""))
         body.append(section)
         if problem:
             section_problems.append(problem)
-
 
     def skipped(title: str) -> tuple[Section, None]:
         return Section(title, (Paragraph(
@@ -305,15 +314,20 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
             "builds it."),)), None
 
     title = "Verification against exact solutions"
-    add(_own_section(lambda: verification.build(solved, figure_dir), title)
-        if "verification" in chosen else skipped(title))
+    add("verification", (lambda: _own_section(lambda: verification.build(solved, figure_dir),
+                                               title))
+        if "verification" in chosen else (lambda: skipped(title)))
     for module, title in TOPIC_SECTIONS:
-        add(_topic_section(module, title, solved, figure_dir) if module in chosen
-            else skipped(title))
-    add(_own_section(errata.build, "Errata of the paper"))
-    add(_own_section(assumptions.build, "Assumptions and limits of each model"))
-    add(_own_section(lambda: provenance.build(runs), "Provenance"))
-    add(_own_section(lambda: cases.build(runs, figure_dir), "Appendix: cases"))
+        add(module, (lambda m=module, t=title: _topic_section(m, t, solved, figure_dir))
+            if module in chosen else (lambda t=title: skipped(t)))
+    add("errata", lambda: _own_section(errata.build, "Errata of the paper"))
+    add("assumptions", lambda: _own_section(assumptions.build,
+                                            "Assumptions and limits of each model"))
+    add("appendix", lambda: _own_section(lambda: cases.build(runs, figure_dir),
+                                         "Appendix: cases"))
+    add("provenance", lambda: _own_section(lambda: provenance.build(runs, timings),
+                                           "Provenance"))
+    body.insert(-1, body.pop())  # provenance before the appendix
     body = [_copy_figures(s, figure_dir) for s in body]
 
     entries: list[dict] = []

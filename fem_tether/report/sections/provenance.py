@@ -22,8 +22,16 @@ def environment() -> dict[str, str]:
     return info
 
 
-def build(runs: Sequence) -> Section:
-    """The provenance section; ``runs`` are the report's ``CaseRun`` records."""
+def build(runs: Sequence, timings: Sequence[tuple[str, float]] = ()) -> Section:
+    """The provenance section.
+
+    Parameters
+    ----------
+    runs : sequence of CaseRun
+        The report's case runs.
+    timings : sequence of (str, float [s])
+        Wall time of each part of the report built so far.
+    """
     env = environment()
     labels = {"version": "fem-tether version", "git": "git SHA (-dirty: uncommitted edits)"}
     rows = tuple((labels.get(k, k), v or "(not available)") for k, v in env.items())
@@ -44,4 +52,6 @@ def build(runs: Sequence) -> Section:
                   "and the machine. Regenerate with `fem-tether report --out DIR`."),
         Table(("item", "value"), rows, caption="Environment"),
         Table(("case", "file", "sha256"), tuple(case_rows), caption="Case files"),
+        Table(("part", "wall time"), tuple((label, f"{t:.2f} s") for label, t in timings),
+              caption="Where the time went (this run)"),
     ))
