@@ -1,0 +1,173 @@
+"""Floquet stability of the pulsating-flow Galerkin model: integrators, the steady limit,
+a direct long transient, the one-mode Mathieu tongue, and the chart."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from scipy.linalg import expm
+from scipy.optimize import brentq
+
+from fem_tether.errors import SolveError
+from fem_tether.galerkin import FlowParameters, GalerkinModel, fit_growth_rate, simulate
+from fem_tether.model import Case, Fluid, Tether, Transient, UniformTension
+from fem_tether.stability import (
+    floquet_multipliers,
+    monodromy_batch,
+    rk4_steps,
+    stability_chart,
+)
+
+L, T, RHO_T, RHO_F, EA = 100.0, 40.0, 0.5, 0.3, 1.0e5
+M = RHO_T + RHO_F
+
+
+def params(c0=5.0, mu=0.4, lam=0.565, zeta=0.01):
+    return FlowParameters(L, T, RHO_T, RHO_F, EA, c0, mu, lam, zeta)
+
+
+def test_batched_rk4_monodromy_agrees_with_adaptive_dop853():
+    for c0, lam in [(5.0, 0.565), (5.0, 0.38), (1.0, 0.9)]:
+        p = params(c0=c0, lam=lam)
+        a = floquet_multipliers(p, modes=4)
+        b = floquet_multipliers(p, modes=4, method="DOP853")
+        assert_allclose(a.monodromy, b.monodromy, rtol=0, atol=1e-6)
+        assert_allclose(a.max_abs, b.max_abs, rtol=1e-6)
+
+
+def test_rk4_monodromy_converges_at_order_4():
+    p = params()
+    model = GalerkinModel.from_params(p, 4)
+    ref = floquet_multipliers(p, modes=4, method="DOP853").monodromy
+    steps = np.array([100, 200, 400])
+    err = [np.max(np.abs(monodromy_batch(model, [0.4], 0.565, n)[0] - ref)) for n in steps]
+    slope = np.polyfit(np.log(steps), np.log(err), 1)[0]
+    assert abs(slope + 4.0) < 0.2, f"observed order {-slope:.3f}, expected 4"
+
+
+def test_steady_flow_limit_is_the_matrix_exponential():
+    """mu = 0: Phi = expm(A T_period) exactly, whatever lambda."""
+    p = params(c0=5.0, mu=0.0, lam=0.5)
+    model = GalerkinModel.from_params(p, 4)
+    res = floquet_multipliers(model, pulsation_amplitude=0.0, pulsation_frequency=0.5)
+    a = model.first_order_matrix(0.0)
+    assert_allclose(res.monodromy, expm(a * 2 * np.pi / 0.5), rtol=0, atol=1e-6)
+    # multipliers exp(s T) of the eigenvalues s of A
+    s = np.linalg.eigvals(a)
+    assert_allclose(res.max_abs, np.exp(s.real.max() * res.period), rtol=1e-7)
+    # mass damping d I with the gyroscopic c G: q = exp(-d t/2) p gives a circulatory
+    # -c d G/2 term, so the decay rates spread around d/2 (the mean stays d/2)
+    assert_allclose(s.real.mean(), -0.5 * model.damping, rtol=1e-10)
+    assert s.real.max() > -0.5 * model.damping
+
+
+def test_multipliers_are_independent_of_the_batch():
+    p = params()
+    model = GalerkinModel.from_params(p, 4)
+    steps = rk4_steps(model, 0.6, 0.565)
+    phi = monodromy_batch(model, [0.1, 0.4, 0.6], 0.565, steps)
+    single = monodromy_batch(model, [0.4], 0.565, steps)[0]
+    assert_allclose(phi[1], single, rtol=0, atol=1e-14)
+
+
+def test_floquet_exponent_equals_growth_rate_of_a_long_direct_transient():
+    p = params(c0=5.0, mu=0.4, lam=0.565, zeta=0.01)
+    res = floquet_multipliers(p, modes=4)
+    assert res.max_abs > 1.05
+    case = Case(
+        name="floquet-vs-transient",
+        tether=Tether(L, RHO_T, EA, damping_ratio=0.01),
+        tension=UniformTension(T),
+        fluid=Fluid(RHO_F, 5.0, 0.4, 0.565),
+        transient=Transient(900.0, 1e-6, 4, rtol=1e-9, atol=1e-16),
+    )
+    tr = simulate(case)
+    fit = fit_growth_rate(tr.t, tr.midspan, window=(200.0, 900.0))
+    assert np.max(np.abs(tr.midspan)) < 1e-2  # still linear: EA term negligible
+    assert fit.residual < 0.2
+    assert_allclose(fit.rate, res.exponent, rtol=0.03)
+
+
+def _one_mode(c0, mu):
+    """Mathieu form of the one-mode model: mean frequency and relative modulation."""
+    p_mean = T - RHO_F * c0**2 * (1.0 + 0.5 * mu**2)
+    omega_bar = np.pi / L * np.sqrt(p_mean / M)
+    eps = 2.0 * mu * RHO_F * c0**2 / p_mean
+    return omega_bar, eps
+
+
+def _onset(zeta, c0=5.0):
+    """Smallest mu at which a multiplier leaves the unit circle near lambda = 2 omega_bar."""
+    mus = np.linspace(0.0, 0.3, 301)
+    model = GalerkinModel.from_params(params(c0=c0, zeta=zeta), 1)
+    omega_bar0, _ = _one_mode(c0, 0.0)
+    worst = np.zeros_like(mus)
+    for lam in np.linspace(1.95, 2.01, 31) * omega_bar0:
+        phi = monodromy_batch(model, mus, lam, 200)
+        worst = np.maximum(worst, np.max(np.abs(np.linalg.eigvals(phi)), axis=1))
+    return mus[np.argmax(worst >= 1.0)]
+
+
+def test_one_mode_principal_tongue_at_twice_the_mean_frequency():
+    """N = 1, no damping: the most unstable lambda is 2 omega_bar (Mathieu)."""
+    mu = 0.3
+    omega_bar, eps = _one_mode(5.0, mu)
+    model = GalerkinModel.from_params(params(zeta=0.0), 1)
+    lams = np.linspace(1.8, 2.2, 161) * omega_bar
+    growth = [monodromy_batch(model, [mu], lam, 200)[0] for lam in lams]
+    growth = np.array([np.log(np.max(np.abs(np.linalg.eigvals(g)))) * lam / (2 * np.pi)
+                       for g, lam in zip(growth, lams, strict=True)])
+    assert_allclose(lams[np.argmax(growth)], 2 * omega_bar, rtol=5e-3)
+    # first-order Mathieu growth rate at the centre: eps omega_bar / 4
+    assert_allclose(growth.max(), eps * omega_bar / 4, rtol=0.05)
+    # tongue half width eps omega_bar / 2 in lambda (first order)
+    unstable = lams[growth > 1e-6]
+    assert_allclose(unstable.max() - unstable.min(), eps * omega_bar, rtol=0.1)
+
+
+def test_one_mode_onset_amplitude_grows_with_damping_as_mathieu_predicts():
+    """Onset where eps omega_bar / 4 = zeta omega_1,rest (damping rate of the contract)."""
+    omega_rest = np.pi / L * np.sqrt(T / M)
+    onsets = []
+    for zeta in (0.005, 0.01, 0.02):
+        theory = brentq(lambda mu, z=zeta: _one_mode(5.0, mu)[1] * _one_mode(5.0, mu)[0] / 4
+                        - z * omega_rest, 1e-6, 0.9)
+        numeric = _onset(zeta)
+        assert_allclose(numeric, theory, rtol=0.06, err_msg=f"zeta = {zeta}")
+        onsets.append(numeric)
+    assert onsets[0] < onsets[1] < onsets[2]
+
+
+def test_chart_parallel_equals_serial_and_the_point_solver():
+    p = params(c0=5.0)
+    ratios = np.array([1.5, 2.0, 2.95, 3.5, 3.95])
+    mus = np.array([0.0, 0.2, 0.4])
+    serial = stability_chart(p, modes=3, frequency_ratios=ratios, amplitudes=mus, workers=1,
+                             progress=False)
+    parallel = stability_chart(p, modes=3, frequency_ratios=ratios, amplitudes=mus, workers=2,
+                               progress=False)
+    assert_allclose(parallel.max_multiplier, serial.max_multiplier, rtol=1e-13)
+    point = floquet_multipliers(p, modes=3, pulsation_amplitude=0.4,
+                                pulsation_frequency=2.95 * serial.omega1)
+    assert_allclose(serial.max_multiplier[2, 2], point.max_abs, rtol=1e-7)
+    # mu = 0 row: the steady system, exp(max Re s * 2 pi / lambda) < 1
+    s = np.linalg.eigvals(GalerkinModel.from_params(params(mu=0.0), 3).first_order_matrix(0.0))
+    assert_allclose(serial.max_multiplier[0],
+                    np.exp(s.real.max() * 2 * np.pi / (ratios * serial.omega1)), rtol=1e-6)
+    # the (omega_1 + omega_2) combination tongue near lambda = 3 omega_1 is open at mu = 0.4
+    assert serial.max_multiplier[2, 2] > 1.05
+    assert serial.max_multiplier[2, 0] < 1.0
+
+
+def test_chart_progress_callback_and_divergence():
+    calls = []
+    stability_chart(params(), modes=2, frequency_ratios=[2.0, 3.0], amplitudes=[0.1],
+                    workers=1, progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(1, 2), (2, 2)]
+    near = params(c0=10.0)  # c_div = 11.55 m/s: mu = 0.3 diverges
+    chart = stability_chart(near, modes=2, frequency_ratios=[2.0], amplitudes=[0.0, 0.3],
+                            workers=1, progress=False)
+    assert np.isfinite(chart.max_multiplier[0, 0]) and np.isinf(chart.max_multiplier[1, 0])
+    with pytest.raises(SolveError, match="divergence"):
+        floquet_multipliers(near, modes=2, pulsation_amplitude=0.3)
