@@ -194,7 +194,7 @@ def test_report_md_links_figures_beside_it(good_report):
         assert title in md
     order = ["## Summary", "## Verification", "## Section II", "## Section III", "## Exudyn",
              "## Errata", "## Assumptions", "## Provenance", "## Appendix: cases"]
-    positions = [md.index(title) for title in order]
+    positions = [md.index("\n" + title) for title in order]
     assert positions == sorted(positions)
 
 
