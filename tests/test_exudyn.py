@@ -207,3 +207,41 @@ def test_plugin_refuses_gravity_gradient():
                 tension=GravityGradientTension(1000.0, 1000.0, 6.778e6))
     with pytest.raises(SolveError, match="does not represent the gravity gradient"):
         plugin.run(case, {})
+
+
+@pytest.mark.exudyn
+@pytest.mark.slow
+def test_rotating_tether_inertial_frame_vs_fem():
+    """Hub turning in the inertial frame; rotating-frame frequencies fitted and
+    compared with the FEM: out of plane vs ``fem`` (1e-4 after the exact trapezoidal
+    period correction), in plane vs ``fem_coriolis`` (the plug-in's a-priori bound)."""
+    from fem_tether.analyses import exudyn as plugin
+    from fem_tether.fem import solve_modal
+    from fem_tether.model import RotatingTension
+
+    case = Case(name="r", tether=Tether(L, RHO, EA),
+                tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"),
+                solver=Solver(modes=3))
+    fem = solve_modal(case)
+    omegas, run, checks = plugin.rotating_cross_check(case, {})
+    assert run.t[-1] == pytest.approx(plugin.ROTATING_DURATION)
+    assert_allclose(omegas["out_of_plane"], fem.out_of_plane.omega[:3], rtol=1e-4)
+    for check in checks:
+        assert check.passed, check
+    # Coriolis is in the transient: in plane it sits nearer fem_coriolis than fem
+    assert abs(omegas["in_plane"][0] / fem.in_plane_coriolis[0] - 1) < \
+        abs(omegas["in_plane"][0] / fem.in_plane.omega[0] - 1)
+
+
+def test_trapezoidal_frequency_inverts_the_period_error():
+    # trapezoidal rule on x'' = -w^2 x: phase per step 2 arctan(w h / 2)
+    w, h = 2.5, 0.1
+    numerical = 2.0 * math.atan(0.5 * w * h) / h
+    assert_allclose(exudyn_models.trapezoidal_frequency(numerical, h), w, rtol=1e-14)
+
+
+def test_fit_frequencies_resolves_three_sines():
+    t = np.linspace(0.0, 400.0, 20001)
+    w = np.array([0.6, 1.35, 2.07])
+    x = 0.2 + np.cos(w[0] * t) + 0.3 * np.sin(w[1] * t + 1) + 0.1 * np.cos(w[2] * t - 2)
+    assert_allclose(exudyn_models.fit_frequencies(t, x, w * (1 + 3e-3)), w, rtol=1e-10)

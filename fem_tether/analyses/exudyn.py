@@ -19,7 +19,10 @@ Verification checks (a priori tolerances, overridable by ``case.tolerances``):
 Comparison (reported, never failing): ``modal.<plane>.exudyn.omega_<n>.vs_fem``
 (1e-5) when the modal analysis ran.
 
-Rotating cases are not simulated by this version (SolveError); gravity-gradient cases
+Rotating cases: simulated in the inertial frame (hub turning), frequencies fitted to the
+rotating-frame response, ``modal.out_of_plane.exudyn.omega_<n>.vs_fem`` and
+``modal.in_plane.exudyn.omega_<n>.vs_fem_coriolis`` (tolerances in
+:func:`rotating_cross_check`, stated before the run). Gravity-gradient cases
 are not represented (Exudyn has no position-dependent body loads for cables): SolveError,
 never a number that is not one.
 """
@@ -60,6 +63,12 @@ GALERKIN_MODES_STEADY = 8
 GALERKIN_MODES_PULSATING = 32
 #: Pulsation periods per RMS window of the growth-rate fit.
 GROWTH_WINDOW_PERIODS = 2.0
+#: Rotating tether: simulated time [s], default step [s], modes fitted per plane, and
+#: the a-priori relative tolerance of a fitted frequency (see rotating_cross_check).
+ROTATING_DURATION = 400.0
+ROTATING_STEP = 0.02
+ROTATING_FIT_MODES = 3
+ROTATING_TOLERANCE = 1e-4
 
 
 @dataclass(frozen=True)
@@ -76,6 +85,10 @@ class ExudynCrossCheck:
     galerkin : galerkin.GalerkinTransient or None
         The reference history (``galerkin_modes`` modes).
     galerkin_modes : int
+    rotating : RotatingTransient or None
+        The inertial-frame history of a rotating case.
+    rotating_omega : dict of str to ndarray or None [rad/s]
+        Its fitted frequencies by plane (rigid modes as 0).
     """
 
     modes: dict
@@ -83,6 +96,8 @@ class ExudynCrossCheck:
     transient: ExudynTransient | None = None
     galerkin: object | None = None
     galerkin_modes: int = 0
+    rotating: object | None = None
+    rotating_omega: dict | None = None
 
 
 def exact_omega(case: Case, n_modes: int) -> np.ndarray:
@@ -199,6 +214,55 @@ def end_mass_transient_check(case: Case):
     ]
 
 
+def rotating_cross_check(case: Case, previous: Mapping[str, AnalysisOutput]):
+    """Inertial-frame Exudyn simulation of a rotating tether; fitted frequencies.
+
+    A priori tolerances, from the fit's resolution and the integrator: out of plane
+    (Z, the same in both frames) the trapezoidal period error is removed exactly
+    (``trapezoidal_frequency``), leaving the spatial error (16 elements: ~1e-5) and the
+    fit (~1e-6 for 400 s of a noise-free multi-sine): ``ROTATING_TOLERANCE`` = 1e-4. In
+    plane the history is demodulated from the inertial frame, where the modes are seen
+    at omega +/- Omega: the correction is not exact and is not applied; the tolerance
+    adds the uncorrected period-error bound ((omega + Omega) h)^2 / 12.
+
+    Returns
+    -------
+    (dict of plane -> ndarray omega [rad/s], RotatingTransient, list of Check)
+    """
+    from fem_tether.exudyn_models import fit_frequencies, simulate_rotating, trapezoidal_frequency
+
+    tol = dict(case.tolerances)
+    modal = previous.get("modal")
+    if modal is not None and modal.data is not None:
+        fem = modal.data
+    else:
+        from fem_tether.fem import solve_modal
+
+        fem = solve_modal(case)
+    h = case.exudyn.step_size or ROTATING_STEP
+    run_ = simulate_rotating(case, step_size=h, duration=ROTATING_DURATION)
+    spin = case.tension.spin_rate
+    n_fit = min(ROTATING_FIT_MODES, case.solver.modes)
+    omegas, checks = {}, []
+    for plane, signal, reference, label in (
+            ("out_of_plane", run_.out_of_plane, np.asarray(fem.out_of_plane.omega), "fem"),
+            ("in_plane", run_.in_plane, np.asarray(fem.in_plane_coriolis), "fem_coriolis")):
+        rigid = reference[reference == 0.0]
+        flexible = reference[reference > 0.0][:n_fit]
+        fitted = fit_frequencies(run_.t, signal, flexible)
+        if plane == "out_of_plane":
+            fitted = trapezoidal_frequency(fitted, h)  # exact for Z (frame-independent)
+        omegas[plane] = np.concatenate([rigid, fitted])
+        for k, (value, ref) in enumerate(zip(fitted, flexible, strict=True)):
+            bound = ROTATING_TOLERANCE
+            if plane == "in_plane":
+                bound += ((ref + spin) * h) ** 2 / 12.0
+            checks.append(make_check(
+                f"modal.{plane}.exudyn.omega_{rigid.size + k + 1}.vs_{label}", "verification",
+                value, ref, bound, tol))
+    return omegas, run_, checks
+
+
 def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     """Exudyn cross-checks of one case (see the module docstring)."""
     model = case.tension
@@ -207,11 +271,17 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
             f"case {case.name!r}: exudyn does not represent the gravity gradient: its cable "
             "loads depend on time only (no position-dependent body force), so the "
             "GM/r^3 stiffness cannot be applied faithfully; no Exudyn result is given")
-    if not isinstance(model, UniformTension):
-        raise SolveError(
-            f"case {case.name!r}: the Exudyn inertial-frame simulation of a rotating tether "
-            "is not implemented in this version; no Exudyn result is given")
     start = time.perf_counter()
+    if not isinstance(model, UniformTension):
+        omegas, rot, checks = rotating_cross_check(case, previous)
+        fragment = {"modal": {plane: {"exudyn": {"omega": [float(w) for w in omega],
+                                                 "elements": rot.elements,
+                                                 "step_size": rot.step_size,
+                                                 "fitted_from": "inertial-frame transient"}}
+                              for plane, omega in omegas.items()}}
+        data = ExudynCrossCheck({}, {}, None, None, 0, rotating=rot, rotating_omega=omegas)
+        return AnalysisOutput("exudyn", fragment, tuple(checks),
+                              time.perf_counter() - start, data)
     planes = ["in_plane"] if case.fluid is not None else ["in_plane", "out_of_plane"]
     reference = exact_omega(case, case.solver.modes)
     modes, checks, fragment = {}, [], {"modal": {}}

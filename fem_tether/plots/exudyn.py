@@ -66,8 +66,29 @@ def transient_overlay(case: Case, output: AnalysisOutput, directory: Path) -> Pa
     return path
 
 
+def rotating_history(case: Case, output: AnalysisOutput, directory: Path) -> Path:
+    """Rotating-frame displacements of the inertial-frame run: ``exudyn_rotating.png``."""
+    run = output.data.rotating
+    fig, ax = plt.subplots(figsize=(7.0, 4.0))
+    ax.plot(run.t, run.in_plane, linewidth=0.8, label="in plane (rotating frame)")
+    ax.plot(run.t, run.out_of_plane, linewidth=0.8, label="out of plane")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel(f"transverse displacement at s = {run.station:.4g} m [m]")
+    ax.set_title(f"{case.name}: Exudyn, hub turning (h = {run.step_size:g} s, "
+                 f"{run.elements} elements)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    path = Path(directory) / "exudyn_rotating.png"
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[Path]:
     """All figures of the Exudyn analysis into ``directory``."""
+    if output.data.rotating is not None:
+        return [rotating_history(case, output, directory)]
     paths = [eigen_errors(case, output, directory)]
     if output.data.transient is not None:
         paths.append(transient_overlay(case, output, directory))
