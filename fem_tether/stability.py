@@ -35,6 +35,8 @@ from fem_tether.galerkin import FlowParameters, GalerkinModel, _as_params, check
 
 #: Target RK4 step size times the largest instantaneous |eigenvalue| of A(t).
 STEP_TARGET = 0.04
+#: |multiplier| up to 1 + this counts as bounded (an undamped system is marginal, |.| = 1).
+MARGINAL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -48,7 +50,8 @@ class FloquetResult:
     max_abs : float [-]
         Largest |multiplier|.
     stable : bool
-        ``max_abs < 1`` (asymptotically stable straight line).
+        ``max_abs <= 1 + MARGINAL``: no growing solution (< 1: asymptotically stable;
+        an undamped steady system is marginal, |multipliers| = 1, and counts as stable).
     period : float [s]
         2 pi / lambda.
     exponent : float [1/s]
@@ -213,7 +216,7 @@ def _result(phi: np.ndarray, frequency: float, steps: int) -> FloquetResult:
     mult = mult[np.argsort(-np.abs(mult), kind="stable")]
     max_abs = float(np.abs(mult[0]))
     period = 2.0 * np.pi / frequency
-    return FloquetResult(mult, max_abs, bool(max_abs < 1.0), period,
+    return FloquetResult(mult, max_abs, bool(max_abs <= 1.0 + MARGINAL), period,
                          float(math.log(max_abs) / period), phi, steps)
 
 
