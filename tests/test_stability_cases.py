@@ -1,0 +1,117 @@
+"""The bundled flow cases (reconstructed Figs. 5-6, steady flow) through the analyses."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from fem_tether.analyses import stability as stability_analysis
+from fem_tether.analyses import transient as transient_analysis
+from fem_tether.cases import load_case
+from fem_tether.errors import SolveError
+from fem_tether.exact import fluid_string_omega
+from fem_tether.galerkin import FlowParameters, steady_flow_omega
+from fem_tether.model import Fluid
+from fem_tether.pipeline import EXIT_NO_SOLUTION, solve_case
+from fem_tether.plots.flow import write_figures
+from fem_tether.resources import cases_dir
+from fem_tether.stability import floquet_multipliers
+
+
+def bundled(name):
+    case = load_case(cases_dir() / f"{name}.toml")
+    assert case.name == name
+    return case
+
+
+def test_fig5_case_is_bounded_and_fig6_case_grows_with_the_margins():
+    low, high = bundled("flow-fig5-bounded"), bundled("flow-fig6-growing")
+    for case in (low, high):  # the paper's data
+        assert case.tether.length == 100.0
+        assert case.fluid.pulsation_amplitude == 0.4
+        assert case.tether.damping_ratio == 0.01
+    assert (low.fluid.velocity, high.fluid.velocity) == (1.0, 5.0)
+    # the same tether and pulsation: they differ only in c_0
+    assert dataclasses.replace(low.fluid, velocity=5.0) == high.fluid
+    assert low.tether == high.tether and low.tension == high.tension
+    res_low = floquet_multipliers(low, method="DOP853")
+    res_high = floquet_multipliers(high, method="DOP853")
+    assert res_low.max_abs <= 0.98 and res_low.stable
+    assert res_high.max_abs >= 1.02 and not res_high.stable
+    # the verdict does not hinge on the truncation: converged in N
+    for n in (3, 8):
+        assert floquet_multipliers(low, modes=n).max_abs <= 0.98
+        assert floquet_multipliers(high, modes=n).max_abs >= 1.02
+    # physically admissible: below divergence, tension positive everywhere
+    for case in (low, high):
+        p = FlowParameters.from_case(case)
+        assert p.max_speed < 0.7 * p.divergence_speed
+        assert p.min_local_tension().effective > 0.0
+
+
+def test_fig6_transient_grows_at_the_floquet_rate_then_saturates(tmp_path):
+    case = bundled("flow-fig6-growing")
+    out = transient_analysis.run(case, {})
+    g = out.results["transient"]["galerkin"]
+    assert len(g["t"]) == len(g["midspan"]) == len(g["midspan_out"])
+    assert 500 <= len(g["t"]) <= 5000
+    assert g["t"][0] == 0.0 and g["t"][-1] == case.transient.duration
+    res = floquet_multipliers(case)
+    assert_allclose(g["growth_rate"], res.exponent, rtol=0.05)
+    midspan = np.abs(np.asarray(g["midspan"]))
+    assert midspan.max() > 100 * case.transient.initial_midspan
+    # saturation by the stretching term: the last quarter no longer grows exponentially
+    n = midspan.size
+    assert midspan[3 * n // 4:].max() < 2.0 * midspan[n // 2: 3 * n // 4].max()
+    paths = write_figures(case, out, tmp_path)
+    assert [p.name for p in paths] == ["midspan.png"] and paths[0].stat().st_size > 10_000
+
+
+def test_steady_case_checks_pass_and_the_frequency_is_the_exact_one():
+    case = bundled("flow-steady")
+    out = transient_analysis.run(case, {})
+    names = {c.name: c for c in out.checks}
+    assert names["transient.galerkin.omega_1.vs_exact"].passed
+    assert names["transient.galerkin.energy.drift"].passed
+    assert names["transient.galerkin.energy.drift"].value < 1e-8
+    exact = fluid_string_omega(1, 100.0, 40.0, 0.5, 0.3, 5.0)
+    assert_allclose(names["transient.galerkin.omega_1.vs_exact"].value, exact, rtol=2e-3)
+    assert_allclose(steady_flow_omega(case, 8)[0], exact, rtol=1e-4)
+
+
+def test_stability_analysis_results_and_chart(tmp_path):
+    case = bundled("flow-fig6-growing")
+    out = stability_analysis.run(case, {})
+    st = out.results["stability"]
+    assert st["stable"] is False and st["max_floquet_multiplier"] >= 1.02
+    chart = st["chart"]
+    assert len(chart["frequency_ratio"]) == 40 and len(chart["amplitude"]) == 40
+    assert all(len(row) == 40 for row in chart["max_multiplier"])
+    assert all(c.passed for c in out.checks if c.kind == "verification")
+    paths = write_figures(case, out, tmp_path)
+    assert [p.name for p in paths] == ["stability_chart.png"]
+
+
+def test_flow_beyond_divergence_is_no_solution_with_the_reason():
+    case = bundled("flow-fig6-growing")
+    fast = dataclasses.replace(case, fluid=Fluid(0.3, 9.0, 0.4, 0.565),
+                               analyses=("transient", "stability"))
+    result = solve_case(fast)
+    assert result.exit_code == EXIT_NO_SOLUTION
+    assert "divergence" in result.error and "11.5" in result.error
+    with pytest.raises(SolveError, match="divergence"):
+        stability_analysis.run(fast, {})
+
+
+def test_negative_local_tension_is_reported():
+    case = bundled("flow-fig5-bounded")
+    # c_dot max = c0 mu lambda = 1 * 0.9 * 3 = 2.7 m/s^2: rho_F c_dot L/2 = 40.5 N > T
+    slack = dataclasses.replace(case, fluid=Fluid(0.3, 1.0, 0.9, 3.0),
+                                transient=dataclasses.replace(case.transient, duration=20.0))
+    out = transient_analysis.run(slack, {})
+    g = out.results["transient"]["galerkin"]
+    assert g["min_local_tension"] < 0
+    assert any("negative" in note for note in g["notes"])
