@@ -269,7 +269,8 @@ def _rate_of(tether: Tether, tension_model: TensionModel) -> float | None:
     return None
 
 
-def _check_slack(tether: Tether, tension_model: TensionModel, profile: _Profile) -> None:
+def _check_slack(tether: Tether, tension_model: TensionModel, profile: _Profile,
+                 rate: float | None) -> None:
     """Contract: T > 0 everywhere except at a free end, where T = 0 is allowed."""
     t = profile.tension
     free_root = isinstance(tension_model, UniformTension) and tension_model.boundary == "free"
@@ -292,7 +293,7 @@ def _check_slack(tether: Tether, tension_model: TensionModel, profile: _Profile)
         hint = (" A rotating tether with a fixed tip needs end_mass > 0 (zero tension is "
                 "allowed only at a free end: boundary = \"free\").")
     elif isinstance(tension_model, GravityGradientTension):
-        hint = (f" At orbit_rate {tension_model.orbit_rate:.9g} rad/s the mass above this "
+        hint = (f" At orbit_rate {rate:.9g} rad/s the mass above this "
                 f"point is pulled inward (it lies below the balance radius "
                 f"(GM/Omega^2)^(1/3)): raise the orbit rate or leave it out (the "
                 f"equilibrium rate, eq. 16 with stretch).")
@@ -341,7 +342,7 @@ def equilibrium(tether: Tether, tension_model: TensionModel) -> Equilibrium:
             f"{np.min(1.0 + profile.tension / tether.axial_stiffness):.3g}); the body force "
             f"outgrows the axial stiffness EA = {tether.axial_stiffness:.6g} N (for a rotating "
             f"tether: the spin rate is beyond the static limit)")
-    _check_slack(tether, tension_model, profile)
+    _check_slack(tether, tension_model, profile, rate)
     holding = None
     if isinstance(tension_model, GravityGradientTension):
         holding = _holding_force(tension_model, rate, profile)
