@@ -392,6 +392,20 @@ class GalerkinModel:
         qdd = qdd - beta * s * q
         return np.concatenate([qd.reshape(y[2 * n :].shape), qdd.reshape(y[2 * n :].shape)])
 
+    def jacobian(self, t: float, y: np.ndarray) -> np.ndarray:
+        """d rhs / d y of the two-plane system (4N, 4N) [1/s, 1/s^2] (for implicit methods)."""
+        n = self.modes
+        p = self.params
+        a0, ac, acc, acd, beta, weights = self._two_plane_parts
+        phase = p.pulsation_frequency * t
+        c = p.velocity * (1.0 + p.pulsation_amplitude * math.cos(phase))
+        cdot = -p.velocity * p.pulsation_amplitude * p.pulsation_frequency * math.sin(phase)
+        jac = a0 + c * ac + (c * c) * acc + cdot * acd
+        q = y[: 2 * n]
+        s = weights @ (q * q)
+        jac[2 * n :, : 2 * n] -= np.diag(beta * s) + np.outer(beta * q, 2.0 * weights * q)
+        return jac
+
     def energy(self, y: np.ndarray, velocity: float | None = None) -> np.ndarray:
         """Energy-like invariant per unit modal mass [m^2/s^2] (steady flow, no damping).
 
@@ -603,7 +617,7 @@ def simulate(
         sol = solve_ivp(
             model.rhs, (0.0, duration), y0, method=method, t_eval=t_eval,
             rtol=rtol, atol=atol, dense_output=True,
-            vectorized=method == "Radau",
+            **({"jac": model.jacobian} if method == "Radau" else {}),
         )
         if sol.status != 0:
             raise ConvergenceError(f"Galerkin transient ({method}) failed: {sol.message}")

@@ -169,28 +169,26 @@ def monodromy_batch(model: GalerkinModel, amplitudes, frequency: float, steps: i
     """
     a0, ac, acc, acd = _plane_parts(model)
     c0 = model.params.velocity
-    mu = np.asarray(amplitudes, dtype=float)[:, None, None]
+    mu = np.asarray(amplitudes, dtype=float)[None, :, None, None]
     h = 2.0 * np.pi / steps
     scale = 1.0 / frequency
-
-    def a_at(tau):
-        c = c0 * (1.0 + mu * math.cos(tau))
-        cdot = -c0 * mu * frequency * math.sin(tau)
-        return (a0 + c * ac + c * c * acc + cdot * acd) * scale
-
     n2 = a0.shape[0]
-    phi = np.broadcast_to(np.eye(n2), (mu.shape[0], n2, n2)).copy()
-    a_next = a_at(0.0)
-    for i in range(steps):
-        tau = i * h
-        a_start = a_next
-        a_mid = a_at(tau + 0.5 * h)
-        a_next = a_at(tau + h)
-        k1 = a_start @ phi
-        k2 = a_mid @ (phi + (0.5 * h) * k1)
-        k3 = a_mid @ (phi + (0.5 * h) * k2)
-        k4 = a_next @ (phi + h * k3)
-        phi = phi + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    phi = np.broadcast_to(np.eye(n2), (mu.shape[1], n2, n2)).copy()
+    chunk = 128
+    for first in range(0, steps, chunk):
+        count = min(chunk, steps - first)
+        # A at the step starts, midpoints and ends of this chunk: tau = (first + k/2) h
+        tau = (first + 0.5 * np.arange(2 * count + 1))[:, None, None, None] * h
+        c = c0 * (1.0 + mu * np.cos(tau))
+        cdot = -c0 * mu * frequency * np.sin(tau)
+        a = (a0 + c * ac + (c * c) * acc + cdot * acd) * scale
+        for k in range(count):
+            a_start, a_mid, a_end = a[2 * k], a[2 * k + 1], a[2 * k + 2]
+            k1 = a_start @ phi
+            k2 = a_mid @ (phi + (0.5 * h) * k1)
+            k3 = a_mid @ (phi + (0.5 * h) * k2)
+            k4 = a_end @ (phi + h * k3)
+            phi += (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
     return phi
 
 

@@ -287,3 +287,18 @@ def test_steady_flow_transient_frequency_matches_the_exact_string():
     # released from the sine shape (the case's initial condition), N = 8: mode 1 dominates
     tr = simulate(flow_case(c0=c0, modes=8, duration=2000.0, a=1e-3), samples=5000)
     assert_allclose(zero_crossing_frequency(tr.t, tr.midspan), exact, rtol=2e-3)
+
+
+def test_jacobian_matches_finite_differences_of_the_rhs():
+    model = GalerkinModel.from_params(params(c0=4.0, mu=0.3, lam=0.5, zeta=0.01), 5)
+    rng = np.random.default_rng(11)
+    y = rng.normal(scale=0.3, size=20)
+    jac = model.jacobian(2.1, y)
+    h = 1e-6
+    fd = np.stack([(model.rhs(2.1, y + h * e) - model.rhs(2.1, y - h * e)) / (2 * h)
+                   for e in np.eye(20)], axis=1)
+    assert_allclose(jac, fd, rtol=1e-7, atol=1e-9)
+    # Radau (uses it) agrees with DOP853
+    case = flow_case(c0=5.0, mu=0.4, lam=0.565, zeta=0.01, duration=30.0, a=0.2)
+    assert_allclose(simulate(case, method="Radau").midspan, simulate(case).midspan,
+                    rtol=0, atol=1e-8)
