@@ -35,7 +35,7 @@ from fem_tether.stability import floquet_multipliers, stability_chart
 def transient_rows(case, cycles: int):
     params = FlowParameters.from_case(case)
     duration = cycles * 2.0 * math.pi / params.omega1_eq30
-    base = dataclasses.replace(case.transient, duration=duration, samples=5000)
+    base = dataclasses.replace(case.transient, duration=duration, samples=4001)
     ref_case = dataclasses.replace(case, transient=dataclasses.replace(
         base, rtol=1e-13, atol=1e-16))
     t0 = time.perf_counter()
