@@ -39,6 +39,10 @@ from fem_tether.model import Case, Fluid, RotatingTension, Solver, Tether, Trans
 L, RHO, EA, T = 100.0, 0.5, 1.0e6, 100.0
 
 
+def _e(values) -> str:
+    return "[" + ", ".join(f"{v:+.2e}" for v in np.asarray(values)) + "]"
+
+
 def _timed(fun, *args, **kw):
     start = time.perf_counter()
     out = fun(*args, **kw)
@@ -82,7 +86,7 @@ def transient_study(lines: list[str], quick: bool) -> None:
     setups = {
         "steady c0=5, zeta=1%": (Fluid(0.25, 5.0), 0.01, 200.0, 0.01, (8, 16)),
         "pulsating stable": (Fluid(0.5, 8.0, 0.4, 0.3), 0.0, 240.0, 0.001, (32, 48)),
-        "pulsating unstable": (Fluid(0.5, 8.0, 0.4, 0.7), 0.0, 240.0, 0.001, (32, 48)),
+        "pulsating unstable": (Fluid(0.5, 8.0, 0.4, 0.7), 0.0, 240.0, 0.001, (32, 64)),
     }
     for label, (fluid, zeta, duration, a, gal_modes) in setups.items():
         case = Case(name="x", tether=Tether(L, RHO, EA, damping_ratio=zeta),
@@ -104,7 +108,7 @@ def transient_study(lines: list[str], quick: bool) -> None:
         else:
             f_ref = fit_damped_sine(ref.t, ref.midspan, guess).omega
         grid = [(16, 400), (32, 400), (16, 800)] if quick else \
-            [(16, 200), (16, 400), (16, 800), (32, 400), (64, 400)]
+            [(16, 200), (16, 400), (16, 800), (32, 400), (64, 400), (64, 1600)]
         period = 2.0 * math.pi / guess
         for n, steps in grid:
             exu = simulate_uniform(case, elements=n, step_size=period / steps)
@@ -115,7 +119,8 @@ def transient_study(lines: list[str], quick: bool) -> None:
             else:
                 f = fit_damped_sine(exu.t, exu.midspan, guess).omega
                 metric = f"omega {f:.7f} vs {f_ref:.7f} rad/s ({f / f_ref - 1:+.2e})"
-            lines.append(f"exudyn   {label:22s} N={n:3d} h=P/{steps:<4d} RMS {rms:.2e}  "
+            lines.append(f"exudyn   {label:22s} N={n:3d} h={exu.step_size:.4f} s "
+                         f"(P/{period / exu.step_size:4.0f}) RMS {rms:.2e}  "
                          f"{metric}  wall {exu.wall_time:6.2f} s")
 
 
@@ -138,9 +143,8 @@ def rotating_study(lines: list[str], quick: bool) -> None:
                                                       fem.out_of_plane.omega[:3]), h)
         w_in = fit_frequencies(run.t, run.in_plane, fem.in_plane_coriolis[:3])
         lines.append(f"exudyn h={h}: out-of-plane (period-corrected) rel. err "
-                     f"{np.array2string(w_out / fem.out_of_plane.omega[:3] - 1, precision=2)}"
-                     f"; in-plane raw rel. err "
-                     f"{np.array2string(w_in / fem.in_plane_coriolis[:3] - 1, precision=2)}"
+                     f"{_e(w_out / fem.out_of_plane.omega[:3] - 1)}"
+                     f"; in-plane raw rel. err {_e(w_in / fem.in_plane_coriolis[:3] - 1)}"
                      f"  wall {run.wall_time:.1f} s")
 
 

@@ -530,11 +530,11 @@ def linearized_modes(
         if np.max(np.abs(lam.real)) > 1e-6 * np.max(np.abs(lam.imag)):
             raise SolveError("Exudyn fluid line: eigenvalues with a real part (flutter or "
                              "divergence) at the steady speed")
-        pick = lam.imag > 0.0
+        # rigid-body modes: lambda = 0 pairs (omega^2 below the contract's threshold)
+        zero = np.abs(lam) <= math.sqrt(RIGID_BODY_THRESHOLD) * np.abs(lam).max()
+        pick = (lam.imag > 0.0) & ~zero
         omega_all = lam.imag[pick]
         vectors = vec[:, pick].T
-        # rigid-body modes (lambda = 0 pairs) appear with imag == 0: count them
-        zero = np.abs(lam) <= math.sqrt(RIGID_BODY_THRESHOLD) * np.abs(lam).max()
         n_zero = int(np.count_nonzero(zero)) // 2
         omega_all = np.concatenate([np.zeros(n_zero), omega_all])
         vectors = np.concatenate([np.zeros((n_zero, n), complex), vectors])
@@ -619,7 +619,8 @@ def simulate_uniform(
         Default ``case.exudyn.elements``.
     step_size : float [s], optional
         Default ``case.exudyn.step_size`` or, if None, 1/400 of the period of
-        the line at rest (period error of the trapezoidal rule (w h)^2/12 = 2e-5).
+        the line at rest (period error of the trapezoidal rule (w h)^2/12 = 2e-5);
+        rounded down so that the step count is a multiple of ``samples - 1``.
     convention : {"galerkin", "contract"}
         ``galerkin`` (default): the line of the Galerkin model (no stretch).
     samples : int, optional

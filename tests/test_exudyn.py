@@ -245,3 +245,27 @@ def test_fit_frequencies_resolves_three_sines():
     w = np.array([0.6, 1.35, 2.07])
     x = 0.2 + np.cos(w[0] * t) + 0.3 * np.sin(w[1] * t + 1) + 0.1 * np.cos(w[2] * t - 2)
     assert_allclose(exudyn_models.fit_frequencies(t, x, w * (1 + 3e-3)), w, rtol=1e-10)
+
+
+@pytest.mark.exudyn
+def test_pulsating_flow_growth_rate_vs_galerkin():
+    """Unstable (lambda = 0.7 rad/s ~ omega_1 + omega_2) and stable (0.3 rad/s)
+    pulsating flow: Exudyn's ALE cable with c(t) prescribed vs the Galerkin model."""
+    galerkin = pytest.importorskip("fem_tether.galerkin")
+    rates = {}
+    for lam in (0.7, 0.3):
+        case = Case(name="p", tether=Tether(L, RHO, EA), tension=UniformTension(T),
+                    fluid=Fluid(0.5, 8.0, 0.4, lam),
+                    transient=Transient(duration=240.0, initial_midspan=0.001, modes=32,
+                                        samples=2001))
+        gal = galerkin.simulate(case)
+        exu = exudyn_models.simulate_uniform(case, elements=32)
+        window = 4.0 * math.pi / lam
+        rates[lam] = (exudyn_models.windowed_growth_rate(exu.t, exu.midspan, window),
+                      exudyn_models.windowed_growth_rate(gal.t, gal.midspan, window))
+        if lam == 0.3:
+            assert exudyn_models.normalised_rms_difference(exu.midspan, gal.midspan) < 2e-2
+    exu_rate, gal_rate = rates[0.7]
+    assert gal_rate > 5e-3  # clearly unstable: grows > e^1.2 over the run
+    assert_allclose(exu_rate, gal_rate, rtol=5e-2)
+    assert abs(rates[0.3][1]) < 1e-3 and abs(rates[0.3][0]) < 1e-3  # bounded

@@ -17,7 +17,8 @@ Verification checks (a priori tolerances, overridable by ``case.tolerances``):
   run (otherwise the rate is noise).
 
 Comparison (reported, never failing): ``modal.<plane>.exudyn.omega_<n>.vs_fem``
-(1e-5) when the modal analysis ran.
+(1e-5) when the modal analysis ran; a verification (1e-6) where no closed form exists
+(a fluid line with free ends).
 
 Rotating cases: simulated in the inertial frame (hub turning), frequencies fitted to the
 rotating-frame response, ``modal.out_of_plane.exudyn.omega_<n>.vs_fem`` and
@@ -100,13 +101,16 @@ class ExudynCrossCheck:
     rotating_omega: dict | None = None
 
 
-def exact_omega(case: Case, n_modes: int) -> np.ndarray:
-    """Closed form of a ``uniform`` case in the contract convention [rad/s]."""
+def exact_omega(case: Case, n_modes: int) -> np.ndarray | None:
+    """Closed form of a ``uniform`` case in the contract convention [rad/s].
+
+    None for a fluid line with free ends (no closed form: the FEM is the reference).
+    """
     t, model = case.tether, case.tension
     n = np.arange(1, n_modes + 1)
     if case.fluid is not None:
         if model.boundary != "fixed":
-            raise SolveError("exudyn: no exact reference for a fluid line with free ends")
+            return None
         return exact.fluid_string_omega(n, t.length, model.value, t.mass_per_length,
                                         case.fluid.mass_per_length, case.fluid.velocity,
                                         axial_stiffness=t.axial_stiffness)
@@ -134,15 +138,19 @@ def _modal_checks(case: Case, plane: str, modes: ExudynModes, reference: np.ndar
                   previous: Mapping[str, AnalysisOutput]) -> list[Check]:
     tol = dict(case.tolerances)
     checks = []
-    for i, (value, ref) in enumerate(zip(modes.omega, reference, strict=True)):
-        checks.append(make_check(f"modal.{plane}.exudyn.omega_{i + 1}.vs_exact",
-                                 "verification", value, ref, EIGEN_TOLERANCE, tol))
+    if reference is not None:
+        for i, (value, ref) in enumerate(zip(modes.omega, reference, strict=True)):
+            checks.append(make_check(f"modal.{plane}.exudyn.omega_{i + 1}.vs_exact",
+                                     "verification", value, ref, EIGEN_TOLERANCE, tol))
     modal = previous.get("modal")
     if modal is not None and modal.data is not None:
+        # without a closed form the FEM is the independent reference (verification)
+        kind, tolerance = ("comparison", FEM_TOLERANCE) if reference is not None else \
+            ("verification", EIGEN_TOLERANCE)
         fem = getattr(modal.data, plane).omega
         for i, (value, ref) in enumerate(zip(modes.omega, fem, strict=False)):
             checks.append(make_check(f"modal.{plane}.exudyn.omega_{i + 1}.vs_fem",
-                                     "comparison", value, ref, FEM_TOLERANCE, tol))
+                                     kind, value, ref, tolerance, tol))
     return checks
 
 
@@ -306,5 +314,6 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
             "step_size": transient.step_size, "elements": transient.elements,
             "galerkin_modes": n_gal}}
     elapsed = time.perf_counter() - start
-    data = ExudynCrossCheck(modes, {p: reference for p in planes}, transient, gal, n_gal)
+    data = ExudynCrossCheck(modes, {p: reference for p in planes if reference is not None},
+                            transient, gal, n_gal)
     return AnalysisOutput("exudyn", fragment, tuple(checks), elapsed, data)

@@ -19,6 +19,8 @@ def eigen_errors(case: Case, output: AnalysisOutput, directory: Path) -> Path:
     data = output.data
     fig, ax = plt.subplots(figsize=(6.0, 4.0))
     for plane, modes in data.modes.items():
+        if plane not in data.exact_omega:
+            continue
         ref = data.exact_omega[plane][: modes.omega.size]
         flexible = ref > 0
         n = np.arange(1, ref.size + 1)[flexible]
@@ -89,7 +91,7 @@ def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[P
     """All figures of the Exudyn analysis into ``directory``."""
     if output.data.rotating is not None:
         return [rotating_history(case, output, directory)]
-    paths = [eigen_errors(case, output, directory)]
+    paths = [eigen_errors(case, output, directory)] if output.data.exact_omega else []
     if output.data.transient is not None:
         paths.append(transient_overlay(case, output, directory))
     return paths

@@ -46,13 +46,23 @@ EXPLANATIONS = (
      "shift is in both models."),
     ("transient.exudyn.growth_rate.vs_galerkin (pulsating)",
      "Galerkin truncation dominates: the rho_F c_t (l/2 - x) term of eq. (26) couples "
-     "modes with slowly decaying coefficients; 8 modes leave -24 %, 16 modes -5 %, "
-     "32 modes 0.2 % of the growth rate. Exudyn: 16 elements 2 %, 32 elements 0.05 %."),
+     "modes with slowly decaying coefficients; over a 200 s run 8 modes give +24 % and "
+     "16 modes +5 % relative to 32 modes, and 32, 48, 64 modes vary by 0.5 % (240 s). "
+     "Exudyn: 16 elements +2.3 %, 32 elements +0.08 % relative to 64 elements."),
     ("transient.exudyn.midspan.rms_vs_galerkin (pulsating, unstable)",
      "A growth-rate difference d sigma becomes an amplitude difference d sigma t at the "
      "end of a growing history, so the RMS metric is far stricter than the 5 % growth "
-     "check: 32 Galerkin modes differ from 48 by 4 % RMS over 240 s. This check fails "
-     "at the a-priori 2e-2 with 32 Galerkin modes: the residual is Galerkin truncation."),
+     "check: 32 Galerkin modes differ from 64 by 4.4 % RMS over 240 s (the check would "
+     "fail with 32). With 64 modes and Exudyn converged (64 and 96 elements, h = 0.017 s: "
+     "both 1.80 %) the residual 1.8 % is the Galerkin truncation that remains."),
+    ("modal.out_of_plane.exudyn.omega_n.vs_fem (rotating)",
+     "About 1e-5 (the same with 16 and 32 elements and with h = 0.02 and 0.04 s after "
+     "the exact trapezoidal period correction): the fit and the two discretisations."),
+    ("modal.in_plane.exudyn.omega_n.vs_fem_coriolis (rotating)",
+     "Not fully explained: up to +1.9e-4 (mode 3, h = 0.02 s), unchanged from 16 to 32 "
+     "elements (not spatial), and of the opposite sign to the trapezoidal period error "
+     "(which cannot be removed exactly in plane: the inertial frame sees omega +/- Omega). "
+     "Within the a-priori bound 1e-4 + ((omega + Omega) h)^2/12, flagged for follow-up."),
     ("transient.exudyn.omega.vs_pinned_ends (end masses)",
      "Physics, not error: the Galerkin model pins the ends; with end masses M_E the first "
      "symmetric mode is higher by about 0.2 M_T/M_E (table below)."),
@@ -145,8 +155,8 @@ def build(results: Sequence, figure_dir: Path) -> Section:
             f"(mode 2, N = {', '.join(map(str, ELEMENTS))}), the cubic Hermite order 6; "
             "the eigen cross-checks use at least 6 elements per reported mode (8 for a "
             "fluid line). Time integration: the trapezoidal rule (generalized-alpha, "
-            "spectral radius 1, no numerical damping), 400 steps per period of the line at "
-            "rest by default (period error (w h)^2/12 = 2e-5); the recorded study "
+            "spectral radius 1, no numerical damping), at least 400 steps per period of the "
+            "line at rest by default (period error (w h)^2/12 = 2e-5); the recorded study "
             "(benchmarks/results/exudyn.txt) shows the transient metrics unchanged within "
             "their tolerances from 16 to 64 elements for steady flow, and the growth rate "
             "of the unstable pulsating case converged to 0.05 % at 32 elements."),
@@ -164,11 +174,17 @@ def build(results: Sequence, figure_dir: Path) -> Section:
               "(free ends): the idealisation breaks down."),
         Table(("check", "residual difference explained"), EXPLANATIONS),
         Paragraph(
-            "Not represented: the gravity-gradient cases (Exudyn's cable loads depend on "
-            "time only, so the GM/r^3 stiffness cannot be applied faithfully; the exudyn "
-            "analysis refuses them rather than give a number that is not one). Rotating "
-            "tethers are simulated in the inertial frame (hub turning, tip held on the "
-            "rotating radial line) by `fem_tether.exudyn_models.simulate_rotating`."),
+            "Rotating tethers are simulated in the inertial frame (Exudyn has no rotating "
+            "frame for cables): root pinned at the spin centre, tip held on the rotating "
+            "radial line by a user-function constraint (index 2: the index-3 form drifts "
+            "off with the undamped trapezoidal rule), initial state the exact stretched "
+            "equilibrium spinning rigidly plus a perturbation a/L = 1e-4 at rest in the "
+            "rotating frame; 400 s are fitted by least squares (several sines at once). "
+            "Out of plane the trapezoidal period error is removed exactly; in plane it is "
+            "bounded in the tolerance instead. Not represented: the gravity-gradient cases "
+            "(Exudyn's cable loads depend on time only, so the GM/r^3 stiffness cannot be "
+            "applied faithfully; the exudyn analysis refuses them with a message rather "
+            "than give a number that is not one)."),
     ]
     table = _case_table(results)
     if table is not None:
