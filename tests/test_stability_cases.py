@@ -115,3 +115,14 @@ def test_negative_local_tension_is_reported():
     g = out.results["transient"]["galerkin"]
     assert g["min_local_tension"] < 0
     assert any("negative" in note for note in g["notes"])
+
+
+def test_report_section_without_cases_has_the_order_check(tmp_path):
+    from fem_tether.report.blocks import Section
+    from fem_tether.report.sections import flow
+
+    section = flow.build([], tmp_path)
+    assert isinstance(section, Section)
+    (check,) = section.checks
+    assert check.name == "flow.galerkin.steady_omega_1.order_in_modes" and check.passed
+    assert abs(check.value - 3.0) < 0.3

@@ -1,0 +1,274 @@
+"""Report section: Section III of the paper, flow-induced vibrations.
+
+From the cases run (those with a ``[fluid]`` table): the reconstructed Figs. 5-6
+(dimensionless midspan histories with envelope and fitted growth rate), the stability
+charts with each case placed on it, and the Floquet verdicts against the paper.
+Computed here (cheap, live): the steady-flow eigenvalues of the Galerkin model against
+the exact string with flow and eq. (30), the measured convergence order in the number
+of modes N (a validation-wide check), the eq. (30) error against the speed, and the
+convergence in N of the Floquet exponent of the unstable case. The errata of eq. (27)
+come from ``validation/errata/galerkin.toml``.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from fem_tether import exact
+from fem_tether.checks import Check, make_check
+from fem_tether.galerkin import FlowParameters, steady_flow_omega
+from fem_tether.plots.flow import midspan_history, stability_map
+from fem_tether.report import format as fmt
+from fem_tether.report.blocks import Figure, Paragraph, Section, Table
+from fem_tether.stability import floquet_multipliers
+
+TITLE = "Section III of the paper: flow-induced vibrations"
+#: Reference line of the live computations (the hose of the bundled flow cases).
+REFERENCE = FlowParameters(length=100.0, tension=40.0, tether_mass_per_length=0.5,
+                           fluid_mass_per_length=0.3, axial_stiffness=1.0e5, velocity=5.0)
+ORDER_MODES = (16, 32, 64, 128)
+TABLE_MODES = (4, 8, 16, 32, 64, 128)
+EXPECTED_ORDER = 3.0
+ORDER_TOLERANCE = 0.1
+FLOQUET_MODES = (3, 4, 6, 8, 12, 16, 24)
+#: The paper's verdicts for the reconstructed figures.
+PAPER = {"flow-fig5-bounded": ("Fig. 5", "bounded (steady state motion)", 0.98),
+         "flow-fig6-growing": ("Fig. 6", "grows exponentially", 1.02)}
+
+
+def _stem(name: str) -> str:
+    return name if name.startswith("flow") else f"flow-{name}"
+
+
+def _flow_results(results: Sequence) -> list:
+    out = []
+    for r in results:
+        case = getattr(r, "case", None)
+        data = getattr(r, "results", None) or {}
+        if case is not None and case.fluid is not None and data:
+            out.append(r)
+    return out
+
+
+def _exact(p: FlowParameters, n, velocity=None):
+    c = p.velocity if velocity is None else velocity
+    return exact.fluid_string_omega(n, p.length, p.tension, p.tether_mass_per_length,
+                                    p.fluid_mass_per_length, c)
+
+
+def _eq30(p: FlowParameters, n, velocity=None):
+    c = p.velocity if velocity is None else velocity
+    return exact.fluid_string_omega_no_gyro(n, p.length, p.tension, p.tether_mass_per_length,
+                                            p.fluid_mass_per_length, c)
+
+
+def _eigen_section(p: FlowParameters, fem_omega) -> tuple[Section, Check]:
+    n = np.arange(1, 5)
+    ex = _exact(p, n)
+    e30 = _eq30(p, n)
+    g4 = steady_flow_omega(p, 4)[:4]
+    g16 = steady_flow_omega(p, 16)[:4]
+    header = ("mode", "exact [rad/s]", "Galerkin N=4", "err", "Galerkin N=16", "err",
+              "eq. (30)", "err")
+    if fem_omega is not None:
+        header += ("FEM (stretched) [rad/s]", "err")
+    rows = []
+    for k in range(4):
+        row = (str(k + 1), fmt.number(ex[k]), fmt.number(g4[k]),
+               fmt.error((g4[k] - ex[k]) / ex[k]), fmt.number(g16[k]),
+               fmt.error((g16[k] - ex[k]) / ex[k]), fmt.number(e30[k]),
+               fmt.error((e30[k] - ex[k]) / ex[k]))
+        if fem_omega is not None and len(fem_omega) > k:
+            row += (fmt.number(fem_omega[k]), fmt.error((fem_omega[k] - ex[k]) / ex[k]))
+        elif fem_omega is not None:
+            row += ("", "")
+        rows.append(row)
+    table = Table(header, tuple(rows), caption=(
+        f"Steady flow c_0 = {p.velocity:g} m/s, T = {p.tension:g} N, rho_F = "
+        f"{p.fluid_mass_per_length:g} kg/m, rho_T = {p.tether_mass_per_length:g} kg/m, "
+        f"L = {p.length:g} m: frequencies of the quadratic eigenproblem "
+        "(s^2 I + s c_0 G + K) q = 0 against the exact pinned-pinned string with flow; "
+        "err = relative error."))
+    errs = np.array([[abs(steady_flow_omega(p, m)[k] - ex[k]) / ex[k] for k in (0, 1)]
+                     for m in TABLE_MODES])
+    sel = np.isin(TABLE_MODES, ORDER_MODES)
+    rates = [-np.polyfit(np.log(np.array(TABLE_MODES)[sel]), np.log(errs[sel, k]), 1)[0]
+             for k in (0, 1)]
+    conv = Table(("N (modes per plane)", "mode 1 rel. error", "mode 2 rel. error"),
+                 tuple((str(m), fmt.error(errs[i, 0]), fmt.error(errs[i, 1]))
+                       for i, m in enumerate(TABLE_MODES)),
+                 caption=(f"Convergence in N: observed order {rates[0]:.3f} (mode 1), "
+                          f"{rates[1]:.3f} (mode 2), fitted over N = "
+                          f"{', '.join(map(str, ORDER_MODES))}; expected {EXPECTED_ORDER:g}."))
+    speeds = (0.0, 1.0, 2.0, 5.0, 8.0, 10.0, 11.0)
+    e30_rows = []
+    for c in speeds:
+        w_ex = float(_exact(p, 1, c))
+        w30 = float(_eq30(p, 1, c))
+        e30_rows.append((fmt.number(c, 3), fmt.number(w_ex), fmt.number(w30),
+                         f"{100 * (w30 - w_ex) / w_ex:.3g} %"))
+    e30_table = Table(("c [m/s]", "exact omega_1 [rad/s]", "eq. (30) [rad/s]", "eq. (30) error"),
+                      tuple(e30_rows), caption=(
+                          "Eq. (30) leaves out the gyroscopic (Coriolis) term 2 rho_F c v_xt; "
+                          "its error grows with the speed up to the divergence speed "
+                          f"sqrt(T/rho_F) = {p.divergence_speed:.4g} m/s, where both vanish."))
+    check = make_check("flow.galerkin.steady_omega_1.order_in_modes", "verification",
+                       rates[0], EXPECTED_ORDER, ORDER_TOLERANCE)
+    text = Paragraph(
+        "With one mode the Galerkin model gives eq. (30) exactly (the gyroscopic matrix has "
+        "zero diagonal); with N modes the skew gyroscopic coupling lowers the frequencies "
+        "towards the exact ones, omega_n = n pi (T - rho_F c^2) / (L sqrt((rho_F + rho_T) T "
+        "- rho_F rho_T c^2)). The sine basis is not the flow mode shape (which carries a "
+        "travelling phase), so convergence is algebraic, of order 3 in N. The FEM column "
+        "(when the case ran its modal analysis) is the stretched cable with the moving "
+        "fluid: it differs from the inextensible exact values by O(T/EA).")
+    return Section("Steady-flow eigenvalues", (text, table, conv, e30_table)), check
+
+
+def _case_params(r) -> FlowParameters:
+    return FlowParameters.from_case(r.case)
+
+
+def _figures_section(flows: list, figure_dir: Path) -> Section:
+    blocks = []
+    rows = []
+    for r in flows:
+        g = r.results.get("transient", {}).get("galerkin")
+        st = r.results.get("stability")
+        name = r.case.name
+        fig_no, verdict, margin = PAPER.get(name, ("", "", None))
+        if g is not None:
+            title = (f"{fig_no + ' reconstructed: ' if fig_no else ''}{name}, c_0 = "
+                     f"{r.case.fluid.velocity:g} m/s, mu = {r.case.fluid.pulsation_amplitude:g}")
+            path = midspan_history(name, g, r.case.tether.length,
+                                   figure_dir / f"{_stem(name)}-midspan.png", title=title)
+            cap = (f"{name}: midspan deflection v(l/2)/l (and w(l/2)/l) against omega_1 t, "
+                   f"omega_1 = {g['omega1']:.5g} rad/s of eq. (30); {g['modes']} modes per "
+                   f"plane, {g['method']}.")
+            if "growth_rate" in g:
+                t0, t1 = g["growth_window"]
+                cap += (f" Envelope fit over t in [{t0:.0f}, {t1:.0f}] s: sigma = "
+                        f"{g['growth_rate']:.4g} 1/s.")
+            blocks.append(Figure(path, cap))
+            if g.get("notes"):
+                blocks.append(Paragraph("**Warning** " + "; ".join(g["notes"])))
+        if st is not None and "chart" in st:
+            points = []
+            if not st.get("steady_flow"):
+                points.append((st["frequency_ratio"], r.case.fluid.pulsation_amplitude,
+                               f"{name} ({st['max_floquet_multiplier']:.3f})"))
+            path = stability_map(name, st["chart"], figure_dir / f"{_stem(name)}-chart.png",
+                                 points)
+            blocks.append(Figure(path, (
+                f"Stability chart at c_0 = {r.case.fluid.velocity:g} m/s: largest |Floquet "
+                f"multiplier| over (lambda/omega_1, mu), {st['chart']['modes']} modes per "
+                "plane, the case marked; dotted lines at lambda/omega_1 = (r + s)/k "
+                "(principal tongues r = s, combination tongues r != s).")))
+            if not st.get("steady_flow"):
+                sigma_t = g.get("growth_rate") if g is not None else None
+                ok = ""
+                if margin is not None:
+                    good = (st["max_floquet_multiplier"] <= margin if margin < 1
+                            else st["max_floquet_multiplier"] >= margin)
+                    ok = f"{verdict}: {'reproduced' if good else 'NOT reproduced'}"
+                rows.append((name, fmt.number(r.case.fluid.velocity, 3),
+                             fmt.number(st["frequency_ratio"], 4),
+                             fmt.number(st["max_floquet_multiplier"], 5),
+                             "stable" if st["stable"] else "unstable",
+                             fmt.number(st["floquet_exponent"], 4),
+                             "" if sigma_t is None else fmt.number(sigma_t, 4), ok))
+    if rows:
+        blocks.append(Table(("case", "c_0 [m/s]", "lambda/omega_1", "max |multiplier|",
+                             "Floquet", "exponent [1/s]", "transient sigma [1/s]",
+                             "paper"), tuple(rows), caption=(
+            "Floquet verdicts of the pulsating cases (margins: <= 0.98 bounded, >= 1.02 "
+            "growing) with the growth rate fitted to the direct transient.")))
+    if not blocks:
+        blocks.append(Paragraph("No flow case was run (cases/flow-*.toml)."))
+    intro = Paragraph(
+        "The paper gives L = 100 m, mu = 0.40 and 1 % damping but not T_EFF, rho_F, "
+        "rho_T, EA or lambda. The bundled cases `flow-fig5-bounded` and `flow-fig6-growing` "
+        "use a hose of rho_F = 0.3 kg/m, rho_T = 0.5 kg/m, T_EFF = 40 N, EA = 1e5 N and "
+        "lambda = 0.565 rad/s (their comments give the reasons). Why 1 m/s stays bounded "
+        "and 5 m/s grows: the pulsation modulates the stiffness T - rho_F c^2 by "
+        "2 mu rho_F c_0^2 and couples the modes through c(t) G and c_dot(t) A, all growing "
+        "with c_0; at 5 m/s lambda lies inside the combination tongue near "
+        "omega_1 + omega_2 ~ 3 omega_1, whose tip is at mu ~ 0.15, while at 1 m/s every "
+        "tongue at mu = 0.4 is closed by the damping. The growth saturates later through "
+        "the stretching (EA) term, which detunes the resonance.")
+    return Section("Reconstruction of Figs. 5-6 and stability charts", (intro, *blocks))
+
+
+def _floquet_convergence(flows: list) -> Section | None:
+    target = next((r for r in flows if r.case.name == "flow-fig6-growing"), None)
+    if target is None:
+        return None
+    rows = []
+    exponents = {}
+    for n in FLOQUET_MODES:
+        res = floquet_multipliers(target.case, modes=n)
+        exponents[n] = res.exponent
+        rows.append((str(n), fmt.number(res.max_abs, 6), fmt.number(res.exponent, 5)))
+    n_case, n_last = target.case.transient.modes, FLOQUET_MODES[-1]
+    spread = 100 * (exponents.get(n_case, exponents[4]) - exponents[n_last]) / exponents[n_last]
+    return Section("Convergence of the Floquet verdict in N", (
+        Paragraph("The c_dot coupling entries 8 n^3 r / (n^2 - r^2)^2 decay only like 1/n, "
+                  "so the Floquet exponent converges slowly in N: the case's N = "
+                  f"{n_case} is {spread:+.1f} % from N = {n_last}. The multiplier, and with "
+                  "it the verdict, is settled from N = 3 on."),
+        Table(("N", "max |multiplier|", "Floquet exponent [1/s]"), tuple(rows),
+              caption=f"{target.case.name}: largest multiplier per pulsation period.")))
+
+
+def _errata_table() -> Section:
+    from fem_tether.resources import validation_file
+
+    try:
+        data = tomllib.loads(validation_file("errata/galerkin.toml").read_text("utf-8"))
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        return Section("Errata of eqs. (26)-(30)", (Paragraph(f"[[ERROR]] {exc}"),))
+    rows = tuple((e["equation"], f"`{e['printed']}`", f"`{e['corrected']}`",
+                  e["evidence"] + (f" (test: `{e['test']}`)" if e.get("test") else ""))
+                 for e in data.get("erratum", []))
+    return Section("Errata of eqs. (26)-(30)", (Table(
+        ("equation", "printed", "corrected", "evidence"), rows,
+        caption="Derived again from PDE (26) with sine modes and checked by quadrature."),))
+
+
+def build(results: Sequence, figure_dir: Path) -> Section:
+    """The flow section (see the module docstring)."""
+    figure_dir = Path(figure_dir)
+    flows = _flow_results(results)
+    steady = next((r for r in flows if r.case.fluid.pulsation_amplitude == 0.0), None)
+    params = _case_params(steady) if steady is not None else REFERENCE
+    fem = None
+    if steady is not None:
+        fem = (steady.results.get("modal", {}).get("in_plane", {}).get("fem", {})
+               .get("omega"))
+    eigen, order_check = _eigen_section(params, fem)
+    blocks = [
+        Paragraph(
+            "The Galerkin model is the paper's eq. (27) derived again from PDE (26) with "
+            "pinned-pinned sine modes, N per plane, both planes coupled by the stretching "
+            "term, mass-proportional damping kappa_0 rho_T/(rho_F + rho_T) = 2 zeta omega_1 "
+            "(omega_1 of the line at rest). Two misprints of eq. (27) are corrected (the "
+            "gyroscopic sum acts on the other modes' velocities; the c_dot sum has the "
+            "squared denominator), see the errata below. Eq. (26) itself follows from "
+            "eqs. (23)-(25) without longitudinal inertia: the axial force "
+            "N = (EA/2l) int (v_x^2 + w_x^2) dx - rho_F c_dot (l/2 - x) carries the "
+            "local tension change, and its slope cancels the rho_F c_dot v_x term of (24). "
+            "Transients: DOP853 (rtol 1e-10) by default, or the paper's fixed-step RK4 "
+            "(6000 steps per cycle); Floquet multipliers: batched RK4 monodromy over one "
+            "pulsation period 2 pi/lambda, checked against DOP853."),
+        _figures_section(flows, figure_dir),
+        eigen,
+    ]
+    conv = _floquet_convergence(flows)
+    if conv is not None:
+        blocks.append(conv)
+    blocks.append(_errata_table())
+    return Section(TITLE, tuple(blocks), checks=(order_check,))
