@@ -16,6 +16,7 @@ import pytest
 from fem_tether.report import format as fmt
 
 REPORT = Path(__file__).resolve().parent.parent / "validation" / "report"
+STALE = "committed report is stale; regenerate: fem-tether report --out validation/report\n"
 #: Bundled cases recomputed by the fast test (cheap: modal analyses only).
 FAST_CASES = ("taut-string", "rotating-free-tip")
 
@@ -77,7 +78,7 @@ def test_committed_case_checks_match_a_fresh_run(name):
     committed = [c for c in _committed() if c["case"] == result.case.name]
     assert committed, f"case {result.case.name} is not in the committed report"
     problems = _compare(committed, result.results["checks"], result.case.name)
-    assert not problems, "committed report is stale:\n" + "\n".join(problems)
+    assert not problems, STALE + "\n".join(problems)
 
 
 def test_committed_verification_section_matches_a_fresh_run(tmp_path):
@@ -86,7 +87,7 @@ def test_committed_verification_section_matches_a_fresh_run(tmp_path):
     section = verification.build([], tmp_path)
     committed = [c for c in _committed() if c["case"] == "verification"]
     problems = _compare(committed, [c.to_dict() for c in section.checks], "verification")
-    assert not problems, "committed report is stale:\n" + "\n".join(problems)
+    assert not problems, STALE + "\n".join(problems)
 
 
 @pytest.mark.slow
@@ -99,4 +100,4 @@ def test_whole_committed_report_matches_a_fresh_build(tmp_path):
     for label in sorted({c["case"] for c in committed} | {c["case"] for c in outcome.checks}):
         problems += _compare([c for c in committed if c["case"] == label],
                              [c for c in outcome.checks if c["case"] == label], label)
-    assert not problems, "committed report is stale:\n" + "\n".join(problems)
+    assert not problems, STALE + "\n".join(problems)
