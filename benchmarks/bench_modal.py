@@ -41,6 +41,9 @@ N_FREQUENCIES = 5
 TOLERANCES = (1e-6, 1e-8, 1e-10)
 ORDERS = (1, 2, 4, 6, 8, 10)
 PLANES = ("in_plane", "out_of_plane")
+#: Largest mesh tried for orders 1 and 2 (the dense solve of a few thousand DOFs takes
+#: seconds); beyond it the needed elements are extrapolated from the measured rate.
+LOW_ORDER_NODES = 1025
 
 
 def reference(case) -> np.ndarray:
@@ -104,6 +107,18 @@ def smallest_meshes(case, order: int, ref: np.ndarray, max_nodes: int) -> dict:
     return found, cache
 
 
+def extrapolate(cache: dict, tol: float, length: float) -> str:
+    """Elements needed for ``tol`` from the measured rate on the largest meshes tried."""
+    points = sorted((n, e) for n, e in cache.items() if np.isfinite(e) and e > 1e-12)
+    if len(points) < 2:
+        return "?"
+    (n1, e1), (n2, e2) = points[-2], points[-1]
+    rate = np.log(e1 / e2) / np.log(n2 / n1)
+    if rate <= 0:
+        return "?"
+    return f"{n2 * (e2 / tol) ** (1.0 / rate):.0f}"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true",
@@ -134,18 +149,20 @@ def main() -> None:
         print(f"{case.name} ...", flush=True)
         rows = []
         for order in orders:
-            max_nodes = 257 if (args.quick and order == 1) else MAX_DENSE_NODES
-            found, _ = smallest_meshes(case, order, ref, max_nodes)
+            max_nodes = (257 if args.quick else LOW_ORDER_NODES) if order <= 2 \
+                else MAX_DENSE_NODES
+            found, cache = smallest_meshes(case, order, ref, max_nodes)
             cells = []
             for tol in TOLERANCES:
                 elements = found[tol]
                 if elements is None:
-                    cells.append(f"{'-':>5s} {'-':>5s} {'n/r':>7s}")
+                    estimate = extrapolate(cache, tol, case.tether.length)
+                    cells.append(f"{'~' + estimate:>13s} {'n/r':>7s}")
                     continue
                 sol = solve_modal(case, elements=elements, order=order,
                                   n_modes=N_FREQUENCIES, coriolis=False)
-                ms = 1e3 * best_time(lambda e=elements, o=order: solve_modal(
-                    case, elements=e, order=o, n_modes=N_FREQUENCIES, coriolis=False))
+                ms = 1e3 * best_time(lambda c=case, e=elements, o=order: solve_modal(
+                    c, elements=e, order=o, n_modes=N_FREQUENCIES, coriolis=False))
                 cells.append(f"{elements:5d} {sol.dofs:5d} {ms:7.2f}")
             rows.append(f"{case.name:30s} {order:3d} " + " ".join(cells))
         lines += [header, sub] + rows + [""]
@@ -166,9 +183,11 @@ def main() -> None:
     lines += ["default settings (solver.modes = case value; error on the first 5):",
               f"{'case':30s} {'elem':>4s} {'p':>3s} {'dofs':>5s} {'error':>10s} "
               f"{'fem ms':>8s} {'full ms':>8s} {'peak MiB':>8s}"] + defaults
-    lines.append("'n/r': not reached within the dense solver's "
-                 f"{MAX_DENSE_NODES} nodes. 'fem ms': per-plane eigenproblems only; "
-                 "'full ms': + Coriolis problem + gravity-gradient orbit rate (timing.modal).")
+    lines.append(f"'n/r': not reached with the meshes tried (orders 1-2: up to "
+                 f"{LOW_ORDER_NODES} nodes); '~N' is the element count extrapolated from "
+                 "the rate measured on the two largest meshes. 'fem ms': per-plane "
+                 "eigenproblems only; 'full ms': + Coriolis problem + gravity-gradient "
+                 "orbit rate (what timing.modal reports).")
     text = "\n".join(lines) + "\n"
     print(text)
     args.out.parent.mkdir(parents=True, exist_ok=True)
