@@ -20,8 +20,9 @@ Verification checks (default relative tolerance 1e-7, overridable by
   the statics, relative to the largest tension (must be ~0: holding a free tip only
   removes its neutral rigid rotation).
 
-Comparison (reported, never failing): a free-tip rotating tether without end mass
-against Legendre's inextensible closed form, tolerance 10 max T/EA (stretch effect).
+A free-tip rotating tether without end mass is also checked against Legendre's
+inextensible closed form (``.vs_legendre``): a verification when 10 max T/EA < 1e-9
+(stretch negligible), else a comparison with tolerance 10 max T/EA (stretch effect).
 """
 
 from __future__ import annotations
@@ -95,9 +96,12 @@ def _frequency_checks(case: Case, solution: ModalSolution) -> list[Check]:
                 and model.end_mass == 0.0:
             legendre = exact.rotating_free_tip_omega(omega.size, model.spin_rate, plane)
             stretch = solution.equilibrium.tension.max() / case.tether.axial_stiffness
+            # exact when the stretch is negligible, else a comparison with its expected size
+            kind = "verification" if 10.0 * stretch < 0.01 * TOLERANCE else "comparison"
             for i, (value, ref) in enumerate(zip(omega, legendre, strict=True)):
                 checks.append(make_check(f"modal.{plane}.fem.omega_{i + 1}.vs_legendre",
-                                         "comparison", value, ref, 10.0 * stretch + 1e-9, tol))
+                                         kind, value, ref,
+                                         max(10.0 * stretch + 1e-9, TOLERANCE), tol))
     return checks
 
 

@@ -48,7 +48,7 @@ def mode_shapes(case: Case, output: AnalysisOutput, directory: Path, plane: str)
     ax.set_title(f"{case.name}: {plane.replace('_', '-')} modes (FEM)")
     ax.set_xlim(modes.s[0], modes.s[-1])
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7, loc="upper right", framealpha=0.8)
     path = Path(directory) / f"modes_{plane}.png"
     fig.tight_layout()
     fig.savefig(path, dpi=120)
