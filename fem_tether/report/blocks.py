@@ -42,11 +42,16 @@ class Figure:
 
 @dataclass(frozen=True)
 class Section:
-    """A titled section; ``checks`` are validation-wide checks it adds to summary.json."""
+    """A titled section; ``checks`` are validation-wide checks it adds to summary.json.
+
+    ``collapsed``: the HTML shows it folded (a ``<details>`` element, no script) until the
+    reader opens it; Markdown shows it in full.
+    """
 
     title: str
     blocks: tuple[Block, ...] = ()
     checks: tuple[Check, ...] = field(default=())
+    collapsed: bool = False
 
 
 Block = Paragraph | Table | Figure | Section

@@ -230,7 +230,7 @@ def _copy_figures(section: Section, figure_dir: Path, prefix: str = "") -> Secti
         elif isinstance(block, Section):
             block = _copy_figures(block, figure_dir, prefix)
         blocks.append(block)
-    return Section(section.title, tuple(blocks), section.checks)
+    return Section(section.title, tuple(blocks), section.checks, section.collapsed)
 
 
 def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,

@@ -40,6 +40,9 @@ td.pass { background: #d9f2d9 !important; color: #145214; font-weight: bold; }
 td.fail { background: #f8d0d0 !important; color: #8b0000; font-weight: bold; }
 td.warn { background: #fff1c9 !important; color: #6b4d00; }
 td.info { color: #555; }
+details > summary { cursor: pointer; }
+details > summary > h3, details > summary > h4 { display: inline; }
+span.hint { color: #666; font-size: .85em; margin-left: .6em; }
 figure { margin: 1em 0 1.5em 0; }
 figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
 figcaption { font-size: .9em; color: #333; font-style: italic; }
@@ -150,9 +153,14 @@ def _block(block: Block, level: int, used: set[str]) -> str:
 
 def _section(section: Section, level: int, used: set[str], anchor: str) -> str:
     h = min(level, 6)
-    parts = [f'<section id="{anchor}">', f"<h{h}>{inline(section.title)}</h{h}>"]
-    parts += [_block(b, level + 1, used) for b in section.blocks]
-    parts.append("</section>")
+    heading = f"<h{h}>{inline(section.title)}</h{h}>"
+    inner = [_block(b, level + 1, used) for b in section.blocks]
+    if getattr(section, "collapsed", False):
+        parts = [f'<section id="{anchor}"><details>',
+                 f"<summary>{heading}<span class=\"hint\">(click to open)</span></summary>",
+                 *inner, "</details></section>"]
+    else:
+        parts = [f'<section id="{anchor}">', heading, *inner, "</section>"]
     return "\n".join(parts)
 
 

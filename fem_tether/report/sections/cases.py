@@ -65,7 +65,7 @@ def build(runs: Sequence, figure_dir: Path) -> Section:
                     target = figure_dir / f"{run.name}--{path.name}"
                     shutil.copyfile(path, target)
                     blocks.append(Figure(target, _figure_caption(run.name, path)))
-        subsections.append(Section(f"Case {run.name}", tuple(blocks)))
+        subsections.append(Section(f"Case {run.name}", tuple(blocks), collapsed=True))
     return Section("Appendix: cases", (Paragraph(
         "Each case's own output: frequencies and the figures the pipeline wrote "
         "(`cases/<name>/` holds its results.json)."), *subsections))

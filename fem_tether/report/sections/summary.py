@@ -107,6 +107,10 @@ def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
     if failed:
         blocks.append(Table(CHECK_HEADER, tuple(_check_row(c) for c in failed),
                             caption="Failed verification checks"))
+    if outside:
+        blocks.append(Table(CHECK_HEADER, tuple(_check_row(c) for c in outside),
+                            caption="Comparison checks outside their expected size (reported, "
+                                    "not failing)"))
     rows = []
     for line in cases:
         own = [c for c in checks if c["case"] == line.name]
@@ -138,6 +142,6 @@ def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
         blocks.append(Table(("validation-wide checks of", "result", "verification passed",
                              "comparison within"), tuple(srows),
                             caption="Checks made by the report sections across cases"))
-    blocks.append(Section("All checks", (Table(CHECK_HEADER,
-                                                tuple(_check_row(c) for c in checks)),)))
+    blocks.append(Section(f"All checks ({len(checks)})", (Table(
+        CHECK_HEADER, tuple(_check_row(c) for c in checks)),), collapsed=True))
     return Section("Summary", tuple(blocks))
