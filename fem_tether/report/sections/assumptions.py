@@ -24,12 +24,14 @@ _FEM = (
     ("Transverse (string) modes only; axial modes are left out of the list. Rigid-body "
      "modes (|ω²| < 1e-8 of the largest reported) are listed as exactly 0.",
      "A free-tip rotating tether shows ω = 0 first in plane (its rigid swing)."),
-    ("Bending stiffness EI ≥ 0 (default 0: moment-free ends, a perfectly flexible cable).",
-     "With EI > 0 the frequencies rise by about sqrt(1 + (nπ)² EI/(T L²))."),
-    ("With a fluid: plug flow at the steady speed c_0, gyroscopic term 2ρ_F c w_xt kept, "
-     "undamped; a quadratic eigenproblem.",
-     "Valid below the divergence speed sqrt(T/ρ_F); pulsation and damping are not in the "
-     "modal frequencies (see the stability analysis)."),
+    ("A perfectly flexible cable (EI = 0, moment-free ends): C0 Lagrange elements.",
+     "EI > 0 is accepted in case files but not supported by the cable FEM yet: such a case "
+     "ends with exit 3 and a message (bending would raise the frequencies by about "
+     "sqrt(1 + (nπ)² EI/(T L²)))."),
+    ("With a fluid: plug flow at the steady speed c_0 along the material coordinate, "
+     "gyroscopic term 2ρ_F c w_st kept, undamped; a quadratic eigenproblem.",
+     "Valid below the divergence speed sqrt(p/ρ_F), p = T/(1 + T/EA); pulsation and "
+     "damping are not in the modal frequencies (see the stability analysis)."),
     ("Lagrange elements of order p; eigenvalue errors fall as h^(2p) (see Verification).",
      "The default mesh is chosen to meet the accuracy targets; `solver.elements` and "
      "`solver.order` change it."),
@@ -82,11 +84,18 @@ _EXUDYN = (
     ("ANCF cable elements (2D `ObjectANCFCable2D`, 3D `ObjectANCFCable`) with the same "
      "cable law T = EA(|r'| − 1); an independent code and discretisation.",
      "Agreement with the FEM is a code-to-code check, not a check against the paper."),
-    ("Exudyn's linearised eigenvalues ignore velocity-proportional (gyroscopic) terms; "
-     "rotating tethers are simulated in the inertial frame (no rotating frame for cables).",
-     "Rotating cases are compared through transients and their spectra, not eigenvalues."),
-    ("Only where the case is representable (see the contract's analysis table); opt-in "
-     "`exudyn` analysis.",
+    ("Exudyn's own `ComputeODE2Eigenvalues` ignores velocity-proportional terms, so the "
+     "models take M, K and D from Exudyn's linearised system and solve the state-space "
+     "problem when D ≠ 0 (fluid line).",
+     "Gyroscopic flow terms are in the Exudyn frequencies, as in the FEM's."),
+    ("Exudyn has no rotating frame for cables: rotating tethers are simulated in the "
+     "inertial frame (hub spinning, tip held on the rotating radial line) and their "
+     "frequencies fitted from the transient.",
+     "Rotating-case agreement is limited by the fit and the time integrator's period "
+     "error, bounded in the check tolerances."),
+    ("Only where the case is representable; the `exudyn` analysis is opt-in. "
+     "Gravity-gradient cases are refused (cable loads in Exudyn depend on time only, so "
+     "the GM/r³ stiffness cannot be applied faithfully).",
      "Cases without it show no Exudyn numbers."),
 )
 

@@ -50,7 +50,8 @@ def _check_row(c: dict) -> tuple[str, ...]:
             fmt.status(c))
 
 
-CHECK_HEADER = ("case", "check", "kind", "value", "reference", "error", "tolerance", "result")
+CHECK_HEADER = ("case", "check", "kind", "value", "reference", "error",
+                "tolerance (comparison: expected size)", "result")
 
 
 def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
