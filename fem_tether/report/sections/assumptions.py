@@ -24,15 +24,16 @@ _FEM = (
     ("Transverse (string) modes only; axial modes are left out of the list. Rigid-body "
      "modes (|ω²| < 1e-8 of the largest reported) are listed as exactly 0.",
      "A free-tip rotating tether shows ω = 0 first in plane (its rigid swing)."),
-    ("A perfectly flexible cable (EI = 0, moment-free ends): C0 Lagrange elements.",
-     "EI > 0 is accepted in case files but not supported by the cable FEM yet: such a case "
-     "ends with exit 3 and a message (bending would raise the frequencies by about "
-     "sqrt(1 + (nπ)² EI/(T L²)))."),
+    ("Bending stiffness EI ≥ 0: EI = 0 is a perfectly flexible cable (C0 Lagrange "
+     "elements, moment-free ends); EI > 0 adds C1 Hermite transverse elements on the same "
+     "cable statics, ends pinned (moment-free).",
+     "Bending raises the frequencies by about sqrt(1 + (nπ)² EI/(T L²)); the Galerkin and "
+     "perturbation models have no bending."),
     ("With a fluid: plug flow at the steady speed c_0 along the material coordinate, "
      "gyroscopic term 2ρ_F c w_st kept, undamped; a quadratic eigenproblem.",
      "Valid below the divergence speed sqrt(p/ρ_F), p = T/(1 + T/EA); pulsation and "
      "damping are not in the modal frequencies (see the stability analysis)."),
-    ("Lagrange elements of order p; eigenvalue errors fall as h^(2p) (see Verification).",
+    ("Elements of order p; eigenvalue errors fall as h^(2p) (see Verification, EI = 0).",
      "The default mesh is chosen to meet the accuracy targets; `solver.elements` and "
      "`solver.order` change it."),
     ("Tension must be positive everywhere except at a free end.",
