@@ -1058,3 +1058,186 @@ def fit_frequencies(t: np.ndarray, x: np.ndarray, guesses) -> np.ndarray:
     sol = least_squares(residual, x0=w, x_scale=resolution * 1e-2, xtol=1e-15, ftol=1e-15,
                         gtol=1e-15)
     return np.sort(sol.x)
+
+
+def _scalar_hermite_mass(elements: int, length: float, mass_per_length: float) -> np.ndarray:
+    """Assembled consistent mass of one scalar Hermite field (dofs w_i, w'_i per node)."""
+    le = length / elements
+    h = mass_per_length * le / 420.0 * np.array([
+        [156.0, 22.0 * le, 54.0, -13.0 * le],
+        [22.0 * le, 4.0 * le**2, 13.0 * le, -3.0 * le**2],
+        [54.0, 13.0 * le, 156.0, -22.0 * le],
+        [-13.0 * le, -3.0 * le**2, -22.0 * le, 4.0 * le**2],
+    ])
+    m = np.zeros((2 * elements + 2, 2 * elements + 2))
+    for i in range(elements):
+        m[2 * i:2 * i + 4, 2 * i:2 * i + 4] += h
+    return m
+
+
+@dataclass(frozen=True)
+class RotatingFrameModes:
+    """Modes of a rotating tether from Exudyn's linearised system in the rotating frame.
+
+    Parameters
+    ----------
+    in_plane, out_of_plane : ndarray [rad/s]
+        Transverse frequencies without Coriolis coupling (as the contract's ``fem``).
+    in_plane_coriolis : ndarray [rad/s]
+        Low frequencies of the in-plane problem with Coriolis coupling (axial and
+        transverse coordinates, state-space solve).
+    elements : int
+    static_iterations_residual : float [m]
+        Largest change of a coordinate when the state is copied to the initial
+        configuration (0: the linearisation point is the static solution).
+    """
+
+    in_plane: np.ndarray
+    out_of_plane: np.ndarray
+    in_plane_coriolis: np.ndarray
+    elements: int
+    static_iterations_residual: float
+
+
+def rotating_frame_modes(case: Case, *, elements: int | None = None,
+                         n_modes: int | None = None) -> RotatingFrameModes:
+    """Linearised modes of a ``rotating`` case with Exudyn ANCF cables in the rotating frame.
+
+    Exudyn has no rotating frame for cables, but the rotating-frame body forces of a
+    spin Omega about z are linear: the centrifugal force Omega^2 rho (X, Y) and the
+    Coriolis force -2 Omega rho e_z x v. Their consistent (Hermite) generalised forces
+    are exactly Omega^2 M_xy (q_ref + q) and a skew velocity matrix, added by one
+    ``ObjectGenericODE2`` (stiffness -Omega^2 M_xy, force Omega^2 M_xy q_ref, damping
+    matrix the Coriolis term); the end mass M_E adds its share at the tip node. Cable
+    mass, tension (geometric) stiffness and statics are Exudyn's. The equilibrium is
+    found by Exudyn's static solver from the exact continuum equilibrium
+    (``exact.rotating_stretched_equilibrium``), then ``ComputeLinearizedSystem``.
+
+    Parameters
+    ----------
+    case : Case
+        ``tension.model == "rotating"``.
+    elements : int, optional
+        Default: at least 8 per reported mode (measured: 6 modes within 1e-6 of the
+        FEM at 36 elements except the free tip without end mass, 1.3e-6).
+    n_modes : int, optional
+        Default ``case.solver.modes``.
+
+    Returns
+    -------
+    RotatingFrameModes
+    """
+    import exudyn as exu
+    from exudyn.itemInterface import (
+        CoordinateConstraint,
+        MarkerNodeCoordinate,
+        NodePointGround,
+        NodePointSlope1,
+        ObjectANCFCable,
+        ObjectGenericODE2,
+        ObjectMassPoint,
+    )
+
+    from fem_tether import exact
+
+    model = case.tension
+    tether = case.tether
+    n_modes = n_modes or case.solver.modes
+    elements = elements or max(case.exudyn.elements, 8 * n_modes)
+    length, om = tether.length, model.spin_rate
+    s = np.linspace(0.0, length, elements + 1)
+    eq = exact.rotating_stretched_equilibrium(s, length, tether.mass_per_length,
+                                              tether.axial_stiffness, om, model.end_mass)
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+    nodes = [mbs.AddNode(NodePointSlope1(
+        referenceCoordinates=[s[i], 0.0, 0.0, 1.0, 0.0, 0.0],
+        initialCoordinates=[eq.position[i] - s[i], 0.0, 0.0,
+                            eq.tension[i] / tether.axial_stiffness, 0.0, 0.0]))
+        for i in range(elements + 1)]
+    le = length / elements
+    for i in range(elements):
+        mbs.AddObject(ObjectANCFCable(
+            length=le, massPerLength=tether.mass_per_length,
+            bendingStiffness=tether.bending_stiffness, axialStiffness=tether.axial_stiffness,
+            nodeNumbers=[nodes[i], nodes[i + 1]]))
+    held = [(nodes[0], c) for c in range(3)]
+    if model.boundary == "fixed":
+        held += [(nodes[-1], 1), (nodes[-1], 2)]
+    for node, c in held:
+        marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=c))
+        mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
+    if model.end_mass > 0.0:
+        mbs.AddObject(ObjectMassPoint(mass=model.end_mass, nodeNumber=nodes[-1]))
+    # rotating-frame body forces on all cable coordinates (6 per node: pos, slope)
+    scalar = _scalar_hermite_mass(elements, length, tether.mass_per_length)
+    scalar[-2, -2] += model.end_mass  # the tip mass point (position dof of the last node)
+    size = 6 * (elements + 1)
+    m_xy = np.zeros((size, size))
+    gyro = np.zeros((size, size))
+    # scalar dof a = 2 i + d (node i, d = 0 position, 1 slope) -> Exudyn index 6 i + 3 d + k
+    idx = np.array([6 * (a // 2) + 3 * (a % 2) for a in range(scalar.shape[0])])
+    for k in (0, 1):
+        m_xy[np.ix_(idx + k, idx + k)] = scalar
+    # Coriolis force -2 Omega rho e_z x v = 2 Omega rho (v_y, -v_x): on the left-hand side
+    # D q_t with D_xy = -2 Omega M, D_yx = +2 Omega M
+    gyro[np.ix_(idx, idx + 1)] = -2.0 * om * scalar
+    gyro[np.ix_(idx + 1, idx)] = 2.0 * om * scalar
+    q_ref = np.zeros(size)
+    q_ref[idx[0::2]] = s  # reference X of the nodes; reference slope (1, 0, 0)
+    q_ref[idx[1::2]] = 1.0
+    body = mbs.AddObject(ObjectGenericODE2(
+        nodeNumbers=list(nodes), massMatrix=np.zeros((size, size)),
+        stiffnessMatrix=-om**2 * m_xy, dampingMatrix=gyro,
+        forceVector=list(om**2 * m_xy @ q_ref)))
+    ss = _settings()
+    ss.staticSolver.newton.relativeTolerance = 1e-10
+    # residual floor: round-off of the axial forces ~ EA * 1e-16 per unit strain
+    ss.staticSolver.newton.absoluteTolerance = max(1e-9 * float(np.max(eq.tension)),
+                                                   1e-12 * tether.axial_stiffness)
+    ss.staticSolver.adaptiveStep = False
+    ss.staticSolver.numberOfLoadSteps = 1
+    with _quiet():
+        mbs.Assemble()
+        try:
+            ok = mbs.SolveStatic(ss)
+        except exu.SolverError:
+            ok = False
+    if not ok:
+        raise ConvergenceError("Exudyn static solve of the rotating tether did not converge")
+    state = mbs.systemData.GetODE2Coordinates()
+    mbs.systemData.SetODE2Coordinates(state, configuration=exu.ConfigurationType.Initial)
+    with _quiet():
+        m, k, d = mbs.ComputeLinearizedSystem(_settings())
+    start = {n: mbs.GetNodeODE2Index(n) for n in nodes}
+    held_idx = {start[n] + c for n, c in held}
+    residual = float(np.max(np.abs(mbs.systemData.GetODE2Coordinates() - state)))
+    del body
+
+    def block(components):
+        return [start[n] + off + c for n in nodes for off in (0, 3) for c in components
+                if start[n] + off + c not in held_idx]
+
+    def undamped(keep):
+        w2 = scipy.linalg.eigh(0.5 * (k[np.ix_(keep, keep)] + k[np.ix_(keep, keep)].T),
+                               m[np.ix_(keep, keep)], eigvals_only=True)
+        w2[np.abs(w2) < RIGID_BODY_THRESHOLD * np.abs(w2).max()] = 0.0
+        if np.any(w2 < 0.0):
+            raise SolveError(f"Exudyn rotating model unstable: omega^2 = {w2.min():.4g}")
+        return np.sqrt(w2[:n_modes])
+
+    in_plane = undamped(block([1]))
+    out_of_plane = undamped(block([2]))
+    keep = block([0, 1])
+    n = len(keep)
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-k[np.ix_(keep, keep)], -d[np.ix_(keep, keep)]]])
+    b = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), m[np.ix_(keep, keep)]]])
+    lam = scipy.linalg.eigvals(a, b)
+    lam = lam[np.argsort(np.abs(lam))]
+    zero = np.abs(lam) ** 2 <= RIGID_BODY_THRESHOLD * float(np.max(in_plane)) ** 2
+    n_zero = int(np.count_nonzero(zero)) // 2
+    positive = np.sort(lam.imag[(lam.imag > 0.0) & ~zero])
+    coriolis = np.concatenate([np.zeros(n_zero), positive])[:n_modes]
+    return RotatingFrameModes(in_plane, out_of_plane, coriolis, elements, residual)

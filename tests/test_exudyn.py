@@ -269,3 +269,36 @@ def test_pulsating_flow_growth_rate_vs_galerkin():
     assert gal_rate > 5e-3  # clearly unstable: grows > e^1.2 over the run
     assert_allclose(exu_rate, gal_rate, rtol=5e-2)
     assert abs(rates[0.3][1]) < 1e-3 and abs(rates[0.3][0]) < 1e-3  # bounded
+
+
+@pytest.mark.exudyn
+def test_rotating_frame_free_tip_vs_legendre():
+    """Free tip without end mass, nearly inextensible: (T w')' + rho (omega^2 - q) w = 0
+    is Legendre's equation (exact.rotating_free_tip_omega), the rigid swing is 0."""
+    from fem_tether.model import RotatingTension
+
+    spin = 0.2
+    case = Case(name="r", tether=Tether(L, RHO, 1e9),  # stretch T/EA <= 1e-7
+                tension=RotatingTension(spin, 0.0, "free"), solver=Solver(modes=4))
+    modes = exudyn_models.rotating_frame_modes(case, elements=48)
+    for plane, omega in (("in_plane", modes.in_plane), ("out_of_plane", modes.out_of_plane)):
+        ref = exact.rotating_free_tip_omega(4, spin, plane)
+        flexible = ref > 0
+        assert_allclose(omega[flexible], ref[flexible], rtol=1e-6)
+        assert np.all(omega[~flexible] == 0.0)
+    assert modes.in_plane_coriolis[0] == 0.0
+
+
+@pytest.mark.exudyn
+def test_rotating_frame_coriolis_vs_fem():
+    from fem_tether.fem import solve_modal
+    from fem_tether.model import RotatingTension
+
+    case = Case(name="r", tether=Tether(L, RHO, EA),
+                tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"), solver=Solver(modes=4))
+    fem = solve_modal(case)
+    modes = exudyn_models.rotating_frame_modes(case)
+    assert_allclose(modes.in_plane_coriolis, fem.in_plane_coriolis[:4], rtol=1e-6)
+    assert_allclose(modes.out_of_plane, fem.out_of_plane.omega[:4], rtol=1e-6)
+    # Coriolis coupling lowers the in-plane frequencies measurably (3.4e-4 for mode 1)
+    assert modes.in_plane_coriolis[0] < modes.in_plane[0] * (1 - 1e-4)

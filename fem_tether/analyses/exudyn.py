@@ -20,9 +20,13 @@ Comparison (reported, never failing): ``modal.<plane>.exudyn.omega_<n>.vs_fem``
 (1e-5) when the modal analysis ran; a verification (1e-6) where no closed form exists
 (a fluid line with free ends).
 
-Rotating cases: simulated in the inertial frame (hub turning), frequencies fitted to the
-rotating-frame response, ``modal.out_of_plane.exudyn.omega_<n>.vs_fem`` and
-``modal.in_plane.exudyn.omega_<n>.vs_fem_coriolis`` (tolerances in
+Rotating cases: (1) Exudyn's linearised system in the rotating frame (cables by Exudyn,
+the linear centrifugal and Coriolis forces as a consistent ``ObjectGenericODE2``):
+``modal.<plane>.exudyn.omega_<n>.vs_fem`` and
+``modal.in_plane.exudyn_coriolis.omega_<n>.vs_fem_coriolis`` (1e-6); (2) simulated in
+the inertial frame (hub turning, Exudyn's own inertia forces), frequencies fitted to
+the rotating-frame response: ``modal.out_of_plane.exudyn_transient.omega_<n>.vs_fem``
+and ``modal.in_plane.exudyn_transient.omega_<n>.vs_fem_coriolis`` (tolerances in
 :func:`rotating_cross_check`, stated before the run). Gravity-gradient cases
 are not represented (Exudyn has no position-dependent body loads for cables): SolveError,
 never a number that is not one.
@@ -90,6 +94,8 @@ class ExudynCrossCheck:
         The inertial-frame history of a rotating case.
     rotating_omega : dict of str to ndarray or None [rad/s]
         Its fitted frequencies by plane (rigid modes as 0).
+    rotating_frame : RotatingFrameModes or None
+        Rotating-frame eigenvalues of a rotating case.
     """
 
     modes: dict
@@ -99,6 +105,7 @@ class ExudynCrossCheck:
     galerkin_modes: int = 0
     rotating: object | None = None
     rotating_omega: dict | None = None
+    rotating_frame: object | None = None
 
 
 def exact_omega(case: Case, n_modes: int) -> np.ndarray | None:
@@ -271,6 +278,48 @@ def rotating_cross_check(case: Case, previous: Mapping[str, AnalysisOutput]):
     return omegas, run_, checks
 
 
+def _run_rotating(case: Case, previous: Mapping[str, AnalysisOutput],
+                  start: float) -> AnalysisOutput:
+    """Rotating case: rotating-frame eigenvalues vs the FEM, then the inertial-frame run."""
+    from fem_tether.exudyn_models import rotating_frame_modes
+
+    tol = dict(case.tolerances)
+    modal = previous.get("modal")
+    if modal is not None and modal.data is not None:
+        fem = modal.data
+    else:
+        from fem_tether.fem import solve_modal
+
+        fem = solve_modal(case)
+    frame = rotating_frame_modes(case)
+    checks: list[Check] = []
+    fragment: dict = {"modal": {"in_plane": {}, "out_of_plane": {}}}
+    for plane, key, omega, reference in (
+            ("in_plane", "exudyn", frame.in_plane, fem.in_plane.omega),
+            ("out_of_plane", "exudyn", frame.out_of_plane, fem.out_of_plane.omega),
+            ("in_plane", "exudyn_coriolis", frame.in_plane_coriolis, fem.in_plane_coriolis)):
+        fragment["modal"][plane][key] = {"omega": [float(w) for w in omega],
+                                         "elements": frame.elements}
+        label = "fem_coriolis" if key == "exudyn_coriolis" else "fem"
+        for i, (value, ref) in enumerate(zip(omega, np.asarray(reference), strict=False)):
+            checks.append(make_check(f"modal.{plane}.{key}.omega_{i + 1}.vs_{label}",
+                                     "verification", value, ref, EIGEN_TOLERANCE, tol))
+    omegas, rot, more = rotating_cross_check(case, {"modal": AnalysisOutput("modal", {}, (),
+                                                                            0.0, fem)})
+    for check in more:  # the inertial-frame run: its own names
+        checks.append(Check(check.name.replace(".exudyn.", ".exudyn_transient."), check.kind,
+                            check.value, check.reference, check.rel_error, check.tolerance,
+                            check.passed))
+    for plane, omega in omegas.items():
+        fragment["modal"][plane]["exudyn_transient"] = {
+            "omega": [float(w) for w in omega], "elements": rot.elements,
+            "step_size": rot.step_size, "duration": float(rot.t[-1])}
+    data = ExudynCrossCheck({}, {}, None, None, 0, rotating=rot, rotating_omega=omegas,
+                            rotating_frame=frame)
+    return AnalysisOutput("exudyn", fragment, tuple(checks), time.perf_counter() - start,
+                          data)
+
+
 def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     """Exudyn cross-checks of one case (see the module docstring)."""
     model = case.tension
@@ -281,15 +330,7 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
             "GM/r^3 stiffness cannot be applied faithfully; no Exudyn result is given")
     start = time.perf_counter()
     if not isinstance(model, UniformTension):
-        omegas, rot, checks = rotating_cross_check(case, previous)
-        fragment = {"modal": {plane: {"exudyn": {"omega": [float(w) for w in omega],
-                                                 "elements": rot.elements,
-                                                 "step_size": rot.step_size,
-                                                 "fitted_from": "inertial-frame transient"}}
-                              for plane, omega in omegas.items()}}
-        data = ExudynCrossCheck({}, {}, None, None, 0, rotating=rot, rotating_omega=omegas)
-        return AnalysisOutput("exudyn", fragment, tuple(checks),
-                              time.perf_counter() - start, data)
+        return _run_rotating(case, previous, start)
     planes = ["in_plane"] if case.fluid is not None else ["in_plane", "out_of_plane"]
     reference = exact_omega(case, case.solver.modes)
     modes, checks, fragment = {}, [], {"modal": {}}
