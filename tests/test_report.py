@@ -262,3 +262,18 @@ def test_unknown_section_name_is_refused_before_any_work(tmp_path):
     with pytest.raises(ValueError, match="unknown report sections"):
         build_report([], tmp_path / "out", sections=("verificaton",))
     assert not (tmp_path / "out").exists()
+
+
+def test_rebuild_replaces_own_figures_but_never_a_users(tmp_path):
+    out = tmp_path / "out"
+    (out / "figures").mkdir(parents=True)
+    users = out / "figures" / "users-own.png"
+    users.write_bytes(b"not ours")
+    path = _write(tmp_path / "in", "taut", TAUT)
+    build_report([path], out, progress=False, sections=())
+    assert users.read_bytes() == b"not ours"  # not a report folder before: kept
+    stale = out / "figures" / "stale-from-last-run.png"
+    stale.write_bytes(b"old")
+    build_report([path], out, progress=False, sections=())
+    assert not stale.exists() and not users.exists()
+    assert any((out / "figures").glob("small-taut--*.png"))

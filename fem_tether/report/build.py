@@ -42,6 +42,9 @@ TOPIC_SECTIONS = (
 #: Sections ``build_report(sections=...)`` can leave out.
 OPTIONAL_SECTIONS = ("verification", *(m for m, _ in TOPIC_SECTIONS))
 
+#: File marking a folder as a report folder (only then are old figures removed).
+MARKER = ".fem-tether-report"
+
 CHECK_FIELDS = ("name", "kind", "value", "reference", "rel_error", "tolerance", "passed")
 REPORT_TITLE = "fem-tether validation report"
 
@@ -270,9 +273,13 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
     out_dir.mkdir(parents=True, exist_ok=True)
     cases_dir = out_dir / "cases"
     figure_dir = out_dir / "figures"
-    if figure_dir.exists():
-        shutil.rmtree(figure_dir)  # no stale figures from an earlier report
-    figure_dir.mkdir()
+    marker = out_dir / MARKER
+    if figure_dir.is_dir() and marker.is_file():
+        for old in figure_dir.glob("*.png"):  # no stale figures from our earlier report
+            old.unlink()
+    figure_dir.mkdir(exist_ok=True)
+    marker.write_text("written by fem-tether report; its figures/*.png are replaced on "
+                      "each run\n", encoding="utf-8")
     bar = _Progress(len(paths), progress)
 
     runs: list[CaseRun] = []
