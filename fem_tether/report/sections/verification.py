@@ -115,9 +115,9 @@ def rotating_free_tip_problem() -> Problem:
     case = Case(name="verification-rotating-free-tip", tether=tether,
                 tension=RotatingTension(spin_rate=spin, end_mass=0.0, boundary="free"),
                 solver=Solver(modes=4))
-    k = np.array([3, 5, 7])
+    omega = exact.rotating_free_tip_omega(4, spin, "out_of_plane")  # k = 1, 3, 5, 7
     return Problem("rotating_free_tip", "Rotating tether, free tip (Legendre modes)", case,
-                   "out_of_plane", (1, 2, 3), spin * np.sqrt(k * (k + 1) / 2.0),
+                   "out_of_plane", (1, 2, 3), omega[1:],
                    {1: (16, 32, 64, 128), 2: (8, 16, 32, 64), 3: (4, 8, 16, 32)})
 
 
