@@ -101,3 +101,15 @@ def test_whole_committed_report_matches_a_fresh_build(tmp_path):
         problems += _compare([c for c in committed if c["case"] == label],
                              [c for c in outcome.checks if c["case"] == label], label)
     assert not problems, STALE + "\n".join(problems)
+
+
+def test_compare_flags_drift_beyond_the_allowed_band_only():
+    base = {"name": "modal.x", "kind": "verification", "value": 1.0, "reference": 1.0,
+            "rel_error": 0.0, "tolerance": 1e-6, "passed": True}
+    assert _compare([base], [dict(base, value=1.0 + 5e-7)], "c") == []  # round-off size
+    assert _compare([base], [dict(base, value=1.0 + 5e-6)], "c")  # moved beyond 1e-6
+    assert _compare([base], [dict(base, passed=False)], "c")
+    assert _compare([base], [dict(base, name="modal.y")], "c")
+    zero = dict(base, reference=0.0, value=1e-12, tolerance=1e-9)
+    assert _compare([zero], [dict(zero, value=5e-12)], "c") == []  # 1 % of abs band = 1e-11
+    assert _compare([zero], [dict(zero, value=5e-11)], "c")
