@@ -89,11 +89,13 @@ _EXUDYN = (
      "models take M, K and D from Exudyn's linearised system and solve the state-space "
      "problem when D ≠ 0 (fluid line).",
      "Gyroscopic flow terms are in the Exudyn frequencies, as in the FEM's."),
-    ("Exudyn has no rotating frame for cables: rotating tethers are simulated in the "
-     "inertial frame (hub spinning, tip held on the rotating radial line) and their "
-     "frequencies fitted from the transient.",
-     "Rotating-case agreement is limited by the fit and the time integrator's period "
-     "error, bounded in the check tolerances."),
+    ("Exudyn has no rotating frame for cables: rotating-frame eigenvalues use the ANCF "
+     "cables plus a consistent centrifugal/Coriolis term added as a generic ODE2 object; "
+     "separately, an inertial-frame transient (hub spinning, tip held on the rotating "
+     "radial line) is fitted for its frequencies.",
+     "The added rotating-frame terms are ours, so that eigenvalue check is less "
+     "independent than the inertial-frame transient, which is limited by the fit and the "
+     "integrator's period error (bounded in the check tolerances)."),
     ("Only where the case is representable; the `exudyn` analysis is opt-in. "
      "Gravity-gradient cases are refused (cable loads in Exudyn depend on time only, so "
      "the GM/r³ stiffness cannot be applied faithfully).",
