@@ -1088,8 +1088,8 @@ class RotatingFrameModes:
         transverse coordinates, state-space solve).
     elements : int
     static_iterations_residual : float [m]
-        Largest change of a coordinate when the state is copied to the initial
-        configuration (0: the linearisation point is the static solution).
+        Largest coordinate change of Exudyn's static solve from the continuum
+        equilibrium (orbit frame; 0 where not recorded).
     """
 
     in_plane: np.ndarray
@@ -1211,33 +1211,180 @@ def rotating_frame_modes(case: Case, *, elements: int | None = None,
     mbs.systemData.SetODE2Coordinates(state, configuration=exu.ConfigurationType.Initial)
     with _quiet():
         m, k, d = mbs.ComputeLinearizedSystem(_settings())
+    del body
+    return _frame_eigen(mbs, nodes, held, m, k, d, n_modes, elements, 0.0)
+
+
+def _hermite(xi: np.ndarray, le: float) -> np.ndarray:
+    """Cubic Hermite shape functions (w0, w0', w1, w1') at xi in [0, 1]; shape (4, n)."""
+    return np.array([1 - 3 * xi**2 + 2 * xi**3, le * (xi - 2 * xi**2 + xi**3),
+                     3 * xi**2 - 2 * xi**3, le * (-xi**2 + xi**3)])
+
+
+def orbit_frame_modes(case: Case, *, elements: int | None = None,
+                      n_modes: int | None = None, quadrature: int = 8) -> RotatingFrameModes:
+    """Linearised modes of a ``gravity_gradient`` case, Exudyn cables in the orbit frame.
+
+    The orbit frame turns at Omega about z with the local vertical along x (origin at
+    the Earth's centre, the tether from r_1 up). Per unit mass the body force is
+    b(R) = -GM R/|R|^3 + Omega^2 (R_x, R_y, 0), and the Coriolis force
+    -2 Omega e_z x v. Exudyn's cable loads cannot depend on position, so the body force
+    enters through one ``ObjectGenericODE2`` as its first-order expansion about the
+    stretched equilibrium r_eq(s) (``fem_tether.tension.equilibrium``): the consistent
+    generalised force f(q_eq) and stiffness -dF/dq = -int S^T rho db/dR S ds (Gauss
+    quadrature per element; db/dR = diag(2 GM/r^3 + Omega^2, Omega^2 - GM/r^3, -GM/r^3)
+    on the vertical), the end mass M_2 lumped at the top node. This is exact for the
+    eigenproblem (which needs only f and its derivative at the equilibrium), not for
+    large motions. Cable mass, tension stiffness and statics are Exudyn's; the static
+    solve starts from r_eq and finds the discrete equilibrium of that field.
+
+    Parameters
+    ----------
+    case : Case
+        ``tension.model == "gravity_gradient"`` (``fixed``: both ends held
+        transversely, M_1 held at r_1, M_2 in radial equilibrium).
+    elements : int, optional
+        Default: at least 8 per reported mode.
+    n_modes : int, optional
+    quadrature : int
+        Gauss points per element.
+
+    Returns
+    -------
+    RotatingFrameModes
+    """
+    import exudyn as exu
+    from exudyn.itemInterface import (
+        CoordinateConstraint,
+        MarkerNodeCoordinate,
+        NodePointGround,
+        NodePointSlope1,
+        ObjectANCFCable,
+        ObjectGenericODE2,
+        ObjectMassPoint,
+    )
+
+    from fem_tether.tension import equilibrium
+
+    model = case.tension
+    tether = case.tether
+    n_modes = n_modes or case.solver.modes
+    elements = elements or max(case.exudyn.elements, 8 * n_modes)
+    eq = equilibrium(tether, model)
+    om, gm, r1 = float(eq.rate), model.gm, model.lower_radius
+    length, rho, ea = tether.length, tether.mass_per_length, tether.axial_stiffness
+    s = np.linspace(0.0, length, elements + 1)
+    r_nodes = eq.position_at(s)
+    t_nodes = eq.tension_at(s)
+    le = length / elements
+    # consistent body-force data along the line: c_k(s) = db_k/dR_k and b_x(s)
+    gx, gw = np.polynomial.legendre.leggauss(quadrature)
+    xi, wq = 0.5 * (gx + 1.0), 0.5 * gw * le
+    n_scalar = 2 * elements + 2
+    force_x = np.zeros(n_scalar)
+    stiff = [np.zeros((n_scalar, n_scalar)) for _ in range(3)]
+    for i in range(elements):
+        sq = s[i] + xi * le
+        r = eq.position_at(sq)
+        g3 = gm / r**3
+        coeffs = (2.0 * g3 + om**2, om**2 - g3, -g3)
+        bx = -gm / r**2 + om**2 * r
+        shape = _hermite(xi, le)
+        sl = slice(2 * i, 2 * i + 4)
+        force_x[sl] += shape @ (wq * rho * bx)
+        for k in range(3):
+            stiff[k][sl, sl] += (shape * (wq * rho * coeffs[k])) @ shape.T
+    r_top = r_nodes[-1]
+    g3_top = gm / r_top**3
+    force_x[-2] += model.upper_mass * (-gm / r_top**2 + om**2 * r_top)
+    for k, c in enumerate((2.0 * g3_top + om**2, om**2 - g3_top, -g3_top)):
+        stiff[k][-2, -2] += model.upper_mass * c
+    scalar_mass = _scalar_hermite_mass(elements, length, rho)
+    scalar_mass[-2, -2] += model.upper_mass
+    size = 6 * (elements + 1)
+    idx = np.array([6 * (a // 2) + 3 * (a % 2) for a in range(n_scalar)])
+    jac = np.zeros((size, size))
+    for k in range(3):
+        jac[np.ix_(idx + k, idx + k)] = stiff[k]
+    gyro = np.zeros((size, size))
+    gyro[np.ix_(idx, idx + 1)] = -2.0 * om * scalar_mass
+    gyro[np.ix_(idx + 1, idx)] = 2.0 * om * scalar_mass
+    # displacement coordinates q (reference: straight line X = s from r_1, slope (1,0,0))
+    q_eq = np.zeros(size)
+    q_eq[idx[0::2]] = r_nodes - r1 - s
+    q_eq[idx[1::2]] = t_nodes / ea
+    f_eq = np.zeros(size)
+    f_eq[idx] = force_x
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+    nodes = [mbs.AddNode(NodePointSlope1(
+        referenceCoordinates=[s[i], 0.0, 0.0, 1.0, 0.0, 0.0],
+        initialCoordinates=list(q_eq[6 * i:6 * i + 6]))) for i in range(elements + 1)]
+    for i in range(elements):
+        mbs.AddObject(ObjectANCFCable(
+            length=le, massPerLength=rho, bendingStiffness=tether.bending_stiffness,
+            axialStiffness=ea, nodeNumbers=[nodes[i], nodes[i + 1]]))
+    held = [(nodes[0], c) for c in range(3)] + [(nodes[-1], 1), (nodes[-1], 2)]
+    for node, c in held:
+        marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=c))
+        mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
+    mbs.AddObject(ObjectMassPoint(mass=model.upper_mass, nodeNumber=nodes[-1]))
+    # F(q) = f(q_eq) + J (q - q_eq): stiffness -J, constant force f(q_eq) - J q_eq
+    mbs.AddObject(ObjectGenericODE2(
+        nodeNumbers=list(nodes), massMatrix=np.zeros((size, size)), stiffnessMatrix=-jac,
+        dampingMatrix=gyro, forceVector=list(f_eq - jac @ q_eq)))
+    ss = _settings()
+    ss.staticSolver.newton.relativeTolerance = 1e-10
+    # round-off floor of the residual: ~5e-12 EA here (tens of km of coordinates)
+    ss.staticSolver.newton.absoluteTolerance = max(1e-9 * float(np.max(t_nodes)), 1e-10 * ea)
+    ss.staticSolver.adaptiveStep = False
+    ss.staticSolver.numberOfLoadSteps = 1
+    with _quiet():
+        mbs.Assemble()
+        try:
+            ok = mbs.SolveStatic(ss)
+        except exu.SolverError:
+            ok = False
+    if not ok:
+        raise ConvergenceError("Exudyn static solve of the orbiting tether did not converge")
+    state = mbs.systemData.GetODE2Coordinates()
+    moved = float(np.max(np.abs(state - q_eq)))
+    mbs.systemData.SetODE2Coordinates(state, configuration=exu.ConfigurationType.Initial)
+    with _quiet():
+        m, k, d = mbs.ComputeLinearizedSystem(_settings())
+    return _frame_eigen(mbs, nodes, held, m, k, d, n_modes, elements, moved)
+
+
+def _frame_eigen(mbs, nodes, held, m, k, d, n_modes, elements, moved) -> RotatingFrameModes:
+    """Per-plane (no Coriolis) and Coriolis-coupled in-plane frequencies."""
     start = {n: mbs.GetNodeODE2Index(n) for n in nodes}
     held_idx = {start[n] + c for n, c in held}
-    residual = float(np.max(np.abs(mbs.systemData.GetODE2Coordinates() - state)))
-    del body
 
     def block(components):
         return [start[n] + off + c for n in nodes for off in (0, 3) for c in components
                 if start[n] + off + c not in held_idx]
 
     def undamped(keep):
-        w2 = scipy.linalg.eigh(0.5 * (k[np.ix_(keep, keep)] + k[np.ix_(keep, keep)].T),
-                               m[np.ix_(keep, keep)], eigvals_only=True)
+        kk = k[np.ix_(keep, keep)]
+        w2 = scipy.linalg.eigh(0.5 * (kk + kk.T), m[np.ix_(keep, keep)], eigvals_only=True)
         w2[np.abs(w2) < RIGID_BODY_THRESHOLD * np.abs(w2).max()] = 0.0
         if np.any(w2 < 0.0):
-            raise SolveError(f"Exudyn rotating model unstable: omega^2 = {w2.min():.4g}")
+            raise SolveError(f"Exudyn frame model unstable: omega^2 = {w2.min():.4g}")
         return np.sqrt(w2[:n_modes])
 
     in_plane = undamped(block([1]))
     out_of_plane = undamped(block([2]))
     keep = block([0, 1])
     n = len(keep)
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-k[np.ix_(keep, keep)], -d[np.ix_(keep, keep)]]])
+    a = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-k[np.ix_(keep, keep)], -d[np.ix_(keep, keep)]]])
     b = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), m[np.ix_(keep, keep)]]])
     lam = scipy.linalg.eigvals(a, b)
-    lam = lam[np.argsort(np.abs(lam))]
     zero = np.abs(lam) ** 2 <= RIGID_BODY_THRESHOLD * float(np.max(in_plane)) ** 2
     n_zero = int(np.count_nonzero(zero)) // 2
     positive = np.sort(lam.imag[(lam.imag > 0.0) & ~zero])
     coriolis = np.concatenate([np.zeros(n_zero), positive])[:n_modes]
-    return RotatingFrameModes(in_plane, out_of_plane, coriolis, elements, residual)
+    return RotatingFrameModes(in_plane, out_of_plane, coriolis, elements, moved)

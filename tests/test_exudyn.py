@@ -198,15 +198,21 @@ def test_plugin_checks_pass_on_taut_case():
 
 
 @pytest.mark.exudyn
-def test_plugin_refuses_gravity_gradient():
-    from fem_tether.analyses import exudyn as plugin
-    from fem_tether.errors import SolveError
+def test_gravity_gradient_orbit_frame_vs_fem():
+    """Orbit-frame Exudyn cables with the linearised body-force field vs the FEM; the
+    transverse gravity stiffness GM/r^3 separates the planes (in plane GM/r^3 - Omega^2,
+    out of plane GM/r^3), which both must reproduce."""
+    from fem_tether.fem import solve_modal
     from fem_tether.model import GravityGradientTension
 
-    case = Case(name="g", tether=Tether(2e4, 0.02, 2e6),
-                tension=GravityGradientTension(1000.0, 1000.0, 6.778e6))
-    with pytest.raises(SolveError, match="does not represent the gravity gradient"):
-        plugin.run(case, {})
+    case = Case(name="g", tether=Tether(20000.0, 0.02, 2e6),
+                tension=GravityGradientTension(1000.0, 1000.0, 6.778e6), solver=Solver(modes=4))
+    fem = solve_modal(case)
+    modes = exudyn_models.orbit_frame_modes(case)
+    assert_allclose(modes.in_plane, fem.in_plane.omega[:4], rtol=1e-6)
+    assert_allclose(modes.out_of_plane, fem.out_of_plane.omega[:4], rtol=1e-6)
+    assert_allclose(modes.in_plane_coriolis, fem.in_plane_coriolis[:4], rtol=1e-6)
+    assert abs(modes.out_of_plane[0] / modes.in_plane[0] - 1) > 1e-3
 
 
 @pytest.mark.exudyn

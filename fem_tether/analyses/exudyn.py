@@ -27,9 +27,13 @@ the linear centrifugal and Coriolis forces as a consistent ``ObjectGenericODE2``
 the inertial frame (hub turning, Exudyn's own inertia forces), frequencies fitted to
 the rotating-frame response: ``modal.out_of_plane.exudyn_transient.omega_<n>.vs_fem``
 and ``modal.in_plane.exudyn_transient.omega_<n>.vs_fem_coriolis`` (tolerances in
-:func:`rotating_cross_check`, stated before the run). Gravity-gradient cases
-are not represented (Exudyn has no position-dependent body loads for cables): SolveError,
-never a number that is not one.
+:func:`rotating_cross_check`, stated before the run).
+
+Gravity-gradient cases: eigenvalues only, Exudyn cables in the orbit frame with the
+body force (gravity, centrifugal; Coriolis as a velocity matrix) entering as its
+first-order expansion about the stretched equilibrium (Exudyn's cable loads cannot
+depend on position; the expansion is exact for the eigenproblem, not for large
+motions): the same check names as the rotating frame model, 1e-6 vs the FEM.
 """
 
 from __future__ import annotations
@@ -44,7 +48,6 @@ import numpy as np
 from fem_tether import exact, galerkin
 from fem_tether.analysis import AnalysisOutput
 from fem_tether.checks import Check, make_check
-from fem_tether.errors import SolveError
 from fem_tether.exudyn_models import (
     ExudynModes,
     ExudynTransient,
@@ -278,10 +281,10 @@ def rotating_cross_check(case: Case, previous: Mapping[str, AnalysisOutput]):
     return omegas, run_, checks
 
 
-def _run_rotating(case: Case, previous: Mapping[str, AnalysisOutput],
-                  start: float) -> AnalysisOutput:
-    """Rotating case: rotating-frame eigenvalues vs the FEM, then the inertial-frame run."""
-    from fem_tether.exudyn_models import rotating_frame_modes
+def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput],
+               start: float) -> AnalysisOutput:
+    """Rotating or orbiting case: frame eigenvalues vs the FEM; rotating: inertial run."""
+    from fem_tether.exudyn_models import orbit_frame_modes, rotating_frame_modes
 
     tol = dict(case.tolerances)
     modal = previous.get("modal")
@@ -291,7 +294,8 @@ def _run_rotating(case: Case, previous: Mapping[str, AnalysisOutput],
         from fem_tether.fem import solve_modal
 
         fem = solve_modal(case)
-    frame = rotating_frame_modes(case)
+    orbiting = case.tension.model == "gravity_gradient"
+    frame = orbit_frame_modes(case) if orbiting else rotating_frame_modes(case)
     checks: list[Check] = []
     fragment: dict = {"modal": {"in_plane": {}, "out_of_plane": {}}}
     for plane, key, omega, reference in (
@@ -304,6 +308,10 @@ def _run_rotating(case: Case, previous: Mapping[str, AnalysisOutput],
         for i, (value, ref) in enumerate(zip(omega, np.asarray(reference), strict=False)):
             checks.append(make_check(f"modal.{plane}.{key}.omega_{i + 1}.vs_{label}",
                                      "verification", value, ref, EIGEN_TOLERANCE, tol))
+    if orbiting:  # eigenvalues only: the body-force field is linearised
+        data = ExudynCrossCheck({}, {}, rotating_frame=frame)
+        return AnalysisOutput("exudyn", fragment, tuple(checks), time.perf_counter() - start,
+                              data)
     omegas, rot, more = rotating_cross_check(case, {"modal": AnalysisOutput("modal", {}, (),
                                                                             0.0, fem)})
     for check in more:  # the inertial-frame run: its own names
@@ -323,14 +331,9 @@ def _run_rotating(case: Case, previous: Mapping[str, AnalysisOutput],
 def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     """Exudyn cross-checks of one case (see the module docstring)."""
     model = case.tension
-    if model.model == "gravity_gradient":
-        raise SolveError(
-            f"case {case.name!r}: exudyn does not represent the gravity gradient: its cable "
-            "loads depend on time only (no position-dependent body force), so the "
-            "GM/r^3 stiffness cannot be applied faithfully; no Exudyn result is given")
     start = time.perf_counter()
     if not isinstance(model, UniformTension):
-        return _run_rotating(case, previous, start)
+        return _run_frame(case, previous, start)
     planes = ["in_plane"] if case.fluid is not None else ["in_plane", "out_of_plane"]
     reference = exact_omega(case, case.solver.modes)
     modes, checks, fragment = {}, [], {"modal": {}}

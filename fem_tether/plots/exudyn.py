@@ -91,6 +91,8 @@ def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[P
     """All figures of the Exudyn analysis into ``directory``."""
     if output.data.rotating is not None:
         return [rotating_history(case, output, directory)]
+    if output.data.rotating_frame is not None:
+        return []
     paths = [eigen_errors(case, output, directory)] if output.data.exact_omega else []
     if output.data.transient is not None:
         paths.append(transient_overlay(case, output, directory))

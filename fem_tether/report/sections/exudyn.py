@@ -36,6 +36,9 @@ MASS_RATIOS = (100.0, 10.0, 1.0, 0.1, 0.01)
 ORDER_TOLERANCE = 0.05
 
 EXPLANATIONS = (
+    ("modal.*.exudyn*.omega_n.vs_fem (rotating, gravity gradient)",
+     "Discretisation of both codes: Exudyn's cubic ANCF cable (order 6) with at least 8 "
+     "elements per mode, the FEM's default mesh (~1e-11); up to 7e-7 for mode 6."),
     ("modal.*.exudyn.omega_n.vs_exact",
      "Discretisation only: the element map of the contract convention is exact (a "
      "reparametrisation of T = EA(|dr/ds| - 1)), so the error is the cubic-Hermite "
@@ -174,17 +177,31 @@ def build(results: Sequence, figure_dir: Path) -> Section:
               "(free ends): the idealisation breaks down."),
         Table(("check", "residual difference explained"), EXPLANATIONS),
         Paragraph(
-            "Rotating tethers are simulated in the inertial frame (Exudyn has no rotating "
-            "frame for cables): root pinned at the spin centre, tip held on the rotating "
-            "radial line by a user-function constraint (index 2: the index-3 form drifts "
-            "off with the undamped trapezoidal rule), initial state the exact stretched "
-            "equilibrium spinning rigidly plus a perturbation a/L = 1e-4 at rest in the "
-            "rotating frame; 400 s are fitted by least squares (several sines at once). "
-            "Out of plane the trapezoidal period error is removed exactly; in plane it is "
-            "bounded in the tolerance instead. Not represented: the gravity-gradient cases "
-            "(Exudyn's cable loads depend on time only, so the GM/r^3 stiffness cannot be "
-            "applied faithfully; the exudyn analysis refuses them with a message rather "
-            "than give a number that is not one)."),
+            "Rotating tethers, twice. (1) Eigenvalues in the rotating frame: Exudyn has "
+            "no rotating frame for cables, but the centrifugal and Coriolis forces of a "
+            "spin are linear, so their consistent generalised forces are added exactly "
+            "by one `ObjectGenericODE2` (stiffness -Omega^2 M, force Omega^2 M q_ref, "
+            "skew velocity matrix), the end mass at the tip node; cable mass, tension "
+            "stiffness and statics are Exudyn's. Per plane vs the FEM's `fem`, and with "
+            "Coriolis vs `fem_coriolis`, tolerance 1e-6 (measured 1e-11 to 7e-7 for 6 "
+            "modes; Legendre's closed form for the free tip). (2) A transient in the "
+            "inertial frame with Exudyn's own inertia forces: the hub turns, the tip is "
+            "held on the rotating radial line by a user-function constraint (index 2: "
+            "the index-3 form drifts off with the undamped trapezoidal rule), the initial "
+            "state is the exact stretched equilibrium spinning rigidly plus a "
+            "perturbation a/L = 1e-4 at rest in the rotating frame, and 400 s are "
+            "fitted by least squares (several sines at once). Out of plane the "
+            "trapezoidal period error is removed exactly; in plane it is bounded in "
+            "the tolerance instead."),
+        Paragraph(
+            "Gravity gradient: Exudyn's cable loads cannot depend on position, so the "
+            "point-mass gravity and centrifugal field enters through the same "
+            "`ObjectGenericODE2` as its first-order expansion about the stretched "
+            "equilibrium (consistent force and stiffness by Gauss quadrature of "
+            "db/dR = diag(2GM/r^3 + Omega^2, Omega^2 - GM/r^3, -GM/r^3)), which is exact "
+            "for the eigenproblem; Exudyn's static solve from the continuum equilibrium "
+            "moves the nodes by ~1e-9 m. Eigenvalues only: no gravity-gradient "
+            "transient is claimed (the expansion is not the field for large motions)."),
     ]
     table = _case_table(results)
     if table is not None:
