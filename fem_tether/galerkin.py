@@ -499,7 +499,7 @@ class GalerkinTransient:
     omega1 : float [rad/s]
         The paper's time scale omega_1 of eq. (30) at c_0 (eq. (29): t_bar = omega_1 t).
     omega1_rest : float [rad/s]
-        omega_1 at c = 0 (defines the damping and ... nothing else).
+        omega_1 of the line at rest (c = 0), which defines kappa_0 (contract).
     method : str
     steps : int
         Fixed steps (rk4) or accepted adaptive steps.

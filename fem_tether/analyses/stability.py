@@ -3,11 +3,11 @@
 results.json fragment: ``stability`` with the contract keys ``max_floquet_multiplier``
 [-] and ``stable`` (no |multiplier| above 1 + 1e-9), plus ``multipliers_abs`` [-],
 ``floquet_exponent`` [1/s] (ln max|multiplier| / period: the growth rate of the
-linearised amplitude), ``period`` [s], ``modes``, ``rk4_steps``, ``omega1`` [rad/s]
-(exact steady-flow fundamental at c_0), ``frequency_ratio`` (lambda / omega1) and
-``chart`` (largest multiplier over a 40 x 40 lambda/omega1 x mu grid at c_0 with at
-most ``CHART_MODES`` = 4 modes per plane, for speed; null where c_0 (1 + mu) reaches
-divergence).
+linearised amplitude), ``period`` [s], ``modes``, ``rk4_steps``, ``divergence_speed``
+and ``max_speed`` [m/s], ``omega1`` [rad/s] (exact steady-flow fundamental at c_0),
+``frequency_ratio`` (lambda / omega1) and ``chart`` (largest multiplier over a 40 x 40
+lambda/omega1 x mu grid at c_0 with at most ``CHART_MODES`` = 4 modes per plane, for
+speed; null where c_0 (1 + mu) reaches divergence).
 
 Steady flow (mu = 0 or lambda = 0): the "period" is 2 pi / omega1 (no pulsation), the
 multipliers are exp(s 2 pi / omega1) of the eigenvalues s of the steady system.
@@ -147,6 +147,8 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
             "omega1": chart.omega1 if omega1 is None else omega1,
             "frequency_ratio": ratio,
             "steady_flow": steady,
+            "divergence_speed": params.divergence_speed,
+            "max_speed": params.max_speed,
             "chart": chart_to_json(chart),
         }
     }
