@@ -7,8 +7,9 @@ Prints, and records with ``--record`` into ``benchmarks/results/exudyn.txt``:
 2. transients: Exudyn vs the Galerkin model, element count and step size (steady flow,
    pulsating stable and unstable), normalised RMS difference, fitted frequency or
    growth rate, and the Galerkin model's own truncation (modes);
-3. rotating tether in the inertial frame: fitted frequencies vs the FEM (``fem`` out of
-   plane, ``fem_coriolis`` in plane) for two step sizes.
+3. rotating tether in the inertial frame: fitted frequencies (5 sines, 3 reported) vs
+   the FEM (``fem`` out of plane, ``fem_coriolis`` in plane) for two step sizes;
+4. rotating-frame and orbit-frame eigenvalues vs the FEM.
 
 Run: ``python benchmarks/bench_exudyn.py [--record] [--quick]``.
 """
@@ -124,6 +125,40 @@ def transient_study(lines: list[str], quick: bool) -> None:
                          f"{metric}  wall {exu.wall_time:6.2f} s")
 
 
+def frame_eigen_study(lines: list[str]) -> None:
+    """Rotating-frame and orbit-frame Exudyn eigenvalues vs the FEM (6 modes)."""
+    from fem_tether.cases import load_case
+    from fem_tether.exudyn_models import orbit_frame_modes, rotating_frame_modes
+    from fem_tether.fem import solve_modal
+
+    lines.append("")
+    lines.append("## 4. Frame eigenvalues (6 modes) vs the FEM: max relative difference; wall")
+    root = Path(__file__).resolve().parents[1] / "cases"
+    cases = [
+        ("rotating M_E=10 fixed", Case(name="r", tether=Tether(L, RHO, EA),
+                                       tension=RotatingTension(math.sqrt(0.1), 10.0))),
+        ("rotating free tip M_E=0", Case(name="f", tether=Tether(L, RHO, EA),
+                                         tension=RotatingTension(0.2, 0.0, "free"))),
+        ("gravity gradient l/r1=0.01", load_case(root / "gravity-gradient-l10-m0p8.toml")),
+    ]
+    for label, case in cases:
+        fem, fem_wall = _timed(solve_modal, case)
+        fun = orbit_frame_modes if case.tension.model == "gravity_gradient" else \
+            rotating_frame_modes
+        ex, wall = _timed(fun, case)
+
+        def diff(a, b):
+            a, b = np.asarray(a), np.asarray(b)[: a.size]
+            nz = b > 0
+            return float(np.max(np.abs(a[nz] / b[nz] - 1)))
+
+        lines.append(f"{label:28s} N={ex.elements:3d}"
+                     f" in {diff(ex.in_plane, fem.in_plane.omega):.1e}"
+                     f" out {diff(ex.out_of_plane, fem.out_of_plane.omega):.1e}"
+                     f" coriolis {diff(ex.in_plane_coriolis, fem.in_plane_coriolis):.1e}"
+                     f"  exudyn wall {wall * 1e3:.0f} ms, fem {fem_wall * 1e3:.0f} ms")
+
+
 def rotating_study(lines: list[str], quick: bool) -> None:
     from fem_tether.fem import solve_modal
 
@@ -131,7 +166,7 @@ def rotating_study(lines: list[str], quick: bool) -> None:
     lines.append("## 3. Rotating tether (L=100 m, rho=0.5, EA=1e6, M_E=10 kg, "
                  "Omega=sqrt(0.1), fixed tip), inertial frame, 400 s, 16 elements")
     case = Case(name="r", tether=Tether(L, RHO, EA),
-                tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"), solver=Solver(modes=3))
+                tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"), solver=Solver(modes=5))
     fem, wall = _timed(solve_modal, case, coriolis=True)
     lines.append(f"fem out-of-plane {np.array2string(fem.out_of_plane.omega[:3], precision=8)}"
                  f"  in-plane coriolis "
@@ -140,8 +175,8 @@ def rotating_study(lines: list[str], quick: bool) -> None:
     for h in ((0.04,) if quick else (0.04, 0.02)):
         run = simulate_rotating(case, step_size=h)
         w_out = trapezoidal_frequency(fit_frequencies(run.t, run.out_of_plane,
-                                                      fem.out_of_plane.omega[:3]), h)
-        w_in = fit_frequencies(run.t, run.in_plane, fem.in_plane_coriolis[:3])
+                                                      fem.out_of_plane.omega[:5])[:3], h)
+        w_in = fit_frequencies(run.t, run.in_plane, fem.in_plane_coriolis[:5])[:3]
         lines.append(f"exudyn h={h}: out-of-plane (period-corrected) rel. err "
                      f"{_e(w_out / fem.out_of_plane.omega[:3] - 1)}"
                      f"; in-plane raw rel. err {_e(w_in / fem.in_plane_coriolis[:3] - 1)}"
@@ -165,6 +200,9 @@ def main(argv=None) -> int:
         n = len(lines)
         rotating_study(lines, args.quick)
         print("\n".join(lines[n:]), flush=True)
+    n = len(lines)
+    frame_eigen_study(lines)
+    print("\n".join(lines[n:]), flush=True)
     if args.record:
         out = Path(__file__).parent / "results" / "exudyn.txt"
         out.parent.mkdir(exist_ok=True)

@@ -229,7 +229,7 @@ def test_rotating_tether_inertial_frame_vs_fem():
                 tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"),
                 solver=Solver(modes=3))
     fem = solve_modal(case)
-    omegas, run, checks = plugin.rotating_cross_check(case, {})
+    omegas, run, checks = plugin.rotating_cross_check(case)
     assert run.t[-1] == pytest.approx(plugin.ROTATING_DURATION)
     assert_allclose(omegas["out_of_plane"], fem.out_of_plane.omega[:3], rtol=1e-4)
     for check in checks:

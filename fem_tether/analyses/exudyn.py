@@ -76,6 +76,7 @@ GROWTH_WINDOW_PERIODS = 2.0
 ROTATING_DURATION = 400.0
 ROTATING_STEP = 0.02
 ROTATING_FIT_MODES = 3
+ROTATING_EXTRA = 2
 ROTATING_TOLERANCE = 1e-4
 
 
@@ -232,7 +233,7 @@ def end_mass_transient_check(case: Case):
     ]
 
 
-def rotating_cross_check(case: Case, previous: Mapping[str, AnalysisOutput]):
+def rotating_cross_check(case: Case):
     """Inertial-frame Exudyn simulation of a rotating tether; fitted frequencies.
 
     A priori tolerances, from the fit's resolution and the integrator: out of plane
@@ -248,26 +249,26 @@ def rotating_cross_check(case: Case, previous: Mapping[str, AnalysisOutput]):
     (dict of plane -> ndarray omega [rad/s], RotatingTransient, list of Check)
     """
     from fem_tether.exudyn_models import fit_frequencies, simulate_rotating, trapezoidal_frequency
+    from fem_tether.fem import solve_modal
 
     tol = dict(case.tolerances)
-    modal = previous.get("modal")
-    if modal is not None and modal.data is not None:
-        fem = modal.data
-    else:
-        from fem_tether.fem import solve_modal
-
-        fem = solve_modal(case)
+    n_fit = min(ROTATING_FIT_MODES, case.solver.modes)
+    # the FEM frequencies are the fit's starting guesses and references; ROTATING_EXTRA
+    # more modes are fitted than reported, so that the next modes in the history do not
+    # bias the reported ones (measured: in-plane mode 3 +1.9e-4 with 3 sines, +8.6e-5
+    # with 5)
+    fem = solve_modal(case, n_modes=n_fit + ROTATING_EXTRA + 1)
     h = case.exudyn.step_size or ROTATING_STEP
     run_ = simulate_rotating(case, step_size=h, duration=ROTATING_DURATION)
     spin = case.tension.spin_rate
-    n_fit = min(ROTATING_FIT_MODES, case.solver.modes)
     omegas, checks = {}, []
     for plane, signal, reference, label in (
             ("out_of_plane", run_.out_of_plane, np.asarray(fem.out_of_plane.omega), "fem"),
             ("in_plane", run_.in_plane, np.asarray(fem.in_plane_coriolis), "fem_coriolis")):
         rigid = reference[reference == 0.0]
         flexible = reference[reference > 0.0][:n_fit]
-        fitted = fit_frequencies(run_.t, signal, flexible)
+        guesses = reference[reference > 0.0][:n_fit + ROTATING_EXTRA]
+        fitted = fit_frequencies(run_.t, signal, guesses)[:n_fit]
         if plane == "out_of_plane":
             fitted = trapezoidal_frequency(fitted, h)  # exact for Z (frame-independent)
         omegas[plane] = np.concatenate([rigid, fitted])
@@ -312,8 +313,7 @@ def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput],
         data = ExudynCrossCheck({}, {}, rotating_frame=frame)
         return AnalysisOutput("exudyn", fragment, tuple(checks), time.perf_counter() - start,
                               data)
-    omegas, rot, more = rotating_cross_check(case, {"modal": AnalysisOutput("modal", {}, (),
-                                                                            0.0, fem)})
+    omegas, rot, more = rotating_cross_check(case)
     for check in more:  # the inertial-frame run: its own names
         checks.append(Check(check.name.replace(".exudyn.", ".exudyn_transient."), check.kind,
                             check.value, check.reference, check.rel_error, check.tolerance,

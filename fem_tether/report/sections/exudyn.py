@@ -58,14 +58,18 @@ EXPLANATIONS = (
      "check: 32 Galerkin modes differ from 64 by 4.4 % RMS over 240 s (the check would "
      "fail with 32). With 64 modes and Exudyn converged (64 and 96 elements, h = 0.017 s: "
      "both 1.80 %) the residual 1.8 % is the Galerkin truncation that remains."),
-    ("modal.out_of_plane.exudyn.omega_n.vs_fem (rotating)",
-     "About 1e-5 (the same with 16 and 32 elements and with h = 0.02 and 0.04 s after "
-     "the exact trapezoidal period correction): the fit and the two discretisations."),
-    ("modal.in_plane.exudyn.omega_n.vs_fem_coriolis (rotating)",
-     "Not fully explained: up to +1.9e-4 (mode 3, h = 0.02 s), unchanged from 16 to 32 "
-     "elements (not spatial), and of the opposite sign to the trapezoidal period error "
-     "(which cannot be removed exactly in plane: the inertial frame sees omega +/- Omega). "
-     "Within the a-priori bound 1e-4 + ((omega + Omega) h)^2/12, flagged for follow-up."),
+    ("modal.out_of_plane.exudyn_transient.omega_n.vs_fem (rotating, inertial frame)",
+     "At most 2.2e-5 (16 elements, h = 0.02 s, 400 s, after the exact trapezoidal "
+     "period correction; the same with 32 elements and with h = 0.04 s): the fit, whose "
+     "resolution a 400 s record limits, and the two discretisations."),
+    ("modal.in_plane.exudyn_transient.omega_n.vs_fem_coriolis (rotating, inertial frame)",
+     "At most 8.7e-5 (mode 3): the trapezoidal period error, which cannot be removed "
+     "exactly in plane (the inertial frame sees omega +/- Omega; bounded in the "
+     "tolerance instead), and the bias of the fit by the modes above the reported ones "
+     "(with 3 fitted sines mode 3 was +1.9e-4, with 5 it is +8.7e-5; 5 are fitted). "
+     "Not spatial: unchanged from 16 to 32 elements. The rotating-frame eigenvalues "
+     "(exudyn_coriolis) agree with fem_coriolis to 1e-7, so the Coriolis physics is the "
+     "same in both codes."),
     ("transient.exudyn.omega.vs_pinned_ends (end masses)",
      "Physics, not error: the Galerkin model pins the ends; with end masses M_E the first "
      "symmetric mode is higher by about 0.2 M_T/M_E (table below)."),
@@ -190,7 +194,7 @@ def build(results: Sequence, figure_dir: Path) -> Section:
             "the index-3 form drifts off with the undamped trapezoidal rule), the initial "
             "state is the exact stretched equilibrium spinning rigidly plus a "
             "perturbation a/L = 1e-4 at rest in the rotating frame, and 400 s are "
-            "fitted by least squares (several sines at once). Out of plane the "
+            "fitted by least squares (5 sines at once, 3 reported). Out of plane the "
             "trapezoidal period error is removed exactly; in plane it is bounded in "
             "the tolerance instead."),
         Paragraph(
