@@ -8,7 +8,15 @@ frozen result object; nothing here writes into the working directory (Exudyn's
 solution and solver files are switched off, and its console output is silenced
 while a model runs).
 
-Two mappings of the case onto the cable elements (:func:`cable_map`), both
+Models: :func:`linearized_modes` (``uniform``, with or without fluid: eigenvalues of
+the linearised system, gyroscopic state-space solve with flow), :func:`simulate_uniform`
+(time histories vs the Galerkin model), :func:`rotating_frame_modes` and
+:func:`orbit_frame_modes` (rotating and orbiting tethers: eigenvalues in the turning
+frame, the frame's body forces added as a consistent ``ObjectGenericODE2``),
+:func:`simulate_rotating` (a spinning tether integrated in the inertial frame) and the
+signal fits of the cross-checks.
+
+Two mappings of a ``uniform`` case onto the cable elements (:func:`cable_map`), both
 with the tension exactly in place at the reference configuration, so no static
 solve is needed:
 

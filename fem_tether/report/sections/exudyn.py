@@ -119,7 +119,7 @@ def _case_table(results: Sequence) -> Table | None:
     rows = []
     for res in results:
         for check in res.results.get("checks", []) if res.results else []:
-            if ".exudyn." in check["name"]:
+            if ".exudyn" in check["name"]:
                 rows.append((res.case.name, check["name"], check["kind"],
                              fmt.number(check["value"]), fmt.number(check["reference"]),
                              fmt.check_error(check), fmt.error(check["tolerance"]),
