@@ -20,6 +20,7 @@ columns in parallel processes.
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
 import sys
 from collections.abc import Callable
@@ -327,7 +328,8 @@ def stability_chart(
     amplitudes : array, optional [-]
         mu (default 40 points in [0, 0.8], cut below divergence).
     workers : int, optional
-        Processes (default: min(2, cpu count)); 1 runs in this process.
+        Processes (default: min(2, cpu count)); 1 runs in this process (always so
+        inside a daemonic process, which may not have children).
     progress : bool or callable(done, total), optional
         True: a bar on stderr; None: a bar only when stderr is a terminal; False: none.
 
@@ -354,6 +356,8 @@ def stability_chart(
     elif progress is False:
         progress = None
     workers = min(2, os.cpu_count() or 1) if workers is None else int(workers)
+    if multiprocessing.current_process().daemon:
+        workers = 1  # a daemonic worker may not start processes of its own
     lams = ratios * omega1
     done = 0
     if workers <= 1 or ratios.size < 4:
