@@ -140,6 +140,21 @@ def test_rotating_free_tip_with_end_mass_against_continuum():
     assert solution.in_plane.omega[0] == 0.0  # rigid swing of the free end mass
 
 
+@pytest.mark.parametrize("end_mass", [0.5, 0.05])
+def test_light_end_mass_boundary_layer_resolved_by_default(end_mass):
+    """M_T/M_E = 100 and 1000: a tension boundary layer of length M_E/rho at the held
+    tip; the default mesh is graded there and keeps 1e-8."""
+    case = _case(Tether(100.0, 0.5, 1.0e6), RotatingTension(spin_rate=0.2, end_mass=end_mass))
+    solution = solve_modal(case)
+    for plane in PLANES:
+        reference = continuum_modes(case.tether, case.tension, plane, 6).omega
+        assert_allclose(getattr(solution, plane).omega, reference, rtol=1e-8, atol=0)
+    # the same number of uniform elements is far off: the grading is what does it
+    uniform = solve_modal(case, elements=6, coriolis=False)
+    reference = continuum_modes(case.tether, case.tension, "in_plane", 6).omega
+    assert np.max(_rel(uniform.in_plane.omega, reference)) > 1e-6
+
+
 @pytest.mark.parametrize("case", [ROTATING, ORBIT], ids=["rotating-end-mass", "orbit"])
 def test_frame_invariance(case):
     base = solve_modal(case)

@@ -43,23 +43,26 @@ def _reference_functions(degree: int) -> list[Polynomial]:
 
 @dataclass(frozen=True)
 class HermiteMesh:
-    """Uniform C1 mesh of ``elements`` elements of polynomial ``degree`` >= 3 on [0, L].
+    """C1 mesh of polynomial ``degree`` >= 3 with element end points ``boundaries``.
 
     Global DOFs: (w, w') at each of the elements + 1 nodes (2 per node, node-major),
     then the bubbles of each element.
     """
 
-    length: float
-    elements: int
+    boundaries: np.ndarray
     degree: int
+
+    @property
+    def elements(self) -> int:
+        return self.boundaries.size - 1
 
     @property
     def n_dofs(self) -> int:
         return 2 * (self.elements + 1) + self.elements * (self.degree - 3)
 
     @property
-    def element_length(self) -> float:
-        return self.length / self.elements
+    def element_lengths(self) -> np.ndarray:
+        return np.diff(self.boundaries)
 
     def element_dofs(self) -> np.ndarray:
         """Global DOF numbers of each element, shape (elements, degree + 1)."""
@@ -71,29 +74,36 @@ class HermiteMesh:
 
     def value_dof(self, node: int) -> int:
         """DOF of w at element-boundary node ``node`` (0 .. elements)."""
-        return 2 * (node % (self.elements + 1))
+        return 2 * node
 
-    def basis(self, xi: np.ndarray, derivative: int = 0) -> np.ndarray:
-        """d^k/ds^k of the element functions at xi, shape (len(xi), degree + 1).
+    def basis(self, element: np.ndarray, xi: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """d^k/ds^k of the element functions at (element, xi) pairs, shape (m, degree + 1).
 
         The slope functions are scaled by h/2 so their DOFs are dw/ds [-].
         """
-        h = self.element_length
-        scale = np.ones(self.degree + 1)
-        scale[[1, 3]] = h / 2
-        out = np.empty((np.size(xi), self.degree + 1))
+        xi = np.atleast_1d(xi)
+        h = self.element_lengths[np.broadcast_to(element, xi.shape)]
+        reference = np.empty((xi.size, self.degree + 1))
         for a, f in enumerate(_reference_functions(self.degree)):
-            out[:, a] = f.deriv(derivative)(xi) if derivative else f(xi)
-        return out * scale * (2.0 / h) ** derivative
+            reference[:, a] = f.deriv(derivative)(xi) if derivative else f(xi)
+        scale = np.ones((xi.size, self.degree + 1))
+        scale[:, 1] = scale[:, 3] = h / 2
+        return reference * scale * ((2.0 / h) ** derivative)[:, None]
 
     def quadrature(self, points: int | None = None) -> tuple[np.ndarray, np.ndarray,
                                                             np.ndarray]:
-        """Gauss points xi (nq,), weights w h/2 (nq,), material s (elements, nq)."""
+        """Gauss points xi (nq,), weights w h_e/2 (elements, nq), material s (elements, nq)."""
         nq = self.degree + 3 if points is None else points
         xi, w = np.polynomial.legendre.leggauss(nq)
-        h = self.element_length
-        s = (np.arange(self.elements) * h)[:, None] + 0.5 * h * (xi[None, :] + 1.0)
-        return xi, 0.5 * h * w, s
+        h = self.element_lengths
+        s = self.boundaries[:-1, None] + 0.5 * h[:, None] * (xi[None, :] + 1.0)
+        return xi, 0.5 * h[:, None] * w[None, :], s
+
+    def element_basis(self, xi: np.ndarray, derivative: int) -> np.ndarray:
+        """Basis at the same xi in every element, shape (elements, len(xi), degree + 1)."""
+        element = np.repeat(np.arange(self.elements), xi.size)
+        values = self.basis(element, np.tile(xi, self.elements), derivative)
+        return values.reshape(self.elements, xi.size, self.degree + 1)
 
     def assemble(self, element_matrices: np.ndarray) -> np.ndarray:
         """Sum (elements, degree+1, degree+1) into (n_dofs, n_dofs)."""
@@ -107,18 +117,19 @@ class HermiteMesh:
     def weighted(self, left: int, right: int, coefficient: np.ndarray) -> np.ndarray:
         """Assembled int c(s) d^left N_a d^right N_b ds, c at the Gauss points (ne, nq)."""
         xi, w, _ = self.quadrature()
-        a = self.basis(xi, left)
-        b = self.basis(xi, right)
-        element = np.einsum("q,eq,qa,qb->eab", w, coefficient, a, b)
+        a = self.element_basis(xi, left)
+        b = self.element_basis(xi, right)
+        element = np.einsum("eq,eq,eqa,eqb->eab", w, coefficient, a, b)
         return self.assemble(element)
 
     def interpolation(self, stations: np.ndarray, derivative: int = 0) -> np.ndarray:
         """Matrix mapping DOFs to d^k w/ds^k at ``stations``, shape (m, n_dofs)."""
         stations = np.atleast_1d(np.asarray(stations, dtype=float))
-        h = self.element_length
-        element = np.clip(np.floor(stations / h).astype(int), 0, self.elements - 1)
-        xi = 2.0 * (stations - element * h) / h - 1.0
-        local = self.basis(xi, derivative)
+        element = np.searchsorted(self.boundaries, stations, side="right") - 1
+        element = np.clip(element, 0, self.elements - 1)
+        h = self.element_lengths[element]
+        xi = 2.0 * (stations - self.boundaries[element]) / h - 1.0
+        local = self.basis(element, xi, derivative)
         out = np.zeros((stations.size, self.n_dofs))
         dofs = self.element_dofs()[element]
         np.add.at(out, (np.repeat(np.arange(stations.size), self.degree + 1), dofs.ravel()),

@@ -80,7 +80,7 @@ def cable_state(mesh: Mesh, axis: np.ndarray, axial_stiffness: float,
         Nodal u.
     """
     ue = displacement[mesh.connectivity]  # (ne, p+1, d)
-    u_prime = np.einsum("qa,ead->eqd", mesh.shape_gradient, ue)
+    u_prime = np.einsum("eqa,ead->eqd", mesh.shape_gradient, ue)
     strain, stretch = strain_of(axis, u_prime)
     tangent = (axis + u_prime) / stretch[..., None]
     return CableState(strain, axial_stiffness * strain, tangent, stretch)
@@ -110,7 +110,7 @@ def internal_force_and_tangent(mesh: Mesh, axis: np.ndarray, axial_stiffness: fl
     state = cable_state(mesh, axis, axial_stiffness, displacement)
     dn = mesh.shape_gradient
     w = mesh.quadrature_weights
-    force = np.einsum("q,qa,eq,eqd->ead", w, dn, state.tension, state.tangent)
+    force = np.einsum("eq,eqa,eq,eqd->ead", w, dn, state.tension, state.tangent)
     d = axis.size
     t = state.tangent if frame is None else state.tangent @ frame
     tt = t[..., :, None] * t[..., None, :]
@@ -122,11 +122,17 @@ def internal_force_and_tangent(mesh: Mesh, axis: np.ndarray, axial_stiffness: fl
 
 def _weighted_outer(w: np.ndarray, left: np.ndarray, right: np.ndarray,
                     coefficient: np.ndarray) -> np.ndarray:
-    """sum_q w_q left[q, a] right[q, b] coefficient[e, q, i, j] -> (e, a, i, b, j)."""
+    """sum_q w[e,q] left[e,q,a] right[e,q,b] coefficient[e,q,i,j] -> (e, a, i, b, j).
+
+    ``left`` and ``right`` may also be shared by all elements, shape (nq, p+1).
+    """
     ne, nq, d, _ = coefficient.shape
-    basis = (w[:, None, None] * left[:, :, None] * right[:, None, :]).reshape(nq, -1)
-    product = basis.T @ coefficient.reshape(ne, nq, d * d)  # (ne, a*b, d*d)
-    na, nb = left.shape[1], right.shape[1]
+    left = np.broadcast_to(left, (ne,) + left.shape[-2:])
+    right = np.broadcast_to(right, (ne,) + right.shape[-2:])
+    basis = (w[:, :, None, None] * left[:, :, :, None] * right[:, :, None, :])
+    basis = basis.reshape(ne, nq, -1)
+    product = np.matmul(basis.transpose(0, 2, 1), coefficient.reshape(ne, nq, d * d))
+    na, nb = left.shape[-1], right.shape[-1]
     return product.reshape(ne, na, nb, d, d).transpose(0, 1, 3, 2, 4)
 
 
@@ -166,7 +172,7 @@ def body_load_and_stiffness(mesh: Mesh, mass_per_length: float, field, origin: n
     g = field.gradient(x)
     if frame is not None:
         g = frame.T @ g @ frame
-    load = mass_per_length * np.einsum("q,qa,eqd->ead", w, n, b)
+    load = mass_per_length * np.einsum("eq,qa,eqd->ead", w, n, b)
     load_stiffness = mass_per_length * _weighted_outer(w, n, n, g)
     return load, load_stiffness
 
@@ -186,12 +192,12 @@ def scalar_matrix(mesh: Mesh, kind: str, coefficient: float = 1.0) -> np.ndarray
     -------
     matrix : ndarray, shape (n_nodes, n_nodes)
     """
-    n = mesh.reference.shape
+    n = np.broadcast_to(mesh.reference.shape, (mesh.elements,) + mesh.reference.shape.shape)
     dn = mesh.shape_gradient
     w = mesh.quadrature_weights
     left, right = {"mass": (n, n), "stiffness": (dn, dn), "convection": (n, dn)}[kind]
-    element = coefficient * np.einsum("q,qa,qb->ab", w, left, right)
-    return assemble_scalar(mesh, np.broadcast_to(element, (mesh.elements,) + element.shape))
+    element = coefficient * np.einsum("eq,eqa,eqb->eab", w, left, right)
+    return assemble_scalar(mesh, element)
 
 
 def assemble_scalar(mesh: Mesh, element_matrices: np.ndarray) -> np.ndarray:

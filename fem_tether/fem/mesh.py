@@ -1,4 +1,8 @@
-"""One-dimensional mesh of the material coordinate s in [0, L]: uniform elements of order p."""
+"""One-dimensional mesh of the material coordinate s in [0, L]: elements of order p.
+
+Elements may have different lengths (a graded mesh resolves the boundary layer next to a
+held end where the tension is small); every element uses the same reference element.
+"""
 
 from __future__ import annotations
 
@@ -11,14 +15,14 @@ from fem_tether.fem.basis import ReferenceElement, lagrange_basis, reference_ele
 
 @dataclass(frozen=True)
 class Mesh:
-    """Uniform mesh of ``elements`` Lagrange elements of order p on [0, length].
+    """Lagrange elements of order p on [0, length].
 
     Parameters
     ----------
     length : float [m]
         Unstretched length L.
-    elements : int
-        Number of elements.
+    boundaries : ndarray, shape (elements + 1,) [m]
+        Element end points, ascending from 0 to L.
     reference : ReferenceElement
         Shape functions and Gauss rule.
     nodes : ndarray, shape (n_nodes,) [m]
@@ -28,10 +32,14 @@ class Mesh:
     """
 
     length: float
-    elements: int
+    boundaries: np.ndarray
     reference: ReferenceElement
     nodes: np.ndarray
     connectivity: np.ndarray
+
+    @property
+    def elements(self) -> int:
+        return self.boundaries.size - 1
 
     @property
     def order(self) -> int:
@@ -42,26 +50,39 @@ class Mesh:
         return self.nodes.size
 
     @property
-    def element_length(self) -> float:
-        """h = L / elements [m]."""
-        return self.length / self.elements
+    def element_lengths(self) -> np.ndarray:
+        """h_e [m], shape (elements,)."""
+        return np.diff(self.boundaries)
 
     @property
     def quadrature_points(self) -> np.ndarray:
         """Material coordinate of every Gauss point, shape (elements, nq) [m]."""
-        h = self.element_length
-        left = np.arange(self.elements) * h
-        return left[:, None] + 0.5 * h * (self.reference.xi[None, :] + 1.0)
+        h = self.element_lengths
+        return self.boundaries[:-1, None] + 0.5 * h[:, None] * (self.reference.xi[None, :] + 1)
 
     @property
     def quadrature_weights(self) -> np.ndarray:
-        """Gauss weights times the Jacobian h/2, shape (nq,) [m]."""
-        return 0.5 * self.element_length * self.reference.weights
+        """Gauss weights times the Jacobian h_e/2, shape (elements, nq) [m]."""
+        return 0.5 * self.element_lengths[:, None] * self.reference.weights[None, :]
 
     @property
     def shape_gradient(self) -> np.ndarray:
-        """dN_a/ds at the Gauss points, shape (nq, p + 1) [1/m]."""
-        return self.reference.shape_derivative * (2.0 / self.element_length)
+        """dN_a/ds at the Gauss points, shape (elements, nq, p + 1) [1/m]."""
+        return (self.reference.shape_derivative[None, :, :]
+                * (2.0 / self.element_lengths)[:, None, None])
+
+    def locate(self, stations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Element index and reference coordinate xi of each station.
+
+        A station on an element boundary belongs to the element on its right (the last
+        element for s = L).
+        """
+        stations = np.atleast_1d(np.asarray(stations, dtype=float))
+        element = np.searchsorted(self.boundaries, stations, side="right") - 1
+        element = np.clip(element, 0, self.elements - 1)
+        h = self.element_lengths[element]
+        xi = 2.0 * (stations - self.boundaries[element]) / h - 1.0
+        return element, xi
 
     def interpolation(self, stations: np.ndarray, derivative: bool = False) -> np.ndarray:
         """Matrix mapping nodal values to values (or d/ds) at ``stations``.
@@ -69,8 +90,7 @@ class Mesh:
         Parameters
         ----------
         stations : ndarray, shape (m,) [m]
-            Material coordinates in [0, L]. A station on an element boundary is
-            evaluated in the element to its right (the last element for s = L).
+            Material coordinates in [0, L].
         derivative : bool
             Return d/ds [1/m] instead of values.
 
@@ -78,39 +98,82 @@ class Mesh:
         -------
         matrix : ndarray, shape (m, n_nodes)
         """
-        stations = np.atleast_1d(np.asarray(stations, dtype=float))
-        h = self.element_length
-        element = np.clip(np.floor(stations / h).astype(int), 0, self.elements - 1)
-        xi = 2.0 * (stations - element * h) / h - 1.0
+        element, xi = self.locate(stations)
         values, derivatives = lagrange_basis(self.reference.nodes, xi)
-        local = derivatives * (2.0 / h) if derivative else values
-        matrix = np.zeros((stations.size, self.n_nodes))
-        rows = np.repeat(np.arange(stations.size), self.order + 1)
+        if derivative:
+            local = derivatives * (2.0 / self.element_lengths[element])[:, None]
+        else:
+            local = values
+        matrix = np.zeros((xi.size, self.n_nodes))
+        rows = np.repeat(np.arange(xi.size), self.order + 1)
         np.add.at(matrix, (rows, self.connectivity[element].ravel()), local.ravel())
         return matrix
 
 
-def uniform_mesh(length: float, elements: int, order: int,
-                 quadrature_points: int | None = None) -> Mesh:
-    """Mesh [0, length] with ``elements`` equal elements of order ``order``.
+def mesh_from_boundaries(boundaries: np.ndarray, order: int,
+                         quadrature_points: int | None = None) -> Mesh:
+    """Mesh with the given element end points.
 
     Parameters
     ----------
-    length : float [m]
-    elements : int
-        >= 1.
+    boundaries : array_like, shape (elements + 1,) [m]
+        Strictly ascending, from 0 to L.
     order : int
         Lagrange order p >= 1 (GLL nodes).
     quadrature_points : int, optional
         Gauss points per element (default p + 2).
     """
+    boundaries = np.asarray(boundaries, dtype=float)
+    if boundaries.size < 2 or np.any(np.diff(boundaries) <= 0.0) or boundaries[0] != 0.0:
+        raise ValueError("element boundaries must ascend strictly from 0")
+    reference = reference_element(order, quadrature_points)
+    h = np.diff(boundaries)
+    local = 0.5 * (reference.nodes + 1.0)  # (p + 1,) in [0, 1]
+    coordinates = (boundaries[:-1, None] + h[:, None] * local[None, :])[:, :-1].ravel()
+    nodes = np.concatenate((coordinates, boundaries[-1:]))
+    elements = h.size
+    connectivity = np.arange(elements)[:, None] * order + np.arange(order + 1)[None, :]
+    return Mesh(float(boundaries[-1]), boundaries, reference, nodes, connectivity)
+
+
+def uniform_mesh(length: float, elements: int, order: int,
+                 quadrature_points: int | None = None) -> Mesh:
+    """Mesh [0, length] with ``elements`` equal elements of order ``order``."""
     if elements < 1:
         raise ValueError(f"number of elements must be >= 1, got {elements}")
-    reference = reference_element(order, quadrature_points)
+    boundaries = np.linspace(0.0, length, elements + 1)
+    return mesh_from_boundaries(boundaries, order, quadrature_points)
+
+
+def graded_boundaries(length: float, elements: int, layers: tuple[float | None, float | None],
+                      ratio: float = 2.0) -> np.ndarray:
+    """Uniform element boundaries plus geometric refinement towards the ends.
+
+    Parameters
+    ----------
+    length : float [m]
+    elements : int
+        Elements of the uniform part.
+    layers : (float or None, float or None) [m]
+        Boundary-layer length at s = 0 and at s = L (None: no refinement there).
+        Boundaries are added at distances layer * ratio^k (k = 0, 1, ...) from that end
+        while they are below the uniform element size.
+    ratio : float
+        Growth factor of the refined elements.
+
+    Returns
+    -------
+    ndarray, shape (>= elements + 1,) [m]
+    """
     h = length / elements
-    local = 0.5 * h * (reference.nodes + 1.0)  # (p + 1,)
-    left = np.arange(elements) * h
-    coordinates = (left[:, None] + local[None, :])[:, :-1].ravel()
-    nodes = np.concatenate((coordinates, [length]))
-    connectivity = np.arange(elements)[:, None] * order + np.arange(order + 1)[None, :]
-    return Mesh(float(length), int(elements), reference, nodes, connectivity)
+    points = list(np.linspace(0.0, length, elements + 1))
+    for end, layer in zip((0.0, length), layers, strict=True):
+        if layer is None or layer <= 0.0 or layer >= h:
+            continue
+        distance = layer
+        while distance < 0.75 * h:
+            points.append(distance if end == 0.0 else length - distance)
+            distance *= ratio
+    points = np.unique(np.asarray(points))
+    points[0], points[-1] = 0.0, length
+    return points

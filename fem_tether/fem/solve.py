@@ -41,7 +41,7 @@ from fem_tether.fem.eigen import (
     symmetric_modes,
 )
 from fem_tether.fem.elements import scalar_matrix, strain_of
-from fem_tether.fem.mesh import Mesh, uniform_mesh
+from fem_tether.fem.mesh import Mesh, graded_boundaries, mesh_from_boundaries, uniform_mesh
 from fem_tether.fem.statics import CableModel, StaticSolution, solve_statics
 from fem_tether.model import (
     Case,
@@ -167,6 +167,39 @@ def default_mesh(n_modes: int, order: int | None = None) -> tuple[int, int]:
     p = DEFAULT_ORDER if order is None else int(order)
     elements = int(np.ceil((0.75 * n_modes + 1.0) * DEFAULT_ORDER / p))
     return max(elements, 2), p
+
+
+def _default_boundaries(case: Case, elements: int) -> np.ndarray:
+    """Default element boundaries: uniform, refined geometrically towards a held end
+    where the tension is small.
+
+    Next to an end held transversely with a small tension T_e, the modes have a boundary
+    layer of length l = T_e / |T'(end)| (rotating: l = M_E / rho): elements of sizes
+    l, 2 l, 4 l, ... are added there (``graded_boundaries``), so a heavy tether on a
+    light end mass keeps the default accuracy. Tension slopes from the inextensible
+    closed forms (``fem_tether.tension.inextensible_tension``).
+    """
+    from fem_tether.tension import inextensible_tension
+
+    model = case.tension
+    length = case.tether.length
+    held = {"uniform": (model.boundary == "fixed",) * 2,
+            "rotating": (True, model.boundary == "fixed"),
+            "gravity_gradient": (True, True)}[model.model]
+    rate = None
+    if isinstance(model, GravityGradientTension) and model.orbit_rate is None:
+        from fem_tether.tension import orbit_rate_inextensible
+
+        rate = orbit_rate_inextensible(case.tether, model)
+    delta = 1e-3 * length
+    ends = np.array([0.0, delta, length - delta, length])
+    tension = np.asarray(inextensible_tension(case.tether, model, ends, rate=rate), float)
+    layers = []
+    for is_held, t_end, slope in ((held[0], tension[0], (tension[1] - tension[0]) / delta),
+                                  (held[1], tension[3], (tension[3] - tension[2]) / delta)):
+        layers.append(t_end / abs(slope) if is_held and slope != 0.0 and t_end > 0.0
+                      else None)
+    return graded_boundaries(length, elements, tuple(layers))
 
 
 def _frame(direction_angle: float) -> np.ndarray:
@@ -379,7 +412,7 @@ def _hermite_blocks(case: Case, setup: _Setup, statics: StaticSolution, mesh: Me
     mesh's Gauss points; end masses add their mass and load stiffness at the end w DOF.
     """
     model = setup.model
-    beam = HermiteMesh(mesh.length, mesh.elements, max(mesh.order + 1, 3))
+    beam = HermiteMesh(mesh.boundaries, max(mesh.order + 1, 3))
     xi, weights, s = beam.quadrature()
     points = s.ravel()
     slopes = mesh.interpolation(points, derivative=True) @ statics.displacement
@@ -392,11 +425,12 @@ def _hermite_blocks(case: Case, setup: _Setup, statics: StaticSolution, mesh: Me
     ei = case.tether.bending_stiffness
     # cross mass int rho N^Lagrange_i N^Hermite_j (same elements, same Gauss points)
     lag_values, _ = lagrange_basis(mesh.reference.nodes, xi)
-    element_cross = rho * np.einsum("q,qa,qb->ab", weights, lag_values, beam.basis(xi))
+    element_cross = rho * np.einsum("eq,qa,eqb->eab", weights, lag_values,
+                                    beam.element_basis(xi, 0))
     cross = np.zeros((mesh.n_nodes, beam.n_dofs))
     dofs = beam.element_dofs()
     for e in range(mesh.elements):
-        cross[np.ix_(mesh.connectivity[e], dofs[e])] += element_cross
+        cross[np.ix_(mesh.connectivity[e], dofs[e])] += element_cross[e]
     tip_dof = beam.value_dof(mesh.elements)
     values = beam.interpolation(stations)
     slopes0 = beam.interpolation(np.array([0.0]), derivative=1)[0]
@@ -518,7 +552,9 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     ----------
     case : Case
     elements, order : int, optional
-        Mesh; default ``case.solver`` or :func:`default_mesh`.
+        Mesh; default ``case.solver`` or :func:`default_mesh`. Given elements give a
+        uniform mesh; the default one is refined towards a held end with a small
+        tension (``_default_boundaries``), so ``elements`` in the result may be larger.
     n_modes : int, optional
         Frequencies per plane; default ``case.solver.modes``.
     direction_angle : float [rad]
@@ -541,6 +577,7 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     order = case.solver.order if order is None else order
     elements = case.solver.elements if elements is None else elements
     default_elements, order = default_mesh(n_modes, order)
+    graded = elements is None
     elements = default_elements if elements is None else int(elements)
     nodes = elements * order + 1
     if nodes > MAX_DENSE_NODES:
@@ -548,7 +585,10 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
             f"mesh of {elements} elements of order {order} has {nodes} nodes; the dense "
             f"cable FEM handles at most {MAX_DENSE_NODES} (use fewer elements of a higher "
             f"order: order 8 reaches 1e-8 with about 0.65 elements per mode)")
-    mesh = uniform_mesh(case.tether.length, elements, order)
+    if default_elements == elements and graded:
+        mesh = mesh_from_boundaries(_default_boundaries(case, elements), order)
+    else:
+        mesh = uniform_mesh(case.tether.length, elements, order)
     frame = _frame(direction_angle)
     setup = _setup(case, mesh, frame)
     u0 = _initial_displacement(case, mesh, setup.rate)
@@ -590,5 +630,5 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
                                                n_modes)
     dofs = int(np.count_nonzero(blocks["in_plane"].free))
     return ModalSolution(planes["in_plane"], planes["out_of_plane"], coriolis_omega, dofs,
-                         elements, order, equilibrium, statics.iterations, axial_coupling,
+                         mesh.elements, order, equilibrium, statics.iterations, axial_coupling,
                          setup.rate)
