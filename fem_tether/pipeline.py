@@ -37,6 +37,7 @@ PLOTS = {
     "modal": "fem_tether.plots.modal",
     "perturbation": "fem_tether.plots.perturbation",
     "transient": "fem_tether.plots.flow",
+    "stability": "fem_tether.plots.flow",
     "exudyn": "fem_tether.plots.exudyn",
 }
 
