@@ -27,16 +27,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from fem_tether.errors import SlackTetherError, SolveError
 from fem_tether.fem.basis import lagrange_basis
 from fem_tether.fem.bending import HermiteMesh, beam_matrices
 from fem_tether.fem.bodyforce import CentrifugalField, NoBodyForce, OrbitalField
+from fem_tether.fem.coriolis import coriolis_frequencies
 from fem_tether.fem.eigen import (
     Eigenpairs,
     clean_rigid,
-    gyroscopic_frequencies,
     gyroscopic_modes,
     symmetric_modes,
 )
@@ -123,7 +122,7 @@ class ModalSolution:
     dofs : int
         DOFs of one plane's transverse eigenproblem.
     elements, order : int
-        Mesh used.
+        Mesh used (the default mesh may add graded elements near a held end).
     equilibrium : FemEquilibrium
     newton_iterations : int
     axial_coupling : float [-]
@@ -461,86 +460,15 @@ def _hermite_blocks(case: Case, setup: _Setup, statics: StaticSolution, mesh: Me
 
 def _coriolis_frequencies(setup: _Setup, tangent: np.ndarray, mass: np.ndarray,
                           block: _Block, n_modes: int) -> np.ndarray:
-    """Low transverse frequencies of the in-plane problem with Coriolis 2 rho Omega.
-
-    Unknowns: the axial (Lagrange) DOFs and the in-plane transverse DOFs of ``block``;
-    the Coriolis force 2 rho Omega z x u_t couples them through the (cross) mass matrix.
-    """
+    """In-plane Coriolis problem: axial (Lagrange) DOFs + the in-plane block's DOFs."""
     free_a = setup.eigen_free[:, AXIAL]
     free_n = block.free
-    k_aa = tangent[:, AXIAL, :, AXIAL][np.ix_(free_a, free_a)]
-    m_aa = mass[np.ix_(free_a, free_a)]
-    k_nn = block.stiffness[np.ix_(free_n, free_n)]
-    m_nn = block.mass[np.ix_(free_n, free_n)]
-    m_an = block.cross_mass[np.ix_(free_a, free_n)]
-    k_an = block.cross_stiffness[np.ix_(free_a, free_n)]
-    na, nn = m_aa.shape[0], m_nn.shape[0]
-    m = np.block([[m_aa, np.zeros((na, nn))], [np.zeros((nn, na)), m_nn]])
-    k = np.block([[k_aa, k_an], [k_an.T, k_nn]])
-    g = 2.0 * setup.rate * np.block([[np.zeros((na, na)), -m_an],
-                                     [m_an.T, np.zeros((nn, nn))]])
-    what = "in-plane Coriolis eigenproblem"
-    fast = _coriolis_by_ordering(m, g, k, [(k_aa, m_aa), (k_nn, m_nn)], n_modes, what)
-    if fast is not None:
-        return clean_rigid(fast, what)
-    count = n_modes + 4  # axial modes are usually far above: grow if needed
-    while True:
-        eig = gyroscopic_modes(m, g, k, what=what, count=count)
-        omega_squared = _transverse_only(eig, na, m)[:n_modes]
-        if omega_squared.size == n_modes or count >= m.shape[0]:
-            break
-        count *= 2
-    if omega_squared.size < n_modes:
-        raise SolveError(f"{what}: only {omega_squared.size} transverse modes found of the "
-                         f"{n_modes} asked; refine the mesh")
-    return clean_rigid(omega_squared, what)
-
-
-def _coriolis_by_ordering(m, g, k, uncoupled_blocks, n_modes: int,
-                          what: str) -> np.ndarray | None:
-    """omega^2 of the transverse Coriolis modes without eigenvectors, or None.
-
-    The coupled frequencies (values only, :func:`gyroscopic_frequencies`) are matched in
-    order with the union of the uncoupled axial and transverse frequencies
-    (``uncoupled_blocks`` = [(K_aa, M_aa), (K_nn, M_nn)]); accepted only when every coupled
-    frequency lies within a quarter of the neighbouring gaps of its uncoupled partner
-    (Coriolis did not reorder the modes). Otherwise None: the caller classifies by
-    eigenvectors (kinetic-energy fraction).
-    """
-    labels, uncoupled = [], []
-    for label, (kb, mb) in enumerate(uncoupled_blocks):
-        size = kb.shape[0]
-        values = scipy.linalg.eigh(kb, mb, eigvals_only=True,
-                                   subset_by_index=[0, min(size, n_modes + 4) - 1])
-        uncoupled.append(values)
-        labels.append(np.full(values.size, label))
-    order = np.argsort(np.concatenate(uncoupled))
-    union = np.sqrt(np.abs(np.concatenate(uncoupled)[order]))
-    label = np.concatenate(labels)[order]
-    transverse = np.flatnonzero(label == 1)
-    if transverse.size < n_modes:
-        return None
-    needed = transverse[n_modes - 1] + 1
-    if needed >= union.size:  # the last match needs its upper neighbour
-        return None
-    omega = gyroscopic_frequencies(m, g, k, count=needed + 1, what=what)
-    gaps = np.diff(union[: needed + 1])
-    lower = np.concatenate(([np.inf], gaps))[:needed]
-    upper = gaps[:needed]
-    if np.any(np.abs(omega[:needed] - union[:needed]) >= 0.25 * np.minimum(lower, upper)):
-        return None
-    return omega[transverse[:n_modes]] ** 2
-
-
-def _transverse_only(eig: Eigenpairs, n_axial: int, m_free: np.ndarray) -> np.ndarray:
-    """omega^2 of the modes whose kinetic energy is mostly transverse."""
-    x = eig.vectors
-    total = np.real(np.einsum("im,ij,jm->m", x.conj(), m_free, x))
-    xt = x.copy()
-    xt[:n_axial] = 0.0
-    transverse = np.real(np.einsum("im,ij,jm->m", xt.conj(), m_free, xt))
-    keep = transverse > 0.5 * total
-    return eig.omega_squared[keep]
+    return coriolis_frequencies(
+        setup.rate,
+        tangent[:, AXIAL, :, AXIAL][np.ix_(free_a, free_a)], mass[np.ix_(free_a, free_a)],
+        block.stiffness[np.ix_(free_n, free_n)], block.mass[np.ix_(free_n, free_n)],
+        block.cross_mass[np.ix_(free_a, free_n)], block.cross_stiffness[np.ix_(free_a, free_n)],
+        n_modes)
 
 
 def solve_modal(case: Case, *, elements: int | None = None, order: int | None = None,
