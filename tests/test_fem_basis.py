@@ -57,3 +57,21 @@ def test_mesh_interpolation_of_smooth_function_converges_spectrally():
         assert_allclose(slope, np.cos(stations), atol=1e-4)
     # interpolation error ~ h^(p+1) = h^7: halving h gains ~2^7
     assert errors[0] / errors[1] > 2.0**6
+
+
+def test_graded_boundaries_refine_towards_the_end():
+    from fem_tether.fem.mesh import graded_boundaries, mesh_from_boundaries
+
+    b = graded_boundaries(100.0, 5, (None, 1.0))
+    assert b[0] == 0.0 and b[-1] == 100.0
+    assert np.all(np.diff(b) > 0)
+    assert_allclose(100.0 - b[-2], 1.0, rtol=1e-14)  # first layer element
+    steps = np.diff(b)[::-1]
+    assert_allclose(steps[:4], [1.0, 1.0, 2.0, 4.0], rtol=1e-12)
+    # interpolation stays exact for polynomials of degree p on the graded mesh
+    mesh = mesh_from_boundaries(b, 4)
+    s = np.linspace(0.0, 100.0, 57)
+    f = (mesh.nodes / 100.0) ** 4
+    assert_allclose(mesh.interpolation(s) @ f, (s / 100.0) ** 4, atol=1e-13)
+    assert_allclose(mesh.interpolation(s, derivative=True) @ f, 4 * s**3 / 100.0**4,
+                    rtol=1e-10, atol=1e-15)
