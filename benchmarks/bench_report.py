@@ -4,6 +4,8 @@ Usage::
 
     python benchmarks/bench_report.py [--out DIR]
 
+(after ``pip install .``, or from the repository root: the root is put on sys.path).
+
 Prints the total and per-case wall times and appends a record to
 ``benchmarks/results/bench_report.json``.
 """
@@ -21,6 +23,9 @@ import time
 from pathlib import Path
 
 TARGET_SECONDS = 180.0
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:  # run from a source checkout without installing
+    sys.path.insert(0, str(ROOT))
 
 
 def main(argv: list[str] | None = None) -> int:

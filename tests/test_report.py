@@ -89,7 +89,7 @@ def _write(directory: Path, name: str, text: str) -> Path:
 def good_report(tmp_path_factory):
     root = tmp_path_factory.mktemp("report")
     paths = [_write(root / "in", "taut", TAUT), _write(root / "in", "rotating", ROTATING)]
-    outcome = build_report(paths, root / "out", progress=False)
+    outcome = build_report(paths, root / "out", progress=False, jobs=2)
     return outcome, root / "out"
 
 
@@ -277,3 +277,19 @@ def test_rebuild_replaces_own_figures_but_never_a_users(tmp_path):
     build_report([path], out, progress=False, sections=())
     assert not stale.exists() and not users.exists()
     assert any((out / "figures").glob("small-taut--*.png"))
+
+
+def test_worker_processes_do_not_change_the_report(tmp_path):
+    # the perturbation analysis keeps objects that do not pickle: that case comes back
+    # from its worker unsent and is run again in the parent
+    with_perturbation = ROTATING.replace('analyses = ["modal"]',
+                                         'analyses = ["modal", "perturbation"]')
+    paths = [_write(tmp_path / "in", "taut", TAUT),
+             _write(tmp_path / "in", "rotating", with_perturbation)]
+    serial = build_report(paths, tmp_path / "serial", progress=False, sections=(), jobs=1)
+    parallel = build_report(paths, tmp_path / "parallel", progress=False, sections=(), jobs=2)
+    assert serial.exit_code == parallel.exit_code == 0
+    assert parallel.checks == serial.checks
+    assert any(e["name"].startswith("perturbation.") for e in parallel.checks)
+    with pytest.raises(ValueError, match="jobs"):
+        build_report(paths, tmp_path / "never", jobs=0)

@@ -12,8 +12,12 @@
 
 from __future__ import annotations
 
+import concurrent.futures
 import importlib
 import json
+import multiprocessing
+import os
+import pickle
 import shutil
 import sys
 import time
@@ -163,6 +167,52 @@ def _run_one(path: Path, cases_dir: Path) -> CaseRun:
                    time.perf_counter() - t0)
 
 
+def _jobs(jobs: int | None, n_cases: int) -> int:
+    if jobs is None:
+        jobs = min(2, os.cpu_count() or 1)
+    if int(jobs) < 1:
+        raise ValueError(f"jobs = {jobs}: expected an integer >= 1 (1: no worker processes)")
+    return max(1, min(int(jobs), n_cases))
+
+
+def _run_pickled(path: str, cases_dir: str) -> bytes | None:
+    """Worker-process side: run one case; its pickled CaseRun, None if not picklable."""
+    run = _run_one(Path(path), Path(cases_dir))
+    try:
+        return pickle.dumps(run)
+    except Exception:  # rich analysis data holding local functions: rerun in the parent
+        return None
+
+
+def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int
+             ) -> list[CaseRun]:
+    """Run the cases, in worker processes when ``jobs > 1``; results in input order.
+
+    A case whose result cannot be sent back from a worker (its analyses keep objects
+    that do not pickle) or whose worker died is run again in this process, so the
+    report is the same whatever ``jobs`` is.
+    """
+    runs: list[CaseRun] = []
+    if jobs == 1:
+        for i, path in enumerate(paths, 1):
+            bar.case_started(i - 1, path.stem)
+            runs.append(_run_one(path, cases_dir))
+            bar.case_done(i, runs[-1])
+        return runs
+    context = multiprocessing.get_context("spawn")  # no fork of a threaded parent
+    with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        futures = [pool.submit(_run_pickled, str(p), str(cases_dir)) for p in paths]
+        for i, (path, future) in enumerate(zip(paths, futures, strict=True), 1):
+            bar.case_started(i - 1, path.stem)
+            try:
+                data = future.result()
+            except Exception:  # a worker that died: run it here
+                data = None
+            runs.append(pickle.loads(data) if data is not None else _run_one(path, cases_dir))
+            bar.case_done(i, runs[-1])
+    return runs
+
+
 def _entry(check: dict, case: str) -> dict:
     entry = {"case": case}
     entry.update({k: check[k] for k in CHECK_FIELDS})
@@ -238,7 +288,8 @@ def _copy_figures(section: Section, figure_dir: Path, prefix: str = "") -> Secti
 
 def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
                  progress: bool | None = None,
-                 sections: Collection[str] | None = None) -> ReportOutcome:
+                 sections: Collection[str] | None = None,
+                 jobs: int | None = None) -> ReportOutcome:
     """Run every case and write the validation report into ``out_dir``.
 
     Parameters
@@ -254,6 +305,9 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
         Which optional sections to build, of ``OPTIONAL_SECTIONS`` (``verification``
         and the topic sections); None: all. A section left out is shown as skipped,
         never silently missing (its checks are then absent from summary.json).
+    jobs : int, optional
+        Worker processes for the cases (None: up to 2, the cores of the target
+        machine; 1: everything in this process). The report does not depend on it.
 
     Returns
     -------
@@ -262,6 +316,7 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
     from fem_tether.report.sections import assumptions, cases, errata, provenance, verification
     from fem_tether.resources import bundled_case_paths
 
+    _jobs(jobs, 1)  # refuse a bad value before any work
     optional = ("verification", *(m for m, _ in TOPIC_SECTIONS))
     chosen = set(optional if sections is None else sections)
     unknown = sorted(chosen - set(optional))
@@ -282,12 +337,7 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
                       "each run\n", encoding="utf-8")
     bar = _Progress(len(paths), progress)
 
-    runs: list[CaseRun] = []
-    for i, path in enumerate(paths, 1):
-        bar.case_started(i - 1, path.stem)
-        run = _run_one(path, cases_dir)
-        runs.append(run)
-        bar.case_done(i, run)
+    runs = _run_all(paths, cases_dir, bar, _jobs(jobs, len(paths)))
     names = [r.name for r in runs]
     problems: list[str] = []
     dup = sorted({n for n in names if names.count(n) > 1})
