@@ -43,7 +43,7 @@ ORDERS = (1, 2, 4, 6, 8, 10)
 PLANES = ("in_plane", "out_of_plane")
 #: Largest mesh tried for orders 1 and 2 (the dense solve of a few thousand DOFs takes
 #: seconds); beyond it the needed elements are extrapolated from the measured rate.
-LOW_ORDER_NODES = 1025
+LOW_ORDER_NODES = 257
 
 
 def reference(case) -> np.ndarray:
@@ -57,9 +57,13 @@ def reference(case) -> np.ndarray:
 
 
 def error_of(solution, ref) -> float:
-    value = np.concatenate([getattr(solution, p).omega for p in PLANES])
-    scale = np.where(ref == 0.0, 1.0, np.abs(ref))
-    return float(np.max(np.abs(value - ref) / scale))
+    """Max relative error of the first (up to) 5 frequencies of both planes."""
+    errors = []
+    for i, plane in enumerate(PLANES):
+        value = getattr(solution, plane).omega[:N_FREQUENCIES]
+        r = ref[i * N_FREQUENCIES:(i + 1) * N_FREQUENCIES][:value.size]
+        errors.append(np.abs(value - r) / np.where(r == 0.0, 1.0, np.abs(r)))
+    return float(np.max(np.concatenate(errors)))
 
 
 def best_time(function, repeat: int = 5) -> float:
@@ -174,9 +178,7 @@ def main() -> None:
         solve_modal(case)
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
-        err = error_of(type(solution)(**{**solution.__dict__,
-                                         "in_plane": _first(solution.in_plane),
-                                         "out_of_plane": _first(solution.out_of_plane)}), ref)
+        err = error_of(solution, ref)
         defaults.append(f"{case.name:30s} {solution.elements:4d} {solution.order:3d} "
                         f"{solution.dofs:5d} {err:10.2e} {fem_ms:8.2f} {full_ms:8.2f} "
                         f"{peak / 2**20:8.2f}")
@@ -192,10 +194,6 @@ def main() -> None:
     print(text)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
-
-
-def _first(modes):
-    return type(modes)(modes.omega[:N_FREQUENCIES], modes.s, modes.shapes[:N_FREQUENCIES])
 
 
 if __name__ == "__main__":
