@@ -164,6 +164,8 @@ def test_frame_invariance(case):
         assert_allclose(getattr(turned, plane).shapes, getattr(base, plane).shapes, atol=1e-8)
     assert_allclose(turned.in_plane_coriolis, base.in_plane_coriolis, rtol=1e-10)
     assert_allclose(turned.equilibrium.tension, base.equilibrium.tension, rtol=1e-10)
+    # the axial and transverse blocks decouple also in the turned frame (round-off only)
+    assert turned.axial_coupling < 1e-12
     # the tether really lies along the turned direction
     tip = turned.equilibrium.position[-1]
     assert_allclose(np.arctan2(tip[1], tip[0]), 1.1, rtol=1e-12)
