@@ -96,6 +96,7 @@ def _frequency_checks(case: Case, solution: ModalSolution) -> list[Check]:
                 and model.end_mass == 0.0:
             legendre = exact.rotating_free_tip_omega(omega.size, model.spin_rate, plane)
             stretch = solution.equilibrium.tension.max() / case.tether.axial_stiffness
+            stretch = float(f"{stretch:.2g}")  # a tolerance, not a result: no round-off
             # exact when the stretch is negligible, else a comparison with its expected size
             kind = "verification" if 10.0 * stretch < 0.01 * TOLERANCE else "comparison"
             for i, (value, ref) in enumerate(zip(omega, legendre, strict=True)):
