@@ -223,9 +223,10 @@ def test_bad_case_file_wins_with_exit_2_and_progress_lines(tmp_path, capsys):
     outcome = build_report([good, bad, slack], tmp_path / "out", progress=None, sections=())
     assert outcome.exit_code == 2
     err = capsys.readouterr().err
-    assert "[1/3] small-taut: exit 0" in err
-    assert "[2/3] broken: exit 2" in err
-    assert "[3/3] slack-orbit: exit 3" in err
+    assert "] small-taut: exit 0 in" in err
+    assert "] broken: exit 2 in" in err
+    assert "] slack-orbit: exit 3 in" in err
+    assert "[3/3]" in err
     assert "total time" in err
     md = outcome.md_path.read_text(encoding="utf-8")
     assert "broken.toml" in md and "bad input" in md
@@ -280,8 +281,8 @@ def test_rebuild_replaces_own_figures_but_never_a_users(tmp_path):
 
 
 def test_worker_processes_do_not_change_the_report(tmp_path):
-    # the perturbation analysis keeps objects that do not pickle: that case comes back
-    # from its worker unsent and is run again in the parent
+    # the perturbation analysis keeps objects that do not pickle: that case runs in the
+    # parent while a worker runs the other
     with_perturbation = ROTATING.replace('analyses = ["modal"]',
                                          'analyses = ["modal", "perturbation"]')
     paths = [_write(tmp_path / "in", "taut", TAUT),

@@ -46,6 +46,10 @@ TOPIC_SECTIONS = (
 #: Sections ``build_report(sections=...)`` can leave out.
 OPTIONAL_SECTIONS = ("verification", *(m for m, _ in TOPIC_SECTIONS))
 
+#: Analyses whose outputs keep objects that do not pickle (local functions in their rich
+#: data): cases with them run in the report's own process rather than in a worker.
+PARENT_ANALYSES = frozenset({"perturbation"})
+
 #: File marking a folder as a report folder (only then are old figures removed).
 MARKER = ".fem-tether-report"
 
@@ -199,18 +203,42 @@ def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int
             runs.append(_run_one(path, cases_dir))
             bar.case_done(i, runs[-1])
         return runs
+    local = [p for p in paths if _runs_in_parent(p)]
     context = multiprocessing.get_context("spawn")  # no fork of a threaded parent
     with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
-        futures = [pool.submit(_run_pickled, str(p), str(cases_dir)) for p in paths]
-        for i, (path, future) in enumerate(zip(paths, futures, strict=True), 1):
-            bar.case_started(i - 1, path.stem)
+        futures = {pool.submit(_run_pickled, str(p), str(cases_dir)): p
+                   for p in paths if p not in local}
+        done: dict[Path, CaseRun] = {}
+
+        def finished(path: Path, run: CaseRun) -> None:
+            done[path] = run
+            bar.case_done(len(done), run)
+            bar.case_started(len(done), "")
+
+        bar.case_started(0, "")
+        for path in local:  # meanwhile, here
+            finished(path, _run_one(path, cases_dir))
+        for future in concurrent.futures.as_completed(futures):
+            path = futures[future]
             try:
                 data = future.result()
             except Exception:  # a worker that died: run it here
                 data = None
-            runs.append(pickle.loads(data) if data is not None else _run_one(path, cases_dir))
-            bar.case_done(i, runs[-1])
-    return runs
+            finished(path, pickle.loads(data) if data is not None
+                     else _run_one(path, cases_dir))
+    return [done[p] for p in paths]
+
+
+def _runs_in_parent(path: Path) -> bool:
+    """Whether a case runs in this process: its analyses keep data that does not pickle."""
+    from fem_tether.cases import load_case
+    from fem_tether.errors import CaseError
+
+    try:
+        case = load_case(path)
+    except CaseError:
+        return True  # cheap: fails at once
+    return bool(PARENT_ANALYSES & set(case.analyses))
 
 
 def _entry(check: dict, case: str) -> dict:
