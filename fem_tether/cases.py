@@ -319,6 +319,7 @@ def parse_case(data: dict, source: str = "<case>", sha256: str | None = None) ->
         analyses = tuple(a for a in analyses if a not in ("transient", "stability"))
 
     solver = Solver(**_read_table(col, data, "solver", _SOLVER_KEYS))
+    _check_mesh_size(col, solver)
     exudyn = ExudynSettings(**_read_table(col, data, "exudyn", _EXUDYN_KEYS))
     if "exudyn" in data and "exudyn" not in analyses:
         col.error("[exudyn]", "the [exudyn] table needs 'exudyn' in case.analyses")
@@ -359,6 +360,21 @@ def parse_case(data: dict, source: str = "<case>", sha256: str | None = None) ->
         source=source,
         sha256=sha256,
     )
+
+
+def _check_mesh_size(col: _Collector, solver: Solver) -> None:
+    """The FEM's dense eigen solvers take at most ``MAX_DENSE_NODES`` nodes."""
+    from fem_tether.fem.solve import DEFAULT_ORDER, MAX_DENSE_NODES
+
+    if solver.elements is None:
+        return
+    order = solver.order if solver.order is not None else DEFAULT_ORDER
+    nodes = solver.elements * order + 1
+    if nodes > MAX_DENSE_NODES:
+        col.error(f"solver.elements = {solver.elements}",
+                  f"with solver.order = {order} the mesh has {nodes} nodes; the FEM takes at "
+                  f"most {MAX_DENSE_NODES} (elements x order <= {MAX_DENSE_NODES - 1}); the "
+                  "default mesh already reaches 1e-8, fewer elements of higher order do better")
 
 
 def _build_tension(col: _Collector, model: str, tt: dict):
