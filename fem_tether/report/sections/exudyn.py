@@ -11,6 +11,7 @@ report; they are recorded by ``benchmarks/bench_exudyn.py``
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -116,18 +117,30 @@ def _convergence_figure(elements, errors, path: Path) -> Path:
 
 
 def _case_table(results: Sequence) -> Table | None:
-    rows = []
+    """Exudyn checks of the cases run, the per-mode checks collapsed into one row."""
+    groups: dict = {}
     for res in results:
         for check in res.results.get("checks", []) if res.results else []:
-            if ".exudyn" in check["name"]:
-                rows.append((res.case.name, check["name"], check["kind"],
-                             fmt.number(check["value"]), fmt.number(check["reference"]),
-                             fmt.check_error(check), fmt.error(check["tolerance"]),
-                             fmt.status(check)))
-    if not rows:
+            if ".exudyn" not in check["name"]:
+                continue
+            family = re.sub(r"omega_\d+", "omega_n", check["name"])
+            groups.setdefault((res.case.name, family), []).append(check)
+    if not groups:
         return None
-    return Table(("case", "check", "kind", "Exudyn", "reference", "error", "tolerance",
-                  "status"), tuple(rows), "Exudyn checks of the cases run.")
+    rows = []
+    for (case_name, family), checks in groups.items():
+        worst = max(checks, key=lambda c: c["rel_error"] / max(c["tolerance"], 1e-300))
+        verification = [c for c in checks if c["kind"] == "verification"]
+        if verification:
+            status = "PASS" if all(c["passed"] for c in verification) else "FAIL"
+        else:
+            status = fmt.status(worst)
+        value = fmt.number(worst["value"]) if len(checks) == 1 else f"{len(checks)} modes"
+        rows.append((case_name, family, worst["kind"], value, fmt.check_error(worst),
+                     fmt.error(worst["tolerance"]), status))
+    return Table(("case", "check", "kind", "value", "largest error", "tolerance", "status"),
+                 tuple(rows), "Exudyn checks of the cases run (per-mode checks collapsed: the "
+                 "largest error relative to its tolerance).")
 
 
 def build(results: Sequence, figure_dir: Path) -> Section:
