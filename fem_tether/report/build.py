@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import importlib
 import json
 import multiprocessing
@@ -205,7 +206,8 @@ def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int
         return runs
     local = [p for p in paths if _runs_in_parent(p)]
     context = multiprocessing.get_context("spawn")  # no fork of a threaded parent
-    with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+    with _single_threaded_blas_for_children(), \
+            concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
         futures = {pool.submit(_run_pickled, str(p), str(cases_dir)): p
                    for p in paths if p not in local}
         done: dict[Path, CaseRun] = {}
@@ -227,6 +229,27 @@ def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int
             finished(path, pickle.loads(data) if data is not None
                      else _run_one(path, cases_dir))
     return [done[p] for p in paths]
+
+
+_BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _single_threaded_blas_for_children():
+    """Workers inherit one BLAS thread each (parallelism is across cases; threaded BLAS
+    on small matrices in several processes on 2 cores is many times slower, measured).
+    A user's explicit setting wins; the parent's environment is restored afterwards."""
+    saved = {k: os.environ.get(k) for k in _BLAS_THREAD_VARIABLES}
+    for k in _BLAS_THREAD_VARIABLES:
+        os.environ.setdefault(k, "1")
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def _runs_in_parent(path: Path) -> bool:
