@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/bench_report.py [--out DIR]
+    python benchmarks/bench_report.py [--out DIR] [--jobs N]
 
 (after ``pip install .``, or from the repository root: the root is put on sys.path).
 
@@ -35,13 +35,15 @@ if str(ROOT) not in sys.path:  # run from a source checkout without installing
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=None, help="report folder (default: temp)")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="worker processes for the cases (default: up to 2)")
     args = parser.parse_args(argv)
 
     from fem_tether.report import build_report
 
     out = args.out or Path(tempfile.mkdtemp(prefix="bench-report-"))
     t0 = time.perf_counter()
-    outcome = build_report(None, out, progress=None)
+    outcome = build_report(None, out, progress=None, jobs=args.jobs)
     total = time.perf_counter() - t0
     per_case = {}
     for entry in sorted(out.glob("cases/*/results.json")):
@@ -57,6 +59,7 @@ def main(argv: list[str] | None = None) -> int:
         "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         "total_seconds": round(total, 2),
         "target_seconds": TARGET_SECONDS,
+        "jobs": args.jobs if args.jobs is not None else "default (up to 2)",
         "exit_code": outcome.exit_code,
         "checks": len(outcome.checks),
         "cpus": os.cpu_count(),
