@@ -120,10 +120,12 @@ def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
         w = _worst(v)
         worst_text = (f"{fmt.check_error(w)} / {fmt.error(w['tolerance'])} `{w['name']}`"
                       if w else "-")
-        note = line.error or EXIT_MEANING.get(line.exit_code, "")
+        note = line.error or ("" if line.exit_code == 0
+                              else EXIT_MEANING.get(line.exit_code, ""))
         result = "PASS" if line.exit_code == 0 else (
-            "FAIL" + {2: ": bad input", 3: ": no solution"}.get(line.exit_code, ""))
-        rows.append((f"`{line.name}`", f"{result} (exit {line.exit_code})",
+            "FAIL" + {2: ": bad input", 3: ": no solution"}.get(line.exit_code, "")
+            + f" (exit {line.exit_code})")
+        rows.append((f"`{line.name}`", result,
                      f"{sum(c['passed'] for c in v)}/{len(v)}",
                      f"{sum(c['passed'] for c in k)}/{len(k)}", worst_text,
                      fmt.seconds(line.seconds), note))
