@@ -359,6 +359,9 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
     jobs : int, optional
         Worker processes for the cases (None: up to 2, the cores of the target
         machine; 1: everything in this process). The report does not depend on it.
+        Workers are started with ``spawn``: a script calling this needs the usual
+        ``if __name__ == "__main__":`` guard (without it the workers fail and every case
+        is run again in this process: correct, but noisy and slower).
 
     Returns
     -------
