@@ -68,7 +68,8 @@ def _cmd_run(args) -> int:
     for case in cases:
         start = time.perf_counter()
         result = run_case(case, out_dir=Path(args.out), figures=not args.no_figures,
-                          progress=_err if args.verbose else (lambda m: None))
+                          progress=_err if (args.verbose or sys.stderr.isatty())
+                          else (lambda m: None))
         wall = time.perf_counter() - start
         codes.append(result.exit_code)
         if result.exit_code == EXIT_NO_SOLUTION:
@@ -131,7 +132,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="case file (.toml) or bundled case name")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--no-figures", action="store_true", help="write results.json only")
-    p.add_argument("-v", "--verbose", action="store_true", help="progress lines on stderr")
+    p.add_argument("-v", "--verbose", action="store_true",
+                   help="progress lines on stderr (default on a terminal)")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("check", help="validate case files only, solve nothing")
