@@ -1,4 +1,4 @@
-"""fem-tether: cable FEM, perturbation theory, Galerkin flow model and Exudyn cross-checks for tethers.
+"""fem-tether: cable FEM, perturbation theory, Galerkin flow model and Exudyn checks for tethers.
 
 The public Python API::
 
