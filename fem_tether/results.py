@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -23,8 +24,12 @@ def _version(dist: str) -> str:
         return ""
 
 
+@functools.lru_cache(maxsize=1)
 def git_revision() -> str:
-    """Git SHA of the source tree the package runs from ('' when not a checkout)."""
+    """Git SHA of the source tree the package runs from ('' when not a checkout).
+
+    Looked up once per process, so every case of one run records the same revision.
+    """
     here = Path(__file__).resolve().parent.parent
     if not (here / ".git").exists():
         return ""

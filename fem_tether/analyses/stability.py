@@ -152,5 +152,8 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
             "chart": chart_to_json(chart),
         }
     }
+    if steady:  # no pulsation: no pulsation frequency and no RK4 period integration
+        for key in ("rk4_steps", "frequency_ratio"):
+            results["stability"].pop(key)
     return AnalysisOutput(name="stability", results=results, checks=tuple(checks),
                           timing=elapsed, data=StabilityData(res, chart, ratio))

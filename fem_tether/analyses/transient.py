@@ -142,8 +142,9 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
         "min_effective_tension": local.effective,
         "divergence_speed": params.divergence_speed,
         "max_speed": params.max_speed,
-        "notes": notes,
     }
+    if notes:  # left out when there is nothing to say (no placeholders in results.json)
+        galerkin["notes"] = notes
     if growth is not None:
         galerkin["growth_rate"] = growth.rate
         galerkin["growth_window"] = list(growth.window)
