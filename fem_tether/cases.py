@@ -312,7 +312,7 @@ def parse_case(data: dict, source: str = "<case>", sha256: str | None = None) ->
         if all(k in tr for k in ("duration", "initial_midspan", "modes")):
             transient = Transient(**tr)
     for needs in ("transient", "stability"):
-        if needs in analyses and "transient" not in data:
+        if needs in analyses and needs in applicable and "transient" not in data:
             col.error(f"case.analyses includes '{needs}'",
                       "it needs a [transient] table (duration [s], initial_midspan [m], modes)")
     if analyses_given is None and fluid is not None and "transient" not in data:

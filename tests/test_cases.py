@@ -196,3 +196,9 @@ def test_bundled_cases_are_valid():
     assert len(paths) >= 5
     names = [load_case(p).name for p in paths]
     assert names == [p.stem for p in paths]
+
+
+def test_inapplicable_analysis_gets_one_message(tmp_path):
+    text = ROTATING.replace("[case]", '[case]\nanalyses = ["modal", "transient"]')
+    messages = errors_of(tmp_path, text)
+    assert len(messages) == 1 and "'transient' does not apply" in messages[0]
