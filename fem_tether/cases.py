@@ -166,6 +166,9 @@ class _Collector:
 
 
 def _fmt(value: Any) -> str:
+    """A value as it is written in TOML (strings quoted, booleans lowercase)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
     return repr(value) if isinstance(value, str) else str(value)
 
 

@@ -142,7 +142,7 @@ def test_absurd_element_count(tmp_path):
         (lambda s: s.replace("end_mass = 50.0", "end_mass = 0.0"), "tension.end_mass = 0.0"),
         (lambda s: s.replace("end_mass = 50.0", "end_mass = 50"), None),
         (lambda s: s + "\n[solver]\nmodes = 6.5\n", "solver.modes = 6.5: expected an integer"),
-        (lambda s: s + "\n[solver]\nmodes = true\n", "solver.modes = True: expected an integer"),
+        (lambda s: s + "\n[solver]\nmodes = true\n", "solver.modes = true: expected an integer"),
         (lambda s: s + "\n[fluid]\nmass_per_length = 0.3\nvelocity = 1.0\n",
          "[fluid]: a [fluid] table is allowed only with tension.model = 'uniform'"),
         (lambda s: s.replace('[case]', '[case]\nanalyses = ["transient"]'),
