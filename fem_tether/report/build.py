@@ -28,13 +28,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
+from fem_tether.pipeline import (
+    EXIT_BAD_INPUT,
+    EXIT_CHECK_FAILED,
+    EXIT_NO_SOLUTION,
+    EXIT_OK,
+    worst_exit_code,
+)
 from fem_tether.report.blocks import Figure, Paragraph, Section
 from fem_tether.report.render_html import render_html
 from fem_tether.report.render_md import render_markdown
 from fem_tether.report.sections.summary import CaseLine, build_summary
-
-EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT, EXIT_NO_SOLUTION = 0, 1, 2, 3
-_RANK = {EXIT_OK: 0, EXIT_CHECK_FAILED: 1, EXIT_NO_SOLUTION: 2, EXIT_BAD_INPUT: 3}
 
 #: Topic sections written by other engineers, in report order:
 #: (module name in fem_tether.report.sections, title used when it is not available).
@@ -80,12 +84,6 @@ class ReportOutcome:
     md_path: Path
     checks: tuple[dict, ...]
     seconds: float = 0.0
-
-
-def worst_exit_code(codes) -> int:
-    """Combine exit codes: 2 > 3 > 1 > 0."""
-    codes = list(codes)
-    return max(codes, key=lambda c: _RANK[c]) if codes else EXIT_OK
 
 
 @dataclass(frozen=True)
@@ -293,12 +291,17 @@ def _topic_section(module: str, title: str, results: Sequence, figure_dir: Path,
         if not isinstance(section, Section):
             raise TypeError(f"build() returned {type(section).__name__}, not Section")
     except Exception as exc:
-        tb = traceback.format_exc(limit=8)
-        problem = f"section `{module}` raised {type(exc).__name__}: {exc}"
-        return Section(title, (Paragraph("[[ERROR]] " + problem),
-                               Paragraph(f"`{' | '.join(tb.strip().splitlines()[-6:])}`"))
-                       ), problem
+        return _raised(title, module, exc)
     return section, None
+
+
+def _raised(title: str, label: str, exc: Exception) -> tuple[Section, str]:
+    """Error section for a section builder that raised ``exc`` (call in its except block)."""
+    tb = traceback.format_exc(limit=8)
+    problem = f"section `{label}` raised {type(exc).__name__}: {exc}"
+    return Section(title, (Paragraph("[[ERROR]] " + problem),
+                           Paragraph(f"`{' | '.join(tb.strip().splitlines()[-6:])}`"))
+                   ), problem
 
 
 def _section_checks(section: Section) -> list:
@@ -314,11 +317,7 @@ def _own_section(builder: Callable[[], Section], title: str) -> tuple[Section, s
     try:
         return builder(), None
     except Exception as exc:
-        tb = traceback.format_exc(limit=8)
-        problem = f"section `{title}` raised {type(exc).__name__}: {exc}"
-        return Section(title, (Paragraph("[[ERROR]] " + problem),
-                               Paragraph(f"`{' | '.join(tb.strip().splitlines()[-6:])}`"))
-                       ), problem
+        return _raised(title, title, exc)
 
 
 def _copy_figures(section: Section, figure_dir: Path, prefix: str = "") -> Section:
