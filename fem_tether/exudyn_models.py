@@ -45,7 +45,7 @@ import numpy as np
 import scipy.linalg
 
 from fem_tether.errors import ConvergenceError, SolveError
-from fem_tether.model import Case, Fluid, UniformTension
+from fem_tether.model import Case, Fluid, Tether, UniformTension
 
 Convention = Literal["contract", "galerkin"]
 Plane = Literal["in_plane", "out_of_plane"]
@@ -1135,17 +1135,6 @@ def rotating_frame_modes(case: Case, *, elements: int | None = None,
     -------
     RotatingFrameModes
     """
-    import exudyn as exu
-    from exudyn.itemInterface import (
-        CoordinateConstraint,
-        MarkerNodeCoordinate,
-        NodePointGround,
-        NodePointSlope1,
-        ObjectANCFCable,
-        ObjectGenericODE2,
-        ObjectMassPoint,
-    )
-
     from fem_tether import exact
 
     model = case.tension
@@ -1156,71 +1145,27 @@ def rotating_frame_modes(case: Case, *, elements: int | None = None,
     s = np.linspace(0.0, length, elements + 1)
     eq = exact.rotating_stretched_equilibrium(s, length, tether.mass_per_length,
                                               tether.axial_stiffness, om, model.end_mass)
-    sc = exu.SystemContainer()
-    mbs = sc.AddSystem()
-    ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
-    m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
-    nodes = [mbs.AddNode(NodePointSlope1(
-        referenceCoordinates=[s[i], 0.0, 0.0, 1.0, 0.0, 0.0],
-        initialCoordinates=[eq.position[i] - s[i], 0.0, 0.0,
-                            eq.tension[i] / tether.axial_stiffness, 0.0, 0.0]))
-        for i in range(elements + 1)]
-    le = length / elements
-    for i in range(elements):
-        mbs.AddObject(ObjectANCFCable(
-            length=le, massPerLength=tether.mass_per_length,
-            bendingStiffness=tether.bending_stiffness, axialStiffness=tether.axial_stiffness,
-            nodeNumbers=[nodes[i], nodes[i + 1]]))
-    held = [(nodes[0], c) for c in range(3)]
-    if model.boundary == "fixed":
-        held += [(nodes[-1], 1), (nodes[-1], 2)]
-    for node, c in held:
-        marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=c))
-        mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
-    if model.end_mass > 0.0:
-        mbs.AddObject(ObjectMassPoint(mass=model.end_mass, nodeNumber=nodes[-1]))
     # rotating-frame body forces on all cable coordinates (6 per node: pos, slope)
     scalar = _scalar_hermite_mass(elements, length, tether.mass_per_length)
     scalar[-2, -2] += model.end_mass  # the tip mass point (position dof of the last node)
     size = 6 * (elements + 1)
+    idx = _frame_index(elements)
     m_xy = np.zeros((size, size))
-    gyro = np.zeros((size, size))
-    # scalar dof a = 2 i + d (node i, d = 0 position, 1 slope) -> Exudyn index 6 i + 3 d + k
-    idx = np.array([6 * (a // 2) + 3 * (a % 2) for a in range(scalar.shape[0])])
     for k in (0, 1):
         m_xy[np.ix_(idx + k, idx + k)] = scalar
-    # Coriolis force -2 Omega rho e_z x v = 2 Omega rho (v_y, -v_x): on the left-hand side
-    # D q_t with D_xy = -2 Omega M, D_yx = +2 Omega M
-    gyro[np.ix_(idx, idx + 1)] = -2.0 * om * scalar
-    gyro[np.ix_(idx + 1, idx)] = 2.0 * om * scalar
     q_ref = np.zeros(size)
     q_ref[idx[0::2]] = s  # reference X of the nodes; reference slope (1, 0, 0)
     q_ref[idx[1::2]] = 1.0
-    body = mbs.AddObject(ObjectGenericODE2(
-        nodeNumbers=list(nodes), massMatrix=np.zeros((size, size)),
-        stiffnessMatrix=-om**2 * m_xy, dampingMatrix=gyro,
-        forceVector=list(om**2 * m_xy @ q_ref)))
-    ss = _settings()
-    ss.staticSolver.newton.relativeTolerance = 1e-10
+    q_start = np.zeros(size)
+    q_start[idx[0::2]] = eq.position - s
+    q_start[idx[1::2]] = eq.tension / tether.axial_stiffness
     # residual floor: round-off of the axial forces ~ EA * 1e-16 per unit strain
-    ss.staticSolver.newton.absoluteTolerance = max(1e-9 * float(np.max(eq.tension)),
-                                                   1e-12 * tether.axial_stiffness)
-    ss.staticSolver.adaptiveStep = False
-    ss.staticSolver.numberOfLoadSteps = 1
-    with _quiet():
-        mbs.Assemble()
-        try:
-            ok = mbs.SolveStatic(ss)
-        except exu.SolverError:
-            ok = False
-    if not ok:
-        raise ConvergenceError("Exudyn static solve of the rotating tether did not converge")
-    state = mbs.systemData.GetODE2Coordinates()
-    mbs.systemData.SetODE2Coordinates(state, configuration=exu.ConfigurationType.Initial)
-    with _quiet():
-        m, k, d = mbs.ComputeLinearizedSystem(_settings())
-    del body
-    return _frame_eigen(mbs, nodes, held, m, k, d, n_modes, elements, 0.0)
+    tolerance = max(1e-9 * float(np.max(eq.tension)), 1e-12 * tether.axial_stiffness)
+    return _frame_modes(
+        tether, elements, q_start, tip_fixed=model.boundary == "fixed",
+        tip_mass=model.end_mass, scalar_mass=scalar, spin_rate=om,
+        stiffness=-om**2 * m_xy, force=om**2 * m_xy @ q_ref, absolute_tolerance=tolerance,
+        what="rotating", n_modes=n_modes, moved_from=None)
 
 
 def _hermite(xi: np.ndarray, le: float) -> np.ndarray:
@@ -1261,17 +1206,6 @@ def orbit_frame_modes(case: Case, *, elements: int | None = None,
     -------
     RotatingFrameModes
     """
-    import exudyn as exu
-    from exudyn.itemInterface import (
-        CoordinateConstraint,
-        MarkerNodeCoordinate,
-        NodePointGround,
-        NodePointSlope1,
-        ObjectANCFCable,
-        ObjectGenericODE2,
-        ObjectMassPoint,
-    )
-
     from fem_tether.tension import equilibrium
 
     model = case.tension
@@ -1310,44 +1244,97 @@ def orbit_frame_modes(case: Case, *, elements: int | None = None,
     scalar_mass = _scalar_hermite_mass(elements, length, rho)
     scalar_mass[-2, -2] += model.upper_mass
     size = 6 * (elements + 1)
-    idx = np.array([6 * (a // 2) + 3 * (a % 2) for a in range(n_scalar)])
+    idx = _frame_index(elements)
     jac = np.zeros((size, size))
     for k in range(3):
         jac[np.ix_(idx + k, idx + k)] = stiff[k]
-    gyro = np.zeros((size, size))
-    gyro[np.ix_(idx, idx + 1)] = -2.0 * om * scalar_mass
-    gyro[np.ix_(idx + 1, idx)] = 2.0 * om * scalar_mass
     # displacement coordinates q (reference: straight line X = s from r_1, slope (1,0,0))
     q_eq = np.zeros(size)
     q_eq[idx[0::2]] = r_nodes - r1 - s
     q_eq[idx[1::2]] = t_nodes / ea
     f_eq = np.zeros(size)
     f_eq[idx] = force_x
+    # round-off floor of the residual: ~5e-12 EA here (tens of km of coordinates)
+    tolerance = max(1e-9 * float(np.max(t_nodes)), 1e-10 * ea)
+    # F(q) = f(q_eq) + J (q - q_eq): stiffness -J, constant force f(q_eq) - J q_eq
+    return _frame_modes(
+        tether, elements, q_eq, tip_fixed=True, tip_mass=model.upper_mass,
+        scalar_mass=scalar_mass, spin_rate=om, stiffness=-jac, force=f_eq - jac @ q_eq,
+        absolute_tolerance=tolerance, what="orbiting", n_modes=n_modes, moved_from=q_eq)
 
+
+def _frame_index(elements: int) -> np.ndarray:
+    """Exudyn x-index of each scalar Hermite dof of the frame models.
+
+    Scalar dof a = 2 i + d (node i, d = 0 position, 1 slope) -> Exudyn index 6 i + 3 d;
+    add k = 0, 1, 2 for the x, y, z component.
+    """
+    return np.array([6 * (a // 2) + 3 * (a % 2) for a in range(2 * elements + 2)])
+
+
+def _frame_modes(tether: Tether, elements: int, q_start: np.ndarray, *, tip_fixed: bool,
+                 tip_mass: float, scalar_mass: np.ndarray, spin_rate: float,
+                 stiffness: np.ndarray, force: np.ndarray, absolute_tolerance: float,
+                 what: str, n_modes: int,
+                 moved_from: np.ndarray | None) -> RotatingFrameModes:
+    """Exudyn cables in a turning frame: static equilibrium, linearised modes.
+
+    Shared by :func:`rotating_frame_modes` and :func:`orbit_frame_modes`. The cables lie
+    along X = s in [0, L] (``elements`` equal ones, reference slope (1, 0, 0)) and start at
+    the displacement coordinates ``q_start``; the root node is held, the tip transversely
+    when ``tip_fixed``; a point mass ``tip_mass`` [kg] sits on the tip if > 0. The frame's
+    body forces enter through one ``ObjectGenericODE2``: ``stiffness`` [N/m], ``force``
+    [N] and the Coriolis damping matrix of the consistent mass ``scalar_mass`` (one scalar
+    Hermite field, tip mass included) at ``spin_rate`` [rad/s]. ``moved_from`` gives the
+    recorded distance of the static solution from it (0 when None).
+    """
+    import exudyn as exu
+    from exudyn.itemInterface import (
+        CoordinateConstraint,
+        MarkerNodeCoordinate,
+        NodePointGround,
+        NodePointSlope1,
+        ObjectANCFCable,
+        ObjectGenericODE2,
+        ObjectMassPoint,
+    )
+
+    length = tether.length
+    s = np.linspace(0.0, length, elements + 1)
+    le = length / elements
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
     nodes = [mbs.AddNode(NodePointSlope1(
         referenceCoordinates=[s[i], 0.0, 0.0, 1.0, 0.0, 0.0],
-        initialCoordinates=list(q_eq[6 * i:6 * i + 6]))) for i in range(elements + 1)]
+        initialCoordinates=list(q_start[6 * i:6 * i + 6]))) for i in range(elements + 1)]
     for i in range(elements):
         mbs.AddObject(ObjectANCFCable(
-            length=le, massPerLength=rho, bendingStiffness=tether.bending_stiffness,
-            axialStiffness=ea, nodeNumbers=[nodes[i], nodes[i + 1]]))
-    held = [(nodes[0], c) for c in range(3)] + [(nodes[-1], 1), (nodes[-1], 2)]
+            length=le, massPerLength=tether.mass_per_length,
+            bendingStiffness=tether.bending_stiffness, axialStiffness=tether.axial_stiffness,
+            nodeNumbers=[nodes[i], nodes[i + 1]]))
+    held = [(nodes[0], c) for c in range(3)]
+    if tip_fixed:
+        held += [(nodes[-1], 1), (nodes[-1], 2)]
     for node, c in held:
         marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=c))
         mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
-    mbs.AddObject(ObjectMassPoint(mass=model.upper_mass, nodeNumber=nodes[-1]))
-    # F(q) = f(q_eq) + J (q - q_eq): stiffness -J, constant force f(q_eq) - J q_eq
+    if tip_mass > 0.0:
+        mbs.AddObject(ObjectMassPoint(mass=tip_mass, nodeNumber=nodes[-1]))
+    size = 6 * (elements + 1)
+    idx = _frame_index(elements)
+    # Coriolis force -2 Omega rho e_z x v = 2 Omega rho (v_y, -v_x): on the left-hand side
+    # D q_t with D_xy = -2 Omega M, D_yx = +2 Omega M
+    gyro = np.zeros((size, size))
+    gyro[np.ix_(idx, idx + 1)] = -2.0 * spin_rate * scalar_mass
+    gyro[np.ix_(idx + 1, idx)] = 2.0 * spin_rate * scalar_mass
     mbs.AddObject(ObjectGenericODE2(
-        nodeNumbers=list(nodes), massMatrix=np.zeros((size, size)), stiffnessMatrix=-jac,
-        dampingMatrix=gyro, forceVector=list(f_eq - jac @ q_eq)))
+        nodeNumbers=list(nodes), massMatrix=np.zeros((size, size)),
+        stiffnessMatrix=stiffness, dampingMatrix=gyro, forceVector=list(force)))
     ss = _settings()
     ss.staticSolver.newton.relativeTolerance = 1e-10
-    # round-off floor of the residual: ~5e-12 EA here (tens of km of coordinates)
-    ss.staticSolver.newton.absoluteTolerance = max(1e-9 * float(np.max(t_nodes)), 1e-10 * ea)
+    ss.staticSolver.newton.absoluteTolerance = absolute_tolerance
     ss.staticSolver.adaptiveStep = False
     ss.staticSolver.numberOfLoadSteps = 1
     with _quiet():
@@ -1357,9 +1344,9 @@ def orbit_frame_modes(case: Case, *, elements: int | None = None,
         except exu.SolverError:
             ok = False
     if not ok:
-        raise ConvergenceError("Exudyn static solve of the orbiting tether did not converge")
+        raise ConvergenceError(f"Exudyn static solve of the {what} tether did not converge")
     state = mbs.systemData.GetODE2Coordinates()
-    moved = float(np.max(np.abs(state - q_eq)))
+    moved = 0.0 if moved_from is None else float(np.max(np.abs(state - moved_from)))
     mbs.systemData.SetODE2Coordinates(state, configuration=exu.ConfigurationType.Initial)
     with _quiet():
         m, k, d = mbs.ComputeLinearizedSystem(_settings())
