@@ -8,3 +8,54 @@ import os
 # must be set before numpy is imported by any test module.
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
+
+# --------------------------------------------------------------------------- shared case texts
+# Used by several test files: ``from conftest import SMALL_TAUT``.
+
+#: A small taut string, modal only, 3 modes: quick through the pipeline and the report.
+SMALL_TAUT = """
+[case]
+name = "small-taut"
+description = "Taut string for the report test"
+analyses = ["modal"]
+
+[tether]
+length = 50.0
+mass_per_length = 0.4
+axial_stiffness = 1.0e6
+
+[tension]
+model = "uniform"
+value = 60.0
+
+[solver]
+modes = 3
+"""
+
+#: The contract's gravity-gradient example (contract.md, "Three valid examples"), verbatim.
+ORBIT_RADIAL = """
+[case]
+name = "orbit-radial"
+
+[tether]
+length = 20000.0
+mass_per_length = 0.02
+axial_stiffness = 2.0e6
+
+[tension]
+model = "gravity_gradient"
+lower_mass = 1000.0
+upper_mass = 1000.0
+lower_radius = 6.778e6
+"""
+
+
+def orbit_at_rate(name: str, orbit_rate: float) -> str:
+    """``ORBIT_RADIAL`` named ``name``, modal only, orbiting at ``orbit_rate`` [rad/s].
+
+    Its equilibrium orbit rate is about 1.13e-3 rad/s; far below it the tether is slack.
+    """
+    header = 'name = "orbit-radial"\n'
+    assert header in ORBIT_RADIAL
+    return (ORBIT_RADIAL.replace(header, f'name = "{name}"\nanalyses = ["modal"]\n')
+            + f"orbit_rate = {orbit_rate!r}\n")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from conftest import ORBIT_RADIAL
 
 from fem_tether.cases import load_case
 from fem_tether.errors import CaseError
@@ -23,22 +24,6 @@ axial_stiffness = 1.0e6
 model = "rotating"
 spin_rate = 0.2
 end_mass = 50.0
-"""
-
-ORBIT = """
-[case]
-name = "orbit-radial"
-
-[tether]
-length = 20000.0
-mass_per_length = 0.02
-axial_stiffness = 2.0e6
-
-[tension]
-model = "gravity_gradient"
-lower_mass = 1000.0
-upper_mass = 1000.0
-lower_radius = 6.778e6
 """
 
 HOSE = """
@@ -90,7 +75,7 @@ def test_contract_examples_load(tmp_path):
     assert rot.tension.end_mass == 50.0 and rot.tension.boundary == "fixed"
     assert rot.analyses == ("modal", "perturbation")
     assert len(rot.sha256) == 64
-    orb = load_case(write(tmp_path, ORBIT, "b.toml"))
+    orb = load_case(write(tmp_path, ORBIT_RADIAL, "b.toml"))
     assert isinstance(orb.tension, GravityGradientTension)
     assert orb.tension.gm == 3.986004418e14 and orb.tension.orbit_rate is None
     hose = load_case(write(tmp_path, HOSE, "c.toml"))
@@ -175,8 +160,8 @@ def test_pulsation_needs_frequency(tmp_path):
 
 
 def test_gravity_gradient_free_is_refused(tmp_path):
-    text = ORBIT.replace('model = "gravity_gradient"',
-                         'model = "gravity_gradient"\nboundary = "free"')
+    text = ORBIT_RADIAL.replace('model = "gravity_gradient"',
+                                'model = "gravity_gradient"\nboundary = "free"')
     assert any("not defined yet" in m for m in errors_of(tmp_path, text))
 
 

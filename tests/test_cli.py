@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from conftest import orbit_at_rate
 
 from fem_tether.cli import main
 from fem_tether.resources import bundled_case_paths
@@ -95,21 +96,7 @@ def test_slack_exit_3_and_nothing_written(tmp_path, capsys):
     # beats the centrifugal force on the upper mass, which would fall; the tether
     # would have to push it up, i.e. the tension at the top is negative (slack).
     case = tmp_path / "slack.toml"
-    case.write_text("""
-[case]
-name = "slack"
-analyses = ["modal"]
-[tether]
-length = 20000.0
-mass_per_length = 0.02
-axial_stiffness = 2.0e6
-[tension]
-model = "gravity_gradient"
-lower_mass = 1000.0
-upper_mass = 1000.0
-lower_radius = 6.778e6
-orbit_rate = 0.0005
-""")
+    case.write_text(orbit_at_rate("slack", 0.0005))
     out = tmp_path / "out"
     assert main(["run", str(case), "--out", str(out)]) == 3
     err = capsys.readouterr().err

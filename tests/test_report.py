@@ -12,31 +12,13 @@ from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
+from conftest import SMALL_TAUT, orbit_at_rate
 
 from fem_tether.report import build as report_build
 from fem_tether.report import build_report
 
 CONTRACT_FIELDS = {"case", "name", "kind", "value", "reference", "rel_error", "tolerance",
                    "passed"}
-
-TAUT = """
-[case]
-name = "small-taut"
-description = "Taut string for the report test"
-analyses = ["modal"]
-
-[tether]
-length = 50.0
-mass_per_length = 0.4
-axial_stiffness = 1.0e6
-
-[tension]
-model = "uniform"
-value = 60.0
-
-[solver]
-modes = 3
-"""
 
 ROTATING = """
 [case]
@@ -59,23 +41,7 @@ modes = 3
 
 # Orbiting far below the equilibrium rate: gravity pulls the upper mass down onto the
 # tether, which would be compressed (slack): no string solution, exit 3.
-SLACK_ORBIT = """
-[case]
-name = "slack-orbit"
-analyses = ["modal"]
-
-[tether]
-length = 20000.0
-mass_per_length = 0.02
-axial_stiffness = 2.0e6
-
-[tension]
-model = "gravity_gradient"
-lower_mass = 1000.0
-upper_mass = 1000.0
-lower_radius = 6.778e6
-orbit_rate = 1.0e-4
-"""
+SLACK_ORBIT = orbit_at_rate("slack-orbit", 1.0e-4)
 
 
 def _write(directory: Path, name: str, text: str) -> Path:
@@ -88,7 +54,7 @@ def _write(directory: Path, name: str, text: str) -> Path:
 @pytest.fixture(scope="module")
 def good_report(tmp_path_factory):
     root = tmp_path_factory.mktemp("report")
-    paths = [_write(root / "in", "taut", TAUT), _write(root / "in", "rotating", ROTATING)]
+    paths = [_write(root / "in", "taut", SMALL_TAUT), _write(root / "in", "rotating", ROTATING)]
     outcome = build_report(paths, root / "out", progress=False, jobs=2)
     return outcome, root / "out"
 
@@ -203,7 +169,7 @@ def test_impossible_tolerance_fails_the_report_and_shows_fail(good_report, tmp_p
     results = json.loads((out / "cases" / "small-taut" / "results.json").read_text("utf-8"))
     target = next(c for c in results["checks"]
                   if c["kind"] == "verification" and c["rel_error"] > 0)
-    failing = TAUT + f'\n[tolerances]\n"{target["name"]}" = 1e-300\n'
+    failing = SMALL_TAUT + f'\n[tolerances]\n"{target["name"]}" = 1e-300\n'
     path = _write(tmp_path / "in", "taut", failing)
     bad = build_report([path], tmp_path / "out", progress=False, sections=())
     assert bad.exit_code == 1
@@ -217,8 +183,8 @@ def test_impossible_tolerance_fails_the_report_and_shows_fail(good_report, tmp_p
 
 
 def test_bad_case_file_wins_with_exit_2_and_progress_lines(tmp_path, capsys):
-    good = _write(tmp_path / "in", "taut", TAUT)
-    bad = _write(tmp_path / "in", "broken", TAUT.replace('value = 60.0', 'value = "sixty"'))
+    good = _write(tmp_path / "in", "taut", SMALL_TAUT)
+    bad = _write(tmp_path / "in", "broken", SMALL_TAUT.replace('value = 60.0', 'value = "sixty"'))
     slack = _write(tmp_path / "in", "slack", SLACK_ORBIT)
     outcome = build_report([good, bad, slack], tmp_path / "out", progress=None, sections=())
     assert outcome.exit_code == 2
@@ -246,7 +212,7 @@ def test_raising_section_is_shown_and_fails_missing_one_is_reported(tmp_path, mo
     monkeypatch.setitem(sys.modules, module.__name__, module)
     monkeypatch.setattr(report_build, "TOPIC_SECTIONS", (
         ("raising_for_test", "Raising section"), ("absent_for_test", "Absent section")))
-    path = _write(tmp_path / "in", "taut", TAUT)
+    path = _write(tmp_path / "in", "taut", SMALL_TAUT)
     outcome = build_report([path], tmp_path / "out", progress=False,
                            sections=("raising_for_test", "absent_for_test"))
     assert outcome.exit_code == 1
@@ -270,7 +236,7 @@ def test_rebuild_replaces_own_figures_but_never_a_users(tmp_path):
     (out / "figures").mkdir(parents=True)
     users = out / "figures" / "users-own.png"
     users.write_bytes(b"not ours")
-    path = _write(tmp_path / "in", "taut", TAUT)
+    path = _write(tmp_path / "in", "taut", SMALL_TAUT)
     build_report([path], out, progress=False, sections=())
     assert users.read_bytes() == b"not ours"  # not a report folder before: kept
     stale = out / "figures" / "stale-from-last-run.png"
@@ -285,7 +251,7 @@ def test_worker_processes_do_not_change_the_report(tmp_path):
     # parent while a worker runs the other
     with_perturbation = ROTATING.replace('analyses = ["modal"]',
                                          'analyses = ["modal", "perturbation"]')
-    paths = [_write(tmp_path / "in", "taut", TAUT),
+    paths = [_write(tmp_path / "in", "taut", SMALL_TAUT),
              _write(tmp_path / "in", "rotating", with_perturbation)]
     serial = build_report(paths, tmp_path / "serial", progress=False, sections=(), jobs=1)
     parallel = build_report(paths, tmp_path / "parallel", progress=False, sections=(), jobs=2)

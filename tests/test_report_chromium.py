@@ -12,29 +12,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SMALL_TAUT
 
 from fem_tether.report import build_report
 
 WIDTH, HEIGHT = 1280, 2000
 
-CASE = """
-[case]
-name = "chromium-taut"
-description = "Taut string for the browser test"
-analyses = ["modal"]
-
-[tether]
-length = 50.0
-mass_per_length = 0.4
-axial_stiffness = 1.0e6
-
-[tension]
-model = "uniform"
-value = 60.0
-
-[solver]
-modes = 3
-"""
 
 
 def _chromium() -> str | None:
@@ -49,7 +32,7 @@ def _chromium() -> str | None:
                     reason="no Chromium on PATH (Debian: apt-get install -y chromium)")
 def test_index_html_renders_in_headless_chromium(tmp_path: Path):
     case = tmp_path / "case.toml"
-    case.write_text(CASE, encoding="utf-8")
+    case.write_text(SMALL_TAUT, encoding="utf-8")
     outcome = build_report([case], tmp_path / "report", progress=False,
                            sections=())
     shot = tmp_path / "screenshot.png"
