@@ -105,8 +105,8 @@ class Mesh:
         else:
             local = values
         matrix = np.zeros((xi.size, self.n_nodes))
-        rows = np.repeat(np.arange(xi.size), self.order + 1)
-        np.add.at(matrix, (rows, self.connectivity[element].ravel()), local.ravel())
+        # each row's p + 1 nodes are distinct: plain assignment (no np.add.at needed)
+        matrix[np.arange(xi.size)[:, None], self.connectivity[element]] = local
         return matrix
 
 

@@ -281,12 +281,10 @@ def _initial_displacement(case: Case, mesh: Mesh, rate: float | None) -> np.ndar
     return u
 
 
-def _equilibrium_output(setup: _Setup, statics: StaticSolution,
-                        stations: np.ndarray) -> FemEquilibrium:
+def _equilibrium_output(setup: _Setup, statics: StaticSolution, stations: np.ndarray,
+                        values: np.ndarray, slopes: np.ndarray) -> FemEquilibrium:
+    """``values``, ``slopes``: the mesh's interpolation matrices at ``stations``."""
     model = setup.model
-    mesh = model.mesh
-    values = mesh.interpolation(stations)
-    slopes = mesh.interpolation(stations, derivative=True)
     u = values @ statics.displacement
     strain, _ = strain_of(model.axis, slopes @ statics.displacement)
     position = model.reference_positions(stations) + u
@@ -390,10 +388,21 @@ class _Block:
     scalar_mass: np.ndarray
 
 
+def _same_block(block: _Block, other: _Block) -> bool:
+    """Both planes' eigenproblems have bitwise equal inputs (matrices, supports, sampling)."""
+    names = ("free", "stiffness", "mass", "values", "slopes0", "slope_matrix", "convection",
+             "scalar_mass")
+    return all(np.array_equal(getattr(block, n), getattr(other, n)) for n in names)
+
+
+def _copy_modes(modes: PlaneModes) -> PlaneModes:
+    return PlaneModes(modes.omega.copy(), modes.s.copy(), modes.shapes.copy())
+
+
 def _lagrange_blocks(setup: _Setup, mesh: Mesh, tangent: np.ndarray, mass: np.ndarray,
-                     stations: np.ndarray) -> dict:
-    values = mesh.interpolation(stations)
-    slopes0 = mesh.interpolation(np.array([0.0]), derivative=True)[0]
+                     values: np.ndarray, slopes: np.ndarray) -> dict:
+    """``values``, ``slopes``: interpolation matrices at the stations (the first is s = 0)."""
+    slopes0 = slopes[0]
     slope_matrix = scalar_matrix(mesh, "stiffness")
     convection = scalar_matrix(mesh, "convection")
     scalar_mass = scalar_matrix(mesh, "mass")
@@ -523,7 +532,9 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     statics = solve_statics(setup.model, u0)
     _check_tension(case, statics, mesh)
     stations = np.linspace(0.0, case.tether.length, STATIONS)
-    equilibrium = _equilibrium_output(setup, statics, stations)
+    values = mesh.interpolation(stations)
+    slopes = mesh.interpolation(stations, derivative=True)
+    equilibrium = _equilibrium_output(setup, statics, stations, values, slopes)
 
     tangent = statics.tangent
     n = mesh.n_nodes
@@ -536,9 +547,15 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     if case.tether.bending_stiffness > 0.0:
         blocks = _hermite_blocks(case, setup, statics, mesh, stations)
     else:
-        blocks = _lagrange_blocks(setup, mesh, tangent, mass, stations)
+        blocks = _lagrange_blocks(setup, mesh, tangent, mass, values, slopes)
     planes = {}
+    previous = None
     for name, block in blocks.items():
+        if previous is not None and _same_block(block, previous[0]):
+            # identical matrices (uniform tension: no body force tells the planes apart):
+            # the same eigenproblem, solved once (bitwise the same result)
+            planes[name] = _copy_modes(previous[1])
+            continue
         free = block.free
         sub = np.ix_(free, free)
         what = f"{name.replace('_', '-')} transverse eigenproblem"
@@ -552,6 +569,7 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
         else:
             eig = symmetric_modes(block.stiffness[sub], block.mass[sub], n_modes, what=what)
         planes[name] = _plane_modes(eig, free, block.values, block.slopes0, stations)
+        previous = (block, planes[name])
     coriolis_omega = None
     if coriolis and isinstance(case.tension, (RotatingTension, GravityGradientTension)):
         coriolis_omega = _coriolis_frequencies(setup, tangent, mass, blocks["in_plane"],
