@@ -12,6 +12,7 @@ import numpy as np  # noqa: E402
 
 from fem_tether.analysis import AnalysisOutput  # noqa: E402
 from fem_tether.model import Case  # noqa: E402
+from fem_tether.plots._figure import save_figure  # noqa: E402
 
 
 def eigen_errors(case: Case, output: AnalysisOutput, directory: Path) -> Path:
@@ -33,11 +34,7 @@ def eigen_errors(case: Case, output: AnalysisOutput, directory: Path) -> Path:
     ax.set_title(f"{case.name}: Exudyn eigenvalues vs exact")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    path = Path(directory) / "exudyn_eigen.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, Path(directory) / "exudyn_eigen.png")
 
 
 def transient_overlay(case: Case, output: AnalysisOutput, directory: Path) -> Path:
@@ -61,11 +58,7 @@ def transient_overlay(case: Case, output: AnalysisOutput, directory: Path) -> Pa
     bottom.set_xlabel("time t [s]")
     for ax in (top, bottom):
         ax.grid(True, alpha=0.3)
-    path = Path(directory) / "exudyn_transient.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, Path(directory) / "exudyn_transient.png")
 
 
 def rotating_history(case: Case, output: AnalysisOutput, directory: Path) -> Path:
@@ -80,11 +73,7 @@ def rotating_history(case: Case, output: AnalysisOutput, directory: Path) -> Pat
                  f"{run.elements} elements)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    path = Path(directory) / "exudyn_rotating.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, Path(directory) / "exudyn_rotating.png")
 
 
 def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[Path]:

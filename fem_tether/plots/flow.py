@@ -18,6 +18,7 @@ import numpy as np  # noqa: E402
 from fem_tether.analysis import AnalysisOutput  # noqa: E402
 from fem_tether.galerkin import envelope  # noqa: E402
 from fem_tether.model import Case  # noqa: E402
+from fem_tether.plots._figure import save_figure  # noqa: E402
 
 #: Largest sum r + s and divisor k of the resonance lines lambda = (omega_r + omega_s)/k drawn.
 TONGUE_ORDER = 4
@@ -68,10 +69,7 @@ def midspan_history(name: str, galerkin: dict, length: float, path: Path,
     ax.set_xlim(tb[0], tb[-1])
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path)
 
 
 def stability_map(name: str, chart: dict, path: Path, points=(), title: str | None = None
@@ -115,10 +113,7 @@ def stability_map(name: str, chart: dict, path: Path, points=(), title: str | No
     ax.set_title(title or f"{name}: stability chart at c_0 = {chart['velocity']:g} m/s, "
                           f"zeta = {chart['damping_ratio']:g} (white: |multiplier| = 1)",
                  fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path)
 
 
 def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[Path]:

@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from fem_tether.analysis import AnalysisOutput  # noqa: E402
 from fem_tether.model import Case  # noqa: E402
+from fem_tether.plots._figure import save_figure  # noqa: E402
 
 #: Mode shapes drawn per plane.
 SHAPES_SHOWN = 4
@@ -28,11 +29,7 @@ def tension_profile(case: Case, output: AnalysisOutput, directory: Path) -> Path
     ax.set_ylim(bottom=0.0)
     ax.grid(True, alpha=0.3)
     ax.legend()
-    path = Path(directory) / "tension.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, Path(directory) / "tension.png")
 
 
 def mode_shapes(case: Case, output: AnalysisOutput, directory: Path, plane: str) -> Path:
@@ -49,11 +46,7 @@ def mode_shapes(case: Case, output: AnalysisOutput, directory: Path, plane: str)
     ax.set_xlim(modes.s[0], modes.s[-1])
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="upper right", framealpha=0.8)
-    path = Path(directory) / f"modes_{plane}.png"
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, Path(directory) / f"modes_{plane}.png")
 
 
 def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[Path]:

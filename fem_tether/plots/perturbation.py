@@ -20,16 +20,10 @@ from matplotlib.colors import LogNorm  # noqa: E402
 from fem_tether import perturbation as pt  # noqa: E402
 from fem_tether.analysis import AnalysisOutput  # noqa: E402
 from fem_tether.model import Case, GravityGradientTension  # noqa: E402
+from fem_tether.plots._figure import save_figure  # noqa: E402
 
 #: Modes drawn in the shape comparison (the paper's Figs. 2-4).
 SHAPES_SHOWN = 3
-
-
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def draw_shape_comparison(ax, n: int, x, sine, first, exact_s=None, exact=None,
@@ -68,7 +62,7 @@ def shape_comparison(case: Case, output: AnalysisOutput, directory: Path, plane:
     axes[0, 0].set_title(f"{case.name}: {plane.replace('_', '-')} mode shapes, "
                          f"mass ratio {output.data.mass_ratio:.3g}")
     axes[0, 0].legend(fontsize=7, loc="lower left")
-    return _save(fig, Path(directory) / f"perturbation_shapes_{plane}.png")
+    return save_figure(fig, Path(directory) / f"perturbation_shapes_{plane}.png", dpi=110)
 
 
 def frequency_differences(case: Case, output: AnalysisOutput, directory: Path) -> Path | None:
@@ -96,7 +90,7 @@ def frequency_differences(case: Case, output: AnalysisOutput, directory: Path) -
     ax.set_title(f"{case.name}: perturbation theory vs FEM")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
-    return _save(fig, Path(directory) / "perturbation_vs_fem.png")
+    return save_figure(fig, Path(directory) / "perturbation_vs_fem.png", dpi=110)
 
 
 def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[Path]:
@@ -121,7 +115,7 @@ def percent_change_figure(path: Path, mass_ratio, curves: dict, title: str) -> P
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     ax.set_xlim(mass_ratio[0], mass_ratio[-1])
-    return _save(fig, Path(path))
+    return save_figure(fig, path, dpi=110)
 
 
 def report_shapes_figure(path: Path, n: int, x, sine, first, exact_s, exact, title: str
@@ -132,7 +126,7 @@ def report_shapes_figure(path: Path, n: int, x, sine, first, exact_s, exact, tit
                           exact_label="exact (continuum solver)")
     ax.set_title(title)
     ax.legend(fontsize=7, loc="lower left")
-    return _save(fig, Path(path))
+    return save_figure(fig, path, dpi=110)
 
 
 def accuracy_map_figure(path: Path, mass_ratio, modes, errors: dict, title: str) -> Path:
@@ -177,4 +171,4 @@ def table1_figure(path: Path, mass_ratios, series: dict, title: str) -> Path:
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
-    return _save(fig, Path(path))
+    return save_figure(fig, path, dpi=110)

@@ -25,6 +25,7 @@ from fem_tether import exact  # noqa: E402
 from fem_tether.checks import Check, make_check  # noqa: E402
 from fem_tether.exudyn_models import linearized_modes  # noqa: E402
 from fem_tether.model import Case, Tether, UniformTension  # noqa: E402
+from fem_tether.plots._figure import save_figure  # noqa: E402
 from fem_tether.report import format as fmt  # noqa: E402
 from fem_tether.report.blocks import Figure, Paragraph, Section, Table  # noqa: E402
 
@@ -110,10 +111,7 @@ def _convergence_figure(elements, errors, path: Path) -> Path:
     ax.set_title("Exudyn taut cable: eigenvalue convergence")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def _case_table(results: Sequence) -> Table | None:
