@@ -98,16 +98,24 @@ class Mesh:
         -------
         matrix : ndarray, shape (m, n_nodes)
         """
+        values, slopes = self.interpolations(stations)
+        return slopes if derivative else values
+
+    def interpolations(self, stations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Both matrices of :meth:`interpolation` (values, d/ds [1/m]) from one basis
+        evaluation, each of shape (m, n_nodes)."""
         element, xi = self.locate(stations)
         values, derivatives = lagrange_basis(self.reference.nodes, xi)
-        if derivative:
-            local = derivatives * (2.0 / self.element_lengths[element])[:, None]
-        else:
-            local = values
-        matrix = np.zeros((xi.size, self.n_nodes))
-        # each row's p + 1 nodes are distinct: plain assignment (no np.add.at needed)
-        matrix[np.arange(xi.size)[:, None], self.connectivity[element]] = local
-        return matrix
+        slopes = derivatives * (2.0 / self.element_lengths[element])[:, None]
+        rows = np.arange(xi.size)[:, None]
+        columns = self.connectivity[element]
+        out = []
+        for local in (values, slopes):
+            matrix = np.zeros((xi.size, self.n_nodes))
+            # each row's p + 1 nodes are distinct: plain assignment (no np.add.at needed)
+            matrix[rows, columns] = local
+            out.append(matrix)
+        return out[0], out[1]
 
 
 def mesh_from_boundaries(boundaries: np.ndarray, order: int,

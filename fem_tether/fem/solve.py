@@ -382,7 +382,8 @@ class _Block:
     cross_mass: np.ndarray
     #: stiffness coupling with the axial DOFs (the tangent's, round-off on a straight line)
     cross_stiffness: np.ndarray
-    #: int N_a' N_b', int N_a N_b' and int N_a N_b (fluid terms)
+    #: int N_a' N_b', int N_a N_b' and int N_a N_b (fluid terms; the first two are empty
+    #: (0, 0) arrays on Lagrange blocks without a fluid)
     slope_matrix: np.ndarray
     convection: np.ndarray
     scalar_mass: np.ndarray
@@ -400,12 +401,17 @@ def _copy_modes(modes: PlaneModes) -> PlaneModes:
 
 
 def _lagrange_blocks(setup: _Setup, mesh: Mesh, tangent: np.ndarray, mass: np.ndarray,
-                     values: np.ndarray, slopes: np.ndarray) -> dict:
-    """``values``, ``slopes``: interpolation matrices at the stations (the first is s = 0)."""
+                     scalar_mass: np.ndarray, values: np.ndarray, slopes: np.ndarray,
+                     fluid: bool) -> dict:
+    """``scalar_mass``: int N_a N_b ds; ``values``, ``slopes``: interpolation matrices at
+    the stations (the first is s = 0); ``fluid``: also build the fluid's matrices (else
+    empty placeholders, unused)."""
     slopes0 = slopes[0]
-    slope_matrix = scalar_matrix(mesh, "stiffness")
-    convection = scalar_matrix(mesh, "convection")
-    scalar_mass = scalar_matrix(mesh, "mass")
+    if fluid:
+        slope_matrix = scalar_matrix(mesh, "stiffness")
+        convection = scalar_matrix(mesh, "convection")
+    else:
+        slope_matrix = convection = np.zeros((0, 0))
     return {name: _Block(tangent[:, c, :, c], mass, setup.eigen_free[:, c], values, slopes0,
                          mass, tangent[:, AXIAL, :, c], slope_matrix, convection,
                          scalar_mass)
@@ -532,14 +538,14 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     statics = solve_statics(setup.model, u0)
     _check_tension(case, statics, mesh)
     stations = np.linspace(0.0, case.tether.length, STATIONS)
-    values = mesh.interpolation(stations)
-    slopes = mesh.interpolation(stations, derivative=True)
+    values, slopes = mesh.interpolations(stations)
     equilibrium = _equilibrium_output(setup, statics, stations, values, slopes)
 
     tangent = statics.tangent
     n = mesh.n_nodes
     rho = case.tether.mass_per_length
-    mass = rho * scalar_matrix(mesh, "mass") + _point_mass_matrix(n, setup.point_masses)
+    scalar_mass = scalar_matrix(mesh, "mass")
+    mass = rho * scalar_mass + _point_mass_matrix(n, setup.point_masses)
     diagonal = np.abs(np.einsum("iaia->ia", tangent))  # (n_nodes, 3)
     scale = np.sqrt(np.max(diagonal[:, AXIAL]) * np.max(diagonal[:, NORMAL:]))
     axial_coupling = float(np.max(np.abs(tangent[:, AXIAL, :, NORMAL:])) / scale)
@@ -547,7 +553,8 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     if case.tether.bending_stiffness > 0.0:
         blocks = _hermite_blocks(case, setup, statics, mesh, stations)
     else:
-        blocks = _lagrange_blocks(setup, mesh, tangent, mass, values, slopes)
+        blocks = _lagrange_blocks(setup, mesh, tangent, mass, scalar_mass, values, slopes,
+                                  case.fluid is not None)
     planes = {}
     previous = None
     for name, block in blocks.items():
