@@ -108,7 +108,8 @@ def _rate(case: Case) -> float:
 
 
 def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
-                        rate: float) -> list[Check]:
+                        rate: float, paper: pt.PerturbationSolution) -> list[Check]:
+    """Closed forms vs quadrature; ``paper``: the plane's solution with the paper's q."""
     tol = dict(case.tolerances)
     checks: list[Check] = []
     model, tether = case.tension, case.tether
@@ -156,13 +157,10 @@ def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
         worst = max(worst, float(np.abs(closed - cubic.amplitude[i, other]).max()))
     checks.append(make_check("perturbation.a_m.eq22_vs_quadrature", "verification",
                              worst, 0.0, CLOSED_FORM_TOLERANCE * mu, tol))
-    # truncation of eq. (17) behind eqs. (20)/(22): comparison, expected O((l/r_1)^2)
-    full = pt.solve_perturbation(pt.gravity_gradient_problem(tether, model, "out_of_plane",
-                                                             rate=rate,
-                                                             gravity_stiffness=False),
-                                 len(n))
+    # truncation of eq. (17) behind eqs. (20)/(22): comparison, expected O((l/r_1)^2);
+    # out of plane ``paper`` is the exact-tension problem with the paper's q = 0
     checks.append(make_check("perturbation.beta_1.eq20_vs_exact_tension",
-                             "comparison", closed_beta[0], full.beta[0],
+                             "comparison", closed_beta[0], paper.beta[0],
                              SAFETY * big_l**2 + 1e-12, tol))
     return checks
 
@@ -276,7 +274,7 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
         if entry:
             results["modal"][plane] = entry
         if isinstance(model, RotatingTension) or plane == "out_of_plane":
-            checks += _closed_form_checks(case, plane, consistent, rate)
+            checks += _closed_form_checks(case, plane, consistent, rate, paper)
     for plane, data in planes.items():
         if data.fem_omega is not None:
             checks += _fem_checks(case, plane, data.consistent, data.fem_omega, max_delta,
