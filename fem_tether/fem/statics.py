@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fem_tether.errors import ConvergenceError
+from fem_tether.fem.bodyforce import NoBodyForce
 from fem_tether.fem.elements import (
     CableState,
     assemble_matrix,
@@ -128,11 +129,15 @@ def residual_and_tangent(model: CableModel, displacement: np.ndarray
     frame = model.frame
     force, stiffness, state = internal_force_and_tangent(
         mesh, model.axis, model.axial_stiffness, displacement, frame)
-    load, load_stiffness = body_load_and_stiffness(
-        mesh, model.mass_per_length, model.field, model.origin, model.axis, displacement,
-        frame)
-    residual = assemble_vector(mesh, force - load)
-    tangent = assemble_matrix(mesh, stiffness - load_stiffness)
+    if isinstance(model.field, NoBodyForce):  # load and its gradient are exactly 0
+        residual = assemble_vector(mesh, force)
+        tangent = assemble_matrix(mesh, stiffness)
+    else:
+        load, load_stiffness = body_load_and_stiffness(
+            mesh, model.mass_per_length, model.field, model.origin, model.axis,
+            displacement, frame)
+        residual = assemble_vector(mesh, force - load)
+        tangent = assemble_matrix(mesh, stiffness - load_stiffness)
     if model.point_masses:
         nodes = np.array([node for node, _ in model.point_masses])
         masses = np.array([mass for _, mass in model.point_masses])
