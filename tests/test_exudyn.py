@@ -239,6 +239,26 @@ def test_rotating_tether_inertial_frame_vs_fem():
         abs(omegas["in_plane"][0] / fem.in_plane.omega[0] - 1)
 
 
+@pytest.mark.exudyn
+def test_rotating_transient_tolerances_override_by_their_reported_names():
+    """``case.tolerances`` reach the inertial-frame checks under the names they are
+    reported with, and an override of the frame model's check does not leak into them."""
+    from fem_tether.analyses import exudyn as plugin
+    from fem_tether.model import RotatingTension
+
+    own = "modal.out_of_plane.exudyn_transient.omega_1.vs_fem"
+    frame = "modal.out_of_plane.exudyn.omega_2.vs_fem"
+    case = Case(name="r", tether=Tether(L, RHO, EA),
+                tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"), solver=Solver(modes=3),
+                exudyn=ExudynSettings(elements=8, step_size=0.05),
+                tolerances={own: 1e-300, frame: 1e-300})
+    by_name = {check.name: check for check in plugin.run(case, {}).checks}
+    assert by_name[own].tolerance == 1e-300 and not by_name[own].passed
+    assert by_name[frame].tolerance == 1e-300
+    second = by_name["modal.out_of_plane.exudyn_transient.omega_2.vs_fem"]
+    assert second.tolerance == plugin.ROTATING_TOLERANCE
+
+
 def test_trapezoidal_frequency_inverts_the_period_error():
     # trapezoidal rule on x'' = -w^2 x: phase per step 2 arctan(w h / 2)
     w, h = 2.5, 0.1

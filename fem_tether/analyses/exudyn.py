@@ -277,8 +277,8 @@ def rotating_cross_check(case: Case):
             if plane == "in_plane":
                 bound += ((ref + spin) * h) ** 2 / 12.0
             checks.append(make_check(
-                f"modal.{plane}.exudyn.omega_{rigid.size + k + 1}.vs_{label}", "verification",
-                value, ref, bound, tol))
+                f"modal.{plane}.exudyn_transient.omega_{rigid.size + k + 1}.vs_{label}",
+                "verification", value, ref, bound, tol))
     return omegas, run_, checks
 
 
@@ -314,10 +314,7 @@ def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput],
         return AnalysisOutput("exudyn", fragment, tuple(checks), time.perf_counter() - start,
                               data)
     omegas, rot, more = rotating_cross_check(case)
-    for check in more:  # the inertial-frame run: its own names
-        checks.append(Check(check.name.replace(".exudyn.", ".exudyn_transient."), check.kind,
-                            check.value, check.reference, check.rel_error, check.tolerance,
-                            check.passed))
+    checks += more
     for plane, omega in omegas.items():
         fragment["modal"][plane]["exudyn_transient"] = {
             "omega": [float(w) for w in omega], "elements": rot.elements,
