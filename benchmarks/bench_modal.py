@@ -4,9 +4,10 @@ For each bundled modal case and each element order p: the smallest number of ele
 (and the DOFs of one plane's transverse eigenproblem) for which the first 5 frequencies
 of both planes are within 1e-6, 1e-8 and 1e-10 (relative) of the reference (the exact
 closed form where one applies, else the independent spectral continuum solver), with
-the FEM solve time at that mesh (``coriolis=False``: the per-plane eigenproblems the
-targets refer to). Then, at the default settings: the full solve time (Coriolis included,
-what ``timing.modal`` reports), the error and the peak memory (tracemalloc).
+the FEM solve time at that mesh (``coriolis=False``: statics and the per-plane eigenproblems
+the targets refer to; the gravity-gradient orbit rate is always included). Then, at the
+default settings: the full solve time (Coriolis included, what ``timing.modal`` reports),
+the error and the peak memory (tracemalloc).
 
 Run:  python benchmarks/bench_modal.py [--quick]    (writes benchmarks/results/modal.txt)
 BLAS runs single-threaded (set below before numpy is imported): on the 2-core machine
@@ -187,9 +188,10 @@ def main() -> None:
               f"{'fem ms':>8s} {'full ms':>8s} {'peak MiB':>8s}"] + defaults
     lines.append(f"'n/r': not reached with the meshes tried (orders 1-2: up to "
                  f"{LOW_ORDER_NODES} nodes); '~N' is the element count extrapolated from "
-                 "the rate measured on the two largest meshes. 'fem ms': per-plane "
-                 "eigenproblems only; 'full ms': + Coriolis problem + gravity-gradient "
-                 "orbit rate (what timing.modal reports).")
+                 "the rate measured on the two largest meshes. 'fem ms': coriolis=False "
+                 "(statics, both planes' eigenproblems and, for the gravity gradient, the "
+                 "equilibrium orbit rate); 'full ms': + the Coriolis problem (what "
+                 "timing.modal reports).")
     text = "\n".join(lines) + "\n"
     print(text)
     args.out.parent.mkdir(parents=True, exist_ok=True)
