@@ -190,7 +190,12 @@ def cable_map(case: Case, convention: Convention = "contract") -> CableMap:
         e = tension / ea
         return CableMap(
             convention, tether.length * (1.0 + e), tether.mass_per_length / (1.0 + e),
-            rho_f / (1.0 + e), ea * (1.0 + e), tether.bending_stiffness, -e / (1.0 + e),
+            # EI: the element's curvature is taken along the stretched reference
+            # xi = (1 + e) s, so w_xixi = w_ss/(1 + e)^2 and d xi = (1 + e) ds; the same
+            # bending energy 1/2 EI int w_ss^2 ds needs EI (1 + e)^3 (checked against the
+            # pinned tensioned beam, tests/test_exudyn.py).
+            rho_f / (1.0 + e), ea * (1.0 + e), tether.bending_stiffness * (1.0 + e) ** 3,
+            -e / (1.0 + e),
             tension, 1.0 + e, 1.0 + e,
         )
     if convention == "galerkin":

@@ -61,6 +61,18 @@ def test_taut_cable_vs_exact_stretched_string(plane):
 
 
 @pytest.mark.exudyn
+def test_tensioned_beam_vs_exact_pinned_beam():
+    # EI comparable to the tension term on the higher modes (26 % of omega_6^2): the
+    # stretched mapping must carry EI (1 + T/EA)^3, or the error is ~3e-5 (measured)
+    bending = 1000.0
+    case = Case(name="b", tether=Tether(L, RHO, EA, bending_stiffness=bending),
+                tension=UniformTension(T))
+    modes = exudyn_models.linearized_modes(case, "in_plane", elements=96, n_modes=6)
+    ref = exact.pinned_beam_string_omega(np.arange(1, 7), L, T, RHO, bending, EA)
+    assert_allclose(modes.omega, ref, rtol=1e-6, atol=0)
+
+
+@pytest.mark.exudyn
 def test_taut_cable_3d_in_plane_equals_2d():
     two = exudyn_models.linearized_modes(taut_case(), "in_plane", elements=16, n_modes=6)
     three = exudyn_models.linearized_modes(taut_case(), "in_plane", elements=16, n_modes=6,

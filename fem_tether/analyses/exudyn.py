@@ -115,10 +115,16 @@ class ExudynCrossCheck:
 def exact_omega(case: Case, n_modes: int) -> np.ndarray | None:
     """Closed form of a ``uniform`` case in the contract convention [rad/s].
 
-    None for a fluid line with free ends (no closed form: the FEM is the reference).
+    None where there is none (the FEM is then the reference): a fluid line with free
+    ends, and a tether with bending stiffness other than the pinned beam with tension.
     """
     t, model = case.tether, case.tension
     n = np.arange(1, n_modes + 1)
+    if t.bending_stiffness > 0.0:
+        if case.fluid is not None or model.boundary != "fixed":
+            return None
+        return exact.pinned_beam_string_omega(n, t.length, model.value, t.mass_per_length,
+                                              t.bending_stiffness, t.axial_stiffness)
     if case.fluid is not None:
         if model.boundary != "fixed":
             return None
@@ -138,9 +144,12 @@ def modal_elements(case: Case) -> int:
     The cubic ANCF cable converges at order 6 in the eigenvalues (measured rate
     5.9-6.1); with N >= 6 n the n-th frequency is within 1e-6 (measured 6e-7 for
     n = 6, N = 32, taut string; end-mass string alike). The ALE fluid line converges
-    more slowly (2.5e-6 for n = 6, N = 36, c_0 = 8 m/s): 8 per mode.
+    more slowly (2.5e-6 for n = 6, N = 36, c_0 = 8 m/s): 8 per mode; with bending
+    stiffness 16 per mode.
     """
     per_mode = 8 if case.fluid is not None else 6
+    if case.tether.bending_stiffness > 0.0:
+        per_mode = 16  # bending converges more slowly (measured 8.6e-7 on mode 6 at 72)
     n = max(case.exudyn.elements, per_mode * case.solver.modes)
     return n + n % 2
 
