@@ -389,6 +389,13 @@ class _Block:
     scalar_mass: np.ndarray
 
 
+def _sub(matrix: np.ndarray, rows: np.ndarray, columns: np.ndarray | None = None
+         ) -> np.ndarray:
+    """matrix[np.ix_(rows, columns)] for boolean masks (columns default rows), a few
+    times faster than np.ix_ for these sizes."""
+    return matrix[rows][:, rows if columns is None else columns]
+
+
 def _same_block(block: _Block, other: _Block) -> bool:
     """Both planes' eigenproblems have bitwise equal inputs (matrices, supports, sampling)."""
     names = ("free", "stiffness", "mass", "values", "slopes0", "slope_matrix", "convection",
@@ -480,9 +487,9 @@ def _coriolis_frequencies(setup: _Setup, tangent: np.ndarray, mass: np.ndarray,
     free_n = block.free
     return coriolis_frequencies(
         setup.rate,
-        tangent[:, AXIAL, :, AXIAL][np.ix_(free_a, free_a)], mass[np.ix_(free_a, free_a)],
-        block.stiffness[np.ix_(free_n, free_n)], block.mass[np.ix_(free_n, free_n)],
-        block.cross_mass[np.ix_(free_a, free_n)], block.cross_stiffness[np.ix_(free_a, free_n)],
+        _sub(tangent[:, AXIAL, :, AXIAL], free_a), _sub(mass, free_a),
+        _sub(block.stiffness, free_n), _sub(block.mass, free_n),
+        _sub(block.cross_mass, free_a, free_n), _sub(block.cross_stiffness, free_a, free_n),
         n_modes)
 
 
@@ -564,17 +571,18 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
             planes[name] = _copy_modes(previous[1])
             continue
         free = block.free
-        sub = np.ix_(free, free)
         what = f"{name.replace('_', '-')} transverse eigenproblem"
         if case.fluid is not None:
             fluid_mass, centrifugal, fluid_coriolis = _fluid_terms(case, block)
-            eig = gyroscopic_modes((block.mass + fluid_mass)[sub], fluid_coriolis[sub],
-                                   (block.stiffness - centrifugal)[sub], what=what,
+            eig = gyroscopic_modes(_sub(block.mass + fluid_mass, free),
+                                   _sub(fluid_coriolis, free),
+                                   _sub(block.stiffness - centrifugal, free), what=what,
                                    count=n_modes)
             eig = Eigenpairs(clean_rigid(eig.omega_squared[:n_modes], what),
                              eig.vectors[:, :n_modes], eig.omega_squared[:n_modes])
         else:
-            eig = symmetric_modes(block.stiffness[sub], block.mass[sub], n_modes, what=what)
+            eig = symmetric_modes(_sub(block.stiffness, free), _sub(block.mass, free), n_modes,
+                                  what=what)
         planes[name] = _plane_modes(eig, free, block.values, block.slopes0, stations)
         previous = (block, planes[name])
     coriolis_omega = None

@@ -199,7 +199,7 @@ def solve_statics(model: CableModel, initial_local_displacement: np.ndarray, *,
         r = to_local(frame, residual).ravel()
         k = tangent.reshape(n, n)
         try:
-            step = -_scaled_solve(k[np.ix_(free, free)], r[free])
+            step = -_scaled_solve(k[free][:, free], r[free])  # = k[np.ix_(free, free)]
         except (np.linalg.LinAlgError, ValueError) as exc:
             raise ConvergenceError(
                 f"Newton statics: singular or non-finite tangent at iteration {iteration} "
