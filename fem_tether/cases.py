@@ -192,7 +192,7 @@ def _read_table(
             valid = ", ".join(sorted(schema))
             hint = difflib.get_close_matches(key, list(schema), n=1)
             did = f" (did you mean '{hint[0]}'?)" if hint else ""
-            col.error(f"{table}.{key}", f"unknown key{context}{did}; valid keys: {valid}")
+            col.error(where, f"unknown key{context}{did}; valid keys: {valid}")
             continue
         unit = f" [{spec.unit}]" if spec.unit != "-" else ""
         if spec.kind == "float":
