@@ -87,7 +87,7 @@ def test_contract_examples_load(tmp_path):
 
 def test_misspelt_key_names_valid_ones(tmp_path):
     (msg,) = errors_of(tmp_path, ROTATING.replace("spin_rate", "spin_rat"))[:1]
-    assert "tension.spin_rat" in msg and "did you mean 'spin_rate'" in msg
+    assert "tension.spin_rat = 0.2: unknown key" in msg and "did you mean 'spin_rate'" in msg
     assert "valid keys: boundary, end_mass, model, spin_rate" in msg
 
 
