@@ -112,3 +112,10 @@ def test_worst_exit_code_wins(tmp_path):
     assert main(["run", str(good), str(bad), "--out", str(tmp_path / "o"),
                  "--no-figures"]) == 2
     assert (tmp_path / "o" / "taut" / "results.json").exists()
+
+
+def test_bundled_case_by_name(tmp_path, capsys):
+    assert main(["check", "taut-string"]) == 0
+    assert "ok: case 'taut-string'" in capsys.readouterr().out
+    assert main(["check", "no-such-case"]) == 2
+    assert "cannot read the case file" in capsys.readouterr().err
