@@ -22,6 +22,7 @@ import sys
 import time
 from pathlib import Path
 
+import _setup  # noqa: F401  (repository on sys.path, one BLAS thread: before numpy)
 import numpy as np
 
 from fem_tether import exact, galerkin

@@ -16,27 +16,24 @@ threads only add contention for matrices of this size.
 
 from __future__ import annotations
 
+import argparse
 import os
+import platform
+import time
+import tracemalloc
+from pathlib import Path
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("OMP_NUM_THREADS", "1")
+import _setup  # noqa: F401  (repository on sys.path, one BLAS thread)
+import numpy as np
+import scipy
 
-import argparse  # noqa: E402
-import platform  # noqa: E402
-import time  # noqa: E402
-import tracemalloc  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-import scipy  # noqa: E402
-
-from fem_tether.analyses.modal import _exact_omega  # noqa: E402
-from fem_tether.cases import load_case  # noqa: E402
-from fem_tether.continuum import continuum_modes  # noqa: E402
-from fem_tether.errors import SolveError  # noqa: E402
-from fem_tether.fem import solve_modal  # noqa: E402
-from fem_tether.fem.solve import MAX_DENSE_NODES  # noqa: E402
-from fem_tether.resources import bundled_case_paths  # noqa: E402
+from fem_tether.analyses.modal import _exact_omega
+from fem_tether.cases import load_case
+from fem_tether.continuum import continuum_modes
+from fem_tether.errors import SolveError
+from fem_tether.fem import solve_modal
+from fem_tether.fem.solve import MAX_DENSE_NODES
+from fem_tether.resources import bundled_case_paths
 
 N_FREQUENCIES = 5
 TOLERANCES = (1e-6, 1e-8, 1e-10)

@@ -22,14 +22,9 @@ import tempfile
 import time
 from pathlib import Path
 
-# As the command line does (fem_tether/cli.py): one BLAS thread for small matrices.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+import _setup  # noqa: F401  (repository on sys.path, one BLAS thread)
 
 TARGET_SECONDS = 180.0
-ROOT = Path(__file__).resolve().parent.parent
-if str(ROOT) not in sys.path:  # run from a source checkout without installing
-    sys.path.insert(0, str(ROOT))
 
 
 def main(argv: list[str] | None = None) -> int:

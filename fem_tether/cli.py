@@ -2,13 +2,9 @@
 
 from __future__ import annotations
 
-import os
+from fem_tether.blas import default_to_one_blas_thread
 
-# fem-tether's dense matrices are small (tens to a few hundred rows): BLAS threads
-# only add overhead, and on a loaded 2-core machine they made matrix products ~100x
-# slower (measured). Set before numpy loads; a user's explicit setting wins.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+default_to_one_blas_thread()  # before numpy loads (see fem_tether/blas.py)
 
 import argparse  # noqa: E402
 import sys  # noqa: E402

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import os
+from fem_tether.blas import default_to_one_blas_thread
 
-# Same as the CLI (fem_tether/cli.py): one BLAS thread for our small dense matrices;
-# must be set before numpy is imported by any test module.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+# As the CLI does: one BLAS thread for our small dense matrices, set before numpy is
+# imported by any test module.
+default_to_one_blas_thread()
 
 # --------------------------------------------------------------------------- shared case texts
 # Used by several test files: ``from conftest import SMALL_TAUT``.

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
+from fem_tether.blas import BLAS_THREAD_VARIABLES
 from fem_tether.pipeline import (
     EXIT_BAD_INPUT,
     EXIT_CHECK_FAILED,
@@ -229,16 +230,13 @@ def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int
     return [done[p] for p in paths]
 
 
-_BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
-
-
 @contextlib.contextmanager
 def _single_threaded_blas_for_children():
     """Workers inherit one BLAS thread each (parallelism is across cases; threaded BLAS
     on small matrices in several processes on 2 cores is many times slower, measured).
     A user's explicit setting wins; the parent's environment is restored afterwards."""
-    saved = {k: os.environ.get(k) for k in _BLAS_THREAD_VARIABLES}
-    for k in _BLAS_THREAD_VARIABLES:
+    saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
+    for k in BLAS_THREAD_VARIABLES:
         os.environ.setdefault(k, "1")
     try:
         yield
