@@ -345,14 +345,10 @@ def parse_case(data: dict, source: str = "<case>", sha256: str | None = None) ->
 
     if col.messages:
         raise CaseError(col.messages)
-    try:
-        tether = Tether(**tether_t)
-    except TypeError:  # pragma: no cover - guarded by required keys above
-        raise CaseError(col.messages) from None
     return Case(
         name=case_t["name"],
         description=case_t.get("description", ""),
-        tether=tether,
+        tether=Tether(**tether_t),
         tension=tension,
         analyses=analyses,
         fluid=fluid,
