@@ -37,8 +37,9 @@ def transient_rows(case, cycles: int):
     params = FlowParameters.from_case(case)
     duration = cycles * 2.0 * math.pi / params.omega1_eq30
     base = dataclasses.replace(case.transient, duration=duration, samples=4001)
-    ref_case = dataclasses.replace(case, transient=dataclasses.replace(
-        base, rtol=1e-13, atol=1e-16))
+    ref_case = dataclasses.replace(
+        case, transient=dataclasses.replace(base, rtol=1e-13, atol=1e-16)
+    )
     t0 = time.perf_counter()
     ref = simulate_case(ref_case)
     t_ref = time.perf_counter() - t0
@@ -49,8 +50,13 @@ def transient_rows(case, cycles: int):
     for method, extra in runs:
         # Radau (implicit, analytic Jacobian) is slow at rtol 1e-10: only the first tenth
         part = 10 if method == "Radau" else 1
-        span = dataclasses.replace(base, method=method, duration=duration / part,
-                                   samples=(base.samples - 1) // part + 1, **extra)
+        span = dataclasses.replace(
+            base,
+            method=method,
+            duration=duration / part,
+            samples=(base.samples - 1) // part + 1,
+            **extra,
+        )
         c = dataclasses.replace(case, transient=span)
         t0 = time.perf_counter()
         tr = simulate_case(c)
@@ -78,8 +84,9 @@ def chart_rows(case):
     errs = []
     for i, j in [(0, 0), (10, 5), (20, 19), (39, 39), (16, 23), (30, 34)]:
         lam = chart.frequency_ratio[j] * chart.omega1
-        ref = floquet_multipliers(model, pulsation_amplitude=chart.amplitude[i],
-                                  pulsation_frequency=lam, method="DOP853")
+        ref = floquet_multipliers(
+            model, pulsation_amplitude=chart.amplitude[i], pulsation_frequency=lam, method="DOP853"
+        )
         errs.append(abs(chart.max_multiplier[i, j] - ref.max_abs))
     return out, same, max(errs), chart
 
@@ -91,22 +98,31 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     case = load_case(cases_dir() / "flow-fig6-growing.toml")
     cycles = 20 if args.quick else 200
-    lines = [f"# bench_flow.py  ({platform.processor() or platform.machine()}, "
-             f"python {platform.python_version()}, numpy {np.__version__})",
-             f"# case {case.name}: N = {case.transient.modes} modes per plane (2 planes, "
-             f"{4 * case.transient.modes} states)", ""]
+    lines = [
+        f"# bench_flow.py  ({platform.processor() or platform.machine()}, "
+        f"python {platform.python_version()}, numpy {np.__version__})",
+        f"# case {case.name}: N = {case.transient.modes} modes per plane (2 planes, "
+        f"{4 * case.transient.modes} states)",
+        "",
+    ]
     duration, scale, rows = transient_rows(case, cycles)
-    lines.append(f"## transient: {cycles} cycles of 2 pi/omega_1 = {duration:.1f} s simulated, "
-                 f"max |v(l/2)| = {scale:.4g} m")
-    lines.append(f"{'method':<34} {'wall [s]':>9} {'sim s / wall s':>15} {'RHS evals':>10} "
-                 f"{'max err / max|v|':>17}")
+    lines.append(
+        f"## transient: {cycles} cycles of 2 pi/omega_1 = {duration:.1f} s simulated, "
+        f"max |v(l/2)| = {scale:.4g} m"
+    )
+    lines.append(
+        f"{'method':<34} {'wall [s]':>9} {'sim s / wall s':>15} {'RHS evals':>10} "
+        f"{'max err / max|v|':>17}"
+    )
     for label, wall, speed, nfev, err in rows:
         lines.append(f"{label:<34} {wall:9.3f} {speed:15.1f} {nfev:10d} {err:17.2e}")
     lines.append("")
     print("\n".join(lines), flush=True)
     timings, same, err, chart = chart_rows(case)
-    more = [f"## Floquet chart 40 x 40 (lambda/omega_1 in [0.5, 4.5], mu in [0, 0.8]), N = 4, "
-            f"c_0 = {chart.velocity:g} m/s"]
+    more = [
+        f"## Floquet chart 40 x 40 (lambda/omega_1 in [0.5, 4.5], mu in [0, 0.8]), N = 4, "
+        f"c_0 = {chart.velocity:g} m/s"
+    ]
     for workers, wall in timings:
         more.append(f"workers = {workers}: {wall:.2f} s  ({1600 / wall:.0f} points/s)")
     more.append(f"1 vs 2 workers: max |difference| = {same:.1e}")

@@ -51,15 +51,19 @@ def exact_error(case, omega: np.ndarray, response: np.ndarray) -> str:
     """The taut string's direct solve against the closed form, away from resonances."""
     t, length = case.tension.value, case.tether.length
     rho, ea = case.tether.mass_per_length, case.tether.axial_stiffness
-    exact = exact_forced.string_receptance(omega, case.forced.force_position,
-                                           case.forced.response_positions, length, t, rho, ea)
+    exact = exact_forced.string_receptance(
+        omega, case.forced.force_position, case.forced.response_positions, length, t, rho, ea
+    )
     first = np.pi / length * np.sqrt(t / (1 + t / ea) / rho)
     resonances = np.arange(1, int(omega[-1] / first) + 3) * first
-    keep = np.min(np.abs(omega[:, None] / resonances[None, :] - 1), axis=1) \
-        > forced.RESONANCE_WINDOW
+    keep = (
+        np.min(np.abs(omega[:, None] / resonances[None, :] - 1), axis=1) > forced.RESONANCE_WINDOW
+    )
     error = np.max(np.abs(response - exact)[:, keep]) / np.max(np.abs(exact[:, keep]))
-    return (f"  exact error {error:.2e} ({np.count_nonzero(keep)} points > "
-            f"{forced.RESONANCE_WINDOW:.0%} from resonance)")
+    return (
+        f"  exact error {error:.2e} ({np.count_nonzero(keep)} points > "
+        f"{forced.RESONANCE_WINDOW:.0%} from resonance)"
+    )
 
 
 def bench_plane(path: Path, case, model, plane: str, omega: np.ndarray) -> str:
@@ -71,9 +75,20 @@ def bench_plane(path: Path, case, model, plane: str, omega: np.ndarray) -> str:
     basis = harmonic.modal_basis(k, m, modes)
     excitation = forced._excitation(case, model, plane)
     damping = harmonic.modal_damping(m, basis, zeta) if zeta > 0 else None
-    t_modal, _ = best(lambda: harmonic.modal_response(
-        k, m, basis, modes, zeta, excitation.load, excitation.rows, excitation.offset,
-        omega, support=excitation.influence))
+    t_modal, _ = best(
+        lambda: harmonic.modal_response(
+            k,
+            m,
+            basis,
+            modes,
+            zeta,
+            excitation.load,
+            excitation.rows,
+            excitation.offset,
+            omega,
+            support=excitation.influence,
+        )
+    )
     if system.coriolis is not None:
         direct = forced._direct_coriolis(system, excitation, damping, zeta, modes)
         undamped = forced._direct_coriolis(system, excitation, None, 0.0, modes)
@@ -84,12 +99,13 @@ def bench_plane(path: Path, case, model, plane: str, omega: np.ndarray) -> str:
         label = "direct"
     t_direct, _ = best(lambda: harmonic.direct_response(direct, omega))
     t_banded, undamped_response = best(lambda: harmonic.direct_response(undamped, omega))
-    error = exact_error(case, omega, undamped_response) if path.stem == "forced-taut-string" \
-        else ""
+    error = exact_error(case, omega, undamped_response) if path.stem == "forced-taut-string" else ""
     n = direct.stiffness.shape[0]
-    return (f"{path.stem:34s} {plane:13s} dofs {n:4d} zeta {zeta:5.3f}  modal "
-            f"{1e6 * t_modal / POINTS:8.1f} us  {label} {1e6 * t_direct / POINTS:8.1f} us"
-            f"  banded zeta=0 {1e6 * t_banded / POINTS:8.1f} us{error}")
+    return (
+        f"{path.stem:34s} {plane:13s} dofs {n:4d} zeta {zeta:5.3f}  modal "
+        f"{1e6 * t_modal / POINTS:8.1f} us  {label} {1e6 * t_direct / POINTS:8.1f} us"
+        f"  banded zeta=0 {1e6 * t_banded / POINTS:8.1f} us{error}"
+    )
 
 
 def bench_case(path: Path) -> list[str]:
@@ -99,8 +115,7 @@ def bench_case(path: Path) -> list[str]:
     case = dataclasses.replace(case, forced=dataclasses.replace(case.forced, points=POINTS))
     omega = forced.frequency_grid(case.forced)
     model = forced._model(case, float(omega[-1]))
-    return [bench_plane(path, case, model, plane, omega)
-            for plane in ("out_of_plane", "in_plane")]
+    return [bench_plane(path, case, model, plane, omega) for plane in ("out_of_plane", "in_plane")]
 
 
 def main() -> None:

@@ -60,7 +60,7 @@ def error_of(solution, ref) -> float:
     errors = []
     for i, plane in enumerate(PLANES):
         value = getattr(solution, plane).omega[:N_FREQUENCIES]
-        r = ref[i * N_FREQUENCIES:(i + 1) * N_FREQUENCIES][:value.size]
+        r = ref[i * N_FREQUENCIES : (i + 1) * N_FREQUENCIES][: value.size]
         errors.append(np.abs(value - r) / np.where(r == 0.0, 1.0, np.abs(r)))
     return float(np.max(np.concatenate(errors)))
 
@@ -81,8 +81,9 @@ def smallest_meshes(case, order: int, ref: np.ndarray, max_nodes: int) -> dict:
     def err(elements: int) -> float:
         if elements not in cache:
             try:
-                sol = solve_modal(case, elements=elements, order=order,
-                                  n_modes=N_FREQUENCIES, coriolis=False)
+                sol = solve_modal(
+                    case, elements=elements, order=order, n_modes=N_FREQUENCIES, coriolis=False
+                )
                 cache[elements] = error_of(sol, ref)
             except SolveError:
                 cache[elements] = np.inf
@@ -124,10 +125,10 @@ def extrapolate(cache: dict, tol: float, length: float) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true",
-                        help="orders 4, 6, 8 only and p = 1 capped at 257 nodes")
-    parser.add_argument("--out", type=Path,
-                        default=Path(__file__).parent / "results" / "modal.txt")
+    parser.add_argument(
+        "--quick", action="store_true", help="orders 4, 6, 8 only and p = 1 capped at 257 nodes"
+    )
+    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "modal.txt")
     args = parser.parse_args()
     orders = (4, 6, 8) if args.quick else ORDERS
     lines = [
@@ -140,8 +141,9 @@ def main() -> None:
         f" dofs = DOFs of one plane's transverse eigenproblem; times are best of 5 [ms]",
         "",
     ]
-    header = (f"{'case':30s} {'p':>3s} " + " ".join(
-        f"{'elem':>5s} {'dofs':>5s} {'ms':>7s}" for _ in TOLERANCES))
+    header = f"{'case':30s} {'p':>3s} " + " ".join(
+        f"{'elem':>5s} {'dofs':>5s} {'ms':>7s}" for _ in TOLERANCES
+    )
     sub = " " * 35 + " ".join(f"{'tol ' + format(t, '.0e'):>19s}" for t in TOLERANCES)
     defaults = []
     for path in bundled_case_paths():
@@ -152,8 +154,7 @@ def main() -> None:
         print(f"{case.name} ...", flush=True)
         rows = []
         for order in orders:
-            max_nodes = (257 if args.quick else LOW_ORDER_NODES) if order <= 2 \
-                else MAX_DENSE_NODES
+            max_nodes = (257 if args.quick else LOW_ORDER_NODES) if order <= 2 else MAX_DENSE_NODES
             found, cache = smallest_meshes(case, order, ref, max_nodes)
             cells = []
             for tol in TOLERANCES:
@@ -162,10 +163,14 @@ def main() -> None:
                     estimate = extrapolate(cache, tol, case.tether.length)
                     cells.append(f"{'~' + estimate:>13s} {'n/r':>7s}")
                     continue
-                sol = solve_modal(case, elements=elements, order=order,
-                                  n_modes=N_FREQUENCIES, coriolis=False)
-                ms = 1e3 * best_time(lambda c=case, e=elements, o=order: solve_modal(
-                    c, elements=e, order=o, n_modes=N_FREQUENCIES, coriolis=False))
+                sol = solve_modal(
+                    case, elements=elements, order=order, n_modes=N_FREQUENCIES, coriolis=False
+                )
+                ms = 1e3 * best_time(
+                    lambda c=case, e=elements, o=order: solve_modal(
+                        c, elements=e, order=o, n_modes=N_FREQUENCIES, coriolis=False
+                    )
+                )
                 cells.append(f"{elements:5d} {sol.dofs:5d} {ms:7.2f}")
             rows.append(f"{case.name:30s} {order:3d} " + " ".join(cells))
         lines += [header, sub] + rows + [""]
@@ -178,18 +183,24 @@ def main() -> None:
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         err = error_of(solution, ref)
-        defaults.append(f"{case.name:30s} {solution.elements:4d} {solution.order:3d} "
-                        f"{solution.dofs:5d} {err:10.2e} {fem_ms:8.2f} {full_ms:8.2f} "
-                        f"{peak / 2**20:8.2f}")
-    lines += ["default settings (solver.modes = case value; error on the first 5):",
-              f"{'case':30s} {'elem':>4s} {'p':>3s} {'dofs':>5s} {'error':>10s} "
-              f"{'fem ms':>8s} {'full ms':>8s} {'peak MiB':>8s}"] + defaults
-    lines.append(f"'n/r': not reached with the meshes tried (orders 1-2: up to "
-                 f"{LOW_ORDER_NODES} nodes); '~N' is the element count extrapolated from "
-                 "the rate measured on the two largest meshes. 'fem ms': coriolis=False "
-                 "(statics, both planes' eigenproblems and, for the gravity gradient, the "
-                 "equilibrium orbit rate); 'full ms': + the Coriolis problem (what "
-                 "timing.modal reports).")
+        defaults.append(
+            f"{case.name:30s} {solution.elements:4d} {solution.order:3d} "
+            f"{solution.dofs:5d} {err:10.2e} {fem_ms:8.2f} {full_ms:8.2f} "
+            f"{peak / 2**20:8.2f}"
+        )
+    lines += [
+        "default settings (solver.modes = case value; error on the first 5):",
+        f"{'case':30s} {'elem':>4s} {'p':>3s} {'dofs':>5s} {'error':>10s} "
+        f"{'fem ms':>8s} {'full ms':>8s} {'peak MiB':>8s}",
+    ] + defaults
+    lines.append(
+        f"'n/r': not reached with the meshes tried (orders 1-2: up to "
+        f"{LOW_ORDER_NODES} nodes); '~N' is the element count extrapolated from "
+        "the rate measured on the two largest meshes. 'fem ms': coriolis=False "
+        "(statics, both planes' eigenproblems and, for the gravity gradient, the "
+        "equilibrium orbit rate); 'full ms': + the Coriolis problem (what "
+        "timing.modal reports)."
+    )
     text = "\n".join(lines) + "\n"
     print(text)
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -30,8 +30,9 @@ TARGET_SECONDS = 180.0
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=None, help="report folder (default: temp)")
-    parser.add_argument("--jobs", type=int, default=None,
-                        help="worker processes for the cases (default: up to 2)")
+    parser.add_argument(
+        "--jobs", type=int, default=None, help="worker processes for the cases (default: up to 2)"
+    )
     args = parser.parse_args(argv)
 
     from fem_tether.report import build_report
@@ -44,12 +45,16 @@ def main(argv: list[str] | None = None) -> int:
     for entry in sorted(out.glob("cases/*/results.json")):
         timing = json.loads(entry.read_text(encoding="utf-8")).get("timing", {})
         per_case[entry.parent.name] = {k: float(v) for k, v in timing.items()}
-    print(f"report over bundled cases: {total:.1f} s (target < {TARGET_SECONDS:.0f} s), "
-          f"exit code {outcome.exit_code}, {len(outcome.checks)} checks")
+    print(
+        f"report over bundled cases: {total:.1f} s (target < {TARGET_SECONDS:.0f} s), "
+        f"exit code {outcome.exit_code}, {len(outcome.checks)} checks"
+    )
     for name, timing in per_case.items():
         solve = sum(timing.values())
-        print(f"  {name:40s} solve {solve:7.2f} s  " +
-              " ".join(f"{k}={v:.2f}" for k, v in timing.items()))
+        print(
+            f"  {name:40s} solve {solve:7.2f} s  "
+            + " ".join(f"{k}={v:.2f}" for k, v in timing.items())
+        )
     record = {
         "date": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"),
         "total_seconds": round(total, 2),

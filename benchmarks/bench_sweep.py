@@ -45,10 +45,12 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--points", type=int, default=400)
     args = parser.parse_args()
-    lines = [f"fem-tether sweep benchmark (benchmarks/bench_sweep.py), {args.points} points",
-             f"machine: {platform.machine()} cores={os.cpu_count()} load average at start "
-             f"{os.getloadavg()[0]:.2f}; python {platform.python_version()}, "
-             f"numpy {np.__version__}"]
+    lines = [
+        f"fem-tether sweep benchmark (benchmarks/bench_sweep.py), {args.points} points",
+        f"machine: {platform.machine()} cores={os.cpu_count()} load average at start "
+        f"{os.getloadavg()[0]:.2f}; python {platform.python_version()}, "
+        f"numpy {np.__version__}",
+    ]
     start = time.perf_counter()
     plan = load_sweep(plan_tables(args.points))
     expand = time.perf_counter() - start
@@ -58,35 +60,45 @@ def main() -> None:
         result = ft.solve_case(parse_case(point.tables, source=point.source))
         assert result.passed
     loop = time.perf_counter() - start
-    lines.append(f"{'plain loop over solve_case':36s} {loop:8.2f} s {args.points / loop:8.1f} "
-                 "points/s")
+    lines.append(
+        f"{'plain loop over solve_case':36s} {loop:8.2f} s {args.points / loop:8.1f} points/s"
+    )
     tables = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for label, kwargs in (("run_sweep, 1 worker (in process)", {"workers": 1}),
-                              ("run_sweep, 2 workers (process pool)", {"workers": 2})):
+        for label, kwargs in (
+            ("run_sweep, 1 worker (in process)", {"workers": 1}),
+            ("run_sweep, 2 workers (process pool)", {"workers": 2}),
+        ):
             start = time.perf_counter()
-            result = run_sweep(plan, Path(tmp) / label.split(",")[1].strip(), figures=False,
-                               **kwargs)
+            result = run_sweep(
+                plan, Path(tmp) / label.split(",")[1].strip(), figures=False, **kwargs
+            )
             wall = time.perf_counter() - start
             tables[label] = result.table.read_text()
             lines.append(f"{label:36s} {wall:8.2f} s {args.points / wall:8.1f} points/s")
             if kwargs["workers"] == 1:
-                lines.append(f"  overhead per point against the loop: "
-                             f"{1e3 * (wall - loop) / args.points:.2f} ms")
+                lines.append(
+                    f"  overhead per point against the loop: "
+                    f"{1e3 * (wall - loop) / args.points:.2f} ms"
+                )
         try:
             from dask.distributed import LocalCluster
         except ImportError:
             lines.append("Dask: not installed")
         else:
-            with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                              dashboard_address=None) as cluster:
+            with LocalCluster(
+                n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster:
                 start = time.perf_counter()
-                result = run_sweep(plan, Path(tmp) / "dask", figures=False,
-                                   scheduler=cluster.scheduler_address)
+                result = run_sweep(
+                    plan, Path(tmp) / "dask", figures=False, scheduler=cluster.scheduler_address
+                )
                 wall = time.perf_counter() - start
             tables["dask"] = result.table.read_text()
-            lines.append(f"{'run_sweep, Dask LocalCluster 2x1':36s} {wall:8.2f} s "
-                         f"{args.points / wall:8.1f} points/s (cluster start not included)")
+            lines.append(
+                f"{'run_sweep, Dask LocalCluster 2x1':36s} {wall:8.2f} s "
+                f"{args.points / wall:8.1f} points/s (cluster start not included)"
+            )
     same = len(set(tables.values())) == 1
     lines.append(f"tables identical across executors: {same}")
     text = "\n".join(lines) + "\n"

@@ -38,9 +38,18 @@ def load_opensees():
     return ops
 
 
-def rotating_bar_omega(ops, elements: int, plane: str, *, length: float,
-                       mass_per_length: float, axial_stiffness: float, spin_rate: float,
-                       end_mass: float, n_modes: int) -> np.ndarray:
+def rotating_bar_omega(
+    ops,
+    elements: int,
+    plane: str,
+    *,
+    length: float,
+    mass_per_length: float,
+    axial_stiffness: float,
+    spin_rate: float,
+    end_mass: float,
+    n_modes: int,
+) -> np.ndarray:
     """Lowest ``n_modes`` transverse frequencies [rad/s] of one plane by OpenSees.
 
     Parameters
@@ -77,9 +86,10 @@ def rotating_bar_omega(ops, elements: int, plane: str, *, length: float,
             ground = offset + i
             ops.node(ground, float(x[i]), 0.0)
             ops.fix(ground, 1, 1)
-            ops.uniaxialMaterial("Elastic", offset + n + i, -om**2 * rho * h)
-            ops.element("zeroLength", offset + n + i, ground, i + 1,
-                        "-mat", offset + n + i, "-dir", 2)
+            ops.uniaxialMaterial("Elastic", offset + n + i, -(om**2) * rho * h)
+            ops.element(
+                "zeroLength", offset + n + i, ground, i + 1, "-mat", offset + n + i, "-dir", 2
+            )
     ops.numberer("RCM")  # the ground nodes' tags are far from their cable nodes: keep the band
     values = np.asarray(ops.eigen(n_modes), dtype=float)
     ops.wipe()

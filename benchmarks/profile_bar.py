@@ -42,19 +42,34 @@ def main() -> None:
     case = load_case(cases_dir() / "rotating-mass-ratio-1p0.toml")
     ref = {p: continuum_modes(case.tether, case.tension, p, 5).omega for p in PLANES}
     settings = [("default", case)] + [
-        (f"tol {t:g}", dataclasses.replace(case, solver=dataclasses.replace(
-            case.solver, tolerance=t, modes=5))) for t in args.tolerance]
+        (
+            f"tol {t:g}",
+            dataclasses.replace(
+                case, solver=dataclasses.replace(case.solver, tolerance=t, modes=5)
+            ),
+        )
+        for t in args.tolerance
+    ]
     for name, chosen in settings:
+
         def run(c=chosen):
             return solve_modal(c)
+
         sol = run()
-        err = max(float(np.max(np.abs(getattr(sol, p).omega[:5] / ref[p] - 1.0)))
-                  for p in PLANES)
+        err = max(float(np.max(np.abs(getattr(sol, p).omega[:5] / ref[p] - 1.0))) for p in PLANES)
         timings = [run().timing for _ in range(args.repeat)]
         median = {k: 1e3 * float(np.median([t[k] for t in timings])) for k in timings[0]}
-        row = {"label": args.label, "mesh": name, "elements": sol.elements,
-               "order": sol.order, "dofs": sol.dofs, "newton": sol.newton_iterations,
-               "error": err, "median_ms": median, "load": os.getloadavg()[0]}
+        row = {
+            "label": args.label,
+            "mesh": name,
+            "elements": sol.elements,
+            "order": sol.order,
+            "dofs": sol.dofs,
+            "newton": sol.newton_iterations,
+            "error": err,
+            "median_ms": median,
+            "load": os.getloadavg()[0],
+        }
         print(json.dumps(row))
         out = Path(__file__).parent / "results" / "profile_bar.jsonl"
         with out.open("a") as handle:

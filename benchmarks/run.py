@@ -144,14 +144,26 @@ def peak_memory(function) -> tuple[float, float]:
     return result
 
 
-def measure(rows: list, case: str, method: str, mesh: str, dofs: int, error: float,
-            reference: str, function, repeats: int) -> None:
+def measure(
+    rows: list,
+    case: str,
+    method: str,
+    mesh: str,
+    dofs: int,
+    error: float,
+    reference: str,
+    function,
+    repeats: int,
+) -> None:
     wall = median_ms(function, repeats)
     rss, heap = peak_memory(function)
-    rows.append(Row(case, method, mesh, int(dofs), float(error), reference, wall, repeats,
-                    rss, heap))
-    print(f"  {case:14s} {method:14s} {mesh:>10s} dofs {dofs:6d} err {error:9.2e} "
-          f"{wall:9.3f} ms", flush=True)
+    rows.append(
+        Row(case, method, mesh, int(dofs), float(error), reference, wall, repeats, rss, heap)
+    )
+    print(
+        f"  {case:14s} {method:14s} {mesh:>10s} dofs {dofs:6d} err {error:9.2e} {wall:9.3f} ms",
+        flush=True,
+    )
 
 
 def fem_reference(case) -> tuple[dict, str]:
@@ -173,15 +185,26 @@ def _planes(solution) -> dict:
 
 def fem_rows(rows: list, name: str, case, quick: bool, repeats: int) -> None:
     reference, label = fem_reference(case)
-    meshes = [(5, 8)] if quick else [(2, 8), (3, 8), (4, 8), (5, 8), (8, 8), (16, 4),
-                                     (64, 2), (256, 1)]
+    meshes = (
+        [(5, 8)] if quick else [(2, 8), (3, 8), (4, 8), (5, 8), (8, 8), (16, 4), (64, 2), (256, 1)]
+    )
     for elements, order in meshes:
+
         def run(e=elements, p=order):
-            return solve_modal(case, elements=e, order=p, n_modes=N_FREQUENCIES,
-                               coriolis=False)
+            return solve_modal(case, elements=e, order=p, n_modes=N_FREQUENCIES, coriolis=False)
+
         sol = run()
-        measure(rows, name, "fem", f"{elements}x{order}", sol.dofs,
-                max_relative_error(_planes(sol), reference), label, run, repeats)
+        measure(
+            rows,
+            name,
+            "fem",
+            f"{elements}x{order}",
+            sol.dofs,
+            max_relative_error(_planes(sol), reference),
+            label,
+            run,
+            repeats,
+        )
     for tolerance in [1e-8] if quick else [1e-6, 1e-8, 1e-10]:
         # solver.tolerance: the a-priori mesh (``fem tol``: statics + both planes, what
         # the 1e-8 target times) and the checked solve the modal analysis runs
@@ -194,15 +217,31 @@ def fem_rows(rows: list, name: str, case, quick: bool, repeats: int) -> None:
 
         def checked(c=targeted):
             return solve_to_tolerance(c)
+
         sol = run()
-        measure(rows, name, f"fem tol {tolerance:.0e}", f"{sol.elements}x{sol.order}",
-                sol.dofs, max_relative_error(_planes(sol), reference), label, run, repeats)
+        measure(
+            rows,
+            name,
+            f"fem tol {tolerance:.0e}",
+            f"{sol.elements}x{sol.order}",
+            sol.dofs,
+            max_relative_error(_planes(sol), reference),
+            label,
+            run,
+            repeats,
+        )
         sol = checked()
-        measure(rows, name, f"fem+check tol {tolerance:.0e}",
-                f"{sol.elements}x{sol.order}", sol.dofs,
-                max_relative_error(_planes(sol), reference),
-                f"{label}; estimate {max(sol.error_estimate.values()):.1e}", checked,
-                repeats)
+        measure(
+            rows,
+            name,
+            f"fem+check tol {tolerance:.0e}",
+            f"{sol.elements}x{sol.order}",
+            sol.dofs,
+            max_relative_error(_planes(sol), reference),
+            f"{label}; estimate {max(sol.error_estimate.values()):.1e}",
+            checked,
+            repeats,
+        )
     if case.tension.model == "uniform":
         return
     for elements, order in [(5, 8)] if quick else [(4, 8), (5, 8), (8, 8)]:
@@ -210,11 +249,22 @@ def fem_rows(rows: list, name: str, case, quick: bool, repeats: int) -> None:
 
         def run(e=elements, p=order):
             return solve_modal(case, elements=e, order=p, n_modes=N_FREQUENCIES)
+
         sol = run()
-        error = max_relative_error({"in_plane": sol.in_plane_coriolis},
-                                   {"in_plane": fine.in_plane_coriolis})
-        measure(rows, name, "fem_coriolis", f"{elements}x{order}", sol.dofs, error,
-                f"self ({4 * elements}x{order})", run, repeats)
+        error = max_relative_error(
+            {"in_plane": sol.in_plane_coriolis}, {"in_plane": fine.in_plane_coriolis}
+        )
+        measure(
+            rows,
+            name,
+            "fem_coriolis",
+            f"{elements}x{order}",
+            sol.dofs,
+            error,
+            f"self ({4 * elements}x{order})",
+            run,
+            repeats,
+        )
 
 
 def large_rows(rows: list, string, bar, quick: bool, repeats: int, out: Path) -> None:
@@ -223,13 +273,22 @@ def large_rows(rows: list, string, bar, quick: bool, repeats: int, out: Path) ->
     for name, case in (("taut-string", string), ("rotating-bar", bar)):
         reference, label = fem_reference(case)
         for elements in sizes if name == "taut-string" else (sizes[:-1] or sizes):
+
             def run(e=elements, c=case):
-                return solve_modal(c, elements=e, order=1, n_modes=N_FREQUENCIES,
-                                   sparse=True)
+                return solve_modal(c, elements=e, order=1, n_modes=N_FREQUENCIES, sparse=True)
+
             sol = run()
-            measure(rows, name, "fem-sparse", f"{elements}x1", sol.dofs,
-                    max_relative_error(_planes(sol), reference), label, run,
-                    1 if elements > 4000 else repeats)
+            measure(
+                rows,
+                name,
+                "fem-sparse",
+                f"{elements}x1",
+                sol.dofs,
+                max_relative_error(_planes(sol), reference),
+                label,
+                run,
+                1 if elements > 4000 else repeats,
+            )
     if not quick:
         plot_large(rows, out / "large.png")
 
@@ -245,8 +304,7 @@ def plot_large(rows: list, path: Path) -> None:
         dofs = np.array([r.dofs for r in chosen], dtype=float)
         label = case + (" (+ Coriolis)" if case == "rotating-bar" else "")
         time_axes.loglog(dofs, [r.wall_ms / 1e3 for r in chosen], marker=marker, label=label)
-        memory_axes.loglog(dofs, [r.peak_rss_mib for r in chosen], marker=marker,
-                           label=label)
+        memory_axes.loglog(dofs, [r.peak_rss_mib for r in chosen], marker=marker, label=label)
     for axes in (time_axes, memory_axes):
         line = np.array([1e3, 1e5])
         axes.set_xlabel("transverse DOFs per plane [-]")
@@ -266,9 +324,14 @@ def opensees_rows(rows: list, case, quick: bool, repeats: int) -> str | None:
     if ops is None:
         return "OpenSees: openseespy not installed (pip install openseespy)"
     t, m = case.tether, case.tension
-    params = dict(length=t.length, mass_per_length=t.mass_per_length,
-                  axial_stiffness=t.axial_stiffness, spin_rate=m.spin_rate,
-                  end_mass=m.end_mass, n_modes=N_FREQUENCIES)
+    params = dict(
+        length=t.length,
+        mass_per_length=t.mass_per_length,
+        axial_stiffness=t.axial_stiffness,
+        spin_rate=m.spin_rate,
+        end_mass=m.end_mass,
+        n_modes=N_FREQUENCIES,
+    )
     sizes = [32, 64] if quick else [256, 1024, 4096, 16384, 32768]
 
     def solve(n):
@@ -280,9 +343,17 @@ def opensees_rows(rows: list, case, quick: bool, repeats: int) -> str | None:
     reference = {p: fine[p] + (fine[p] - coarse[p]) / (ratio**2 - 1.0) for p in PLANES}
     label = f"self (Richardson h^2, {sizes[-2]}/{sizes[-1]})"
     for n in sizes:
-        measure(rows, "rotating-bar", "opensees", str(n), n - 1,
-                max_relative_error(results[n], reference), label,
-                lambda n=n: solve(n), 1 if n > 4096 else repeats)
+        measure(
+            rows,
+            "rotating-bar",
+            "opensees",
+            str(n),
+            n - 1,
+            max_relative_error(results[n], reference),
+            label,
+            lambda n=n: solve(n),
+            1 if n > 4096 else repeats,
+        )
     return None
 
 
@@ -295,11 +366,24 @@ def exudyn_rows(rows: list, string, bar, quick: bool, repeats: int) -> str | Non
 
     exact, _ = fem_reference(string)
     for n in [8] if quick else [8, 16, 32, 64]:
+
         def run(n=n):
-            return {p: linearized_modes(string, p, elements=n, n_modes=N_FREQUENCIES).omega
-                    for p in PLANES}
-        measure(rows, "taut-string", "exudyn", str(n), 2 * (n - 1) + 2,
-                max_relative_error(run(), exact), "exact (its model's)", run, repeats)
+            return {
+                p: linearized_modes(string, p, elements=n, n_modes=N_FREQUENCIES).omega
+                for p in PLANES
+            }
+
+        measure(
+            rows,
+            "taut-string",
+            "exudyn",
+            str(n),
+            2 * (n - 1) + 2,
+            max_relative_error(run(), exact),
+            "exact (its model's)",
+            run,
+            repeats,
+        )
     sizes = [8, 16] if quick else [16, 32, 64, 128]
 
     def bar_run(n):
@@ -308,9 +392,17 @@ def exudyn_rows(rows: list, string, bar, quick: bool, repeats: int) -> str | Non
 
     results = {n: bar_run(n) for n in sizes}
     for n in sizes[:-1]:
-        measure(rows, "rotating-bar", "exudyn", str(n), 2 * n,
-                max_relative_error(results[n], results[sizes[-1]]),
-                f"self ({sizes[-1]} elements)", lambda n=n: bar_run(n), repeats)
+        measure(
+            rows,
+            "rotating-bar",
+            "exudyn",
+            str(n),
+            2 * n,
+            max_relative_error(results[n], results[sizes[-1]]),
+            f"self ({sizes[-1]} elements)",
+            lambda n=n: bar_run(n),
+            repeats,
+        )
     return None
 
 
@@ -318,67 +410,96 @@ def ratio_notes(rows: list, target: float = 1e-8) -> list[str]:
     """Side-by-side ratio at ``target``: the fastest row of each external method on the
     rotating bar that reaches it, against ``fem tol`` and ``fem+check tol`` at it."""
     bar = [r for r in rows if r.case == "rotating-bar"]
-    ours = {r.method: r for r in bar if r.method in (f"fem tol {target:.0e}",
-                                                     f"fem+check tol {target:.0e}")}
+    ours = {
+        r.method: r
+        for r in bar
+        if r.method in (f"fem tol {target:.0e}", f"fem+check tol {target:.0e}")
+    }
     notes = []
     for peer in ("opensees", "exudyn"):
         reached = [r for r in bar if r.method == peer and r.error <= target]
         if not reached:
             if any(r.method == peer for r in bar):
                 best = min((r for r in bar if r.method == peer), key=lambda r: r.error)
-                notes.append(f"{peer} does not reach {target:.0e} on the rotating bar "
-                             f"(best {best.error:.1e} at {best.mesh}, {best.wall_ms:.1f} ms)")
+                notes.append(
+                    f"{peer} does not reach {target:.0e} on the rotating bar "
+                    f"(best {best.error:.1e} at {best.mesh}, {best.wall_ms:.1f} ms)"
+                )
             continue
         fastest = min(reached, key=lambda r: r.wall_ms)
         for method, row in ours.items():
-            notes.append(f"rotating bar at {target:.0e}: {peer} {fastest.mesh} "
-                         f"{fastest.wall_ms:.1f} ms (error {fastest.error:.1e}) / {method} "
-                         f"{row.mesh} {row.wall_ms:.3f} ms (error {row.error:.1e}) = "
-                         f"{fastest.wall_ms / row.wall_ms:.0f}x")
+            notes.append(
+                f"rotating bar at {target:.0e}: {peer} {fastest.mesh} "
+                f"{fastest.wall_ms:.1f} ms (error {fastest.error:.1e}) / {method} "
+                f"{row.mesh} {row.wall_ms:.3f} ms (error {row.error:.1e}) = "
+                f"{fastest.wall_ms / row.wall_ms:.0f}x"
+            )
     return notes
 
 
 def markdown(rows: list, header: dict, notes: list) -> str:
-    lines = ["# fem-tether benchmark (`python -m benchmarks`)", "",
-             f"- machine: {header['machine']}, {header['cpus']} cores, load average "
-             f"{header['load_start']:.2f} at start, {header['load_end']:.2f} at end "
-             "(shared machine: times are medians, other jobs ran alongside)",
-             f"- python {header['python']}, numpy {header['numpy']}, scipy "
-             f"{header['scipy']}, one BLAS thread",
-             "- error: max relative error of the first 5 frequencies of both planes "
-             "against `reference`; memory: resident-set growth / Python-heap peak of one "
-             "run", ""]
-    lines.append("| case | method | mesh | DOFs | error | reference | wall [ms] | "
-                 "repeats | peak RSS [MiB] | heap [MiB] |")
+    lines = [
+        "# fem-tether benchmark (`python -m benchmarks`)",
+        "",
+        f"- machine: {header['machine']}, {header['cpus']} cores, load average "
+        f"{header['load_start']:.2f} at start, {header['load_end']:.2f} at end "
+        "(shared machine: times are medians, other jobs ran alongside)",
+        f"- python {header['python']}, numpy {header['numpy']}, scipy "
+        f"{header['scipy']}, one BLAS thread",
+        "- error: max relative error of the first 5 frequencies of both planes "
+        "against `reference`; memory: resident-set growth / Python-heap peak of one "
+        "run",
+        "",
+    ]
+    lines.append(
+        "| case | method | mesh | DOFs | error | reference | wall [ms] | "
+        "repeats | peak RSS [MiB] | heap [MiB] |"
+    )
     lines.append("|---|---|---|---:|---:|---|---:|---:|---:|---:|")
     for r in rows:
-        lines.append(f"| {r.case} | {r.method} | {r.mesh} | {r.dofs} | {r.error:.2e} | "
-                     f"{r.reference} | {r.wall_ms:.3f} | {r.repeats} | "
-                     f"{r.peak_rss_mib:.1f} | {r.peak_heap_mib:.2f} |")
+        lines.append(
+            f"| {r.case} | {r.method} | {r.mesh} | {r.dofs} | {r.error:.2e} | "
+            f"{r.reference} | {r.wall_ms:.3f} | {r.repeats} | "
+            f"{r.peak_rss_mib:.1f} | {r.peak_heap_mib:.2f} |"
+        )
     if notes:
         lines += [""] + [f"- {n}" for n in notes]
     return "\n".join(lines) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks",
-                                     description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true",
-                        help="smallest size of each method, one repeat (smoke test)")
-    parser.add_argument("--out", type=Path, default=HERE / "results",
-                        help="folder for bench.json and bench.md")
-    parser.add_argument("--repeat", type=int, default=None,
-                        help="repeats per row (default 7, --quick 1)")
-    parser.add_argument("--skip", action="append", default=[],
-                        choices=["opensees", "exudyn", "large"],
-                        help="leave a method out (repeatable)")
+    parser = argparse.ArgumentParser(
+        prog="python -m benchmarks", description=__doc__.splitlines()[0]
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="smallest size of each method, one repeat (smoke test)"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=HERE / "results", help="folder for bench.json and bench.md"
+    )
+    parser.add_argument(
+        "--repeat", type=int, default=None, help="repeats per row (default 7, --quick 1)"
+    )
+    parser.add_argument(
+        "--skip",
+        action="append",
+        default=[],
+        choices=["opensees", "exudyn", "large"],
+        help="leave a method out (repeatable)",
+    )
     args = parser.parse_args(argv)
     repeats = args.repeat or (1 if args.quick else 7)
-    header = {"machine": f"{platform.machine()} {platform.processor() or ''}".strip(),
-              "cpus": os.cpu_count(), "load_start": os.getloadavg()[0],
-              "python": platform.python_version(), "numpy": np.__version__,
-              "scipy": scipy.__version__, "quick": args.quick, "repeats": repeats,
-              "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+    header = {
+        "machine": f"{platform.machine()} {platform.processor() or ''}".strip(),
+        "cpus": os.cpu_count(),
+        "load_start": os.getloadavg()[0],
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "quick": args.quick,
+        "repeats": repeats,
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+    }
     string = load_case(cases_dir() / "taut-string.toml")
     bar = load_case(cases_dir() / "rotating-mass-ratio-1p0.toml")
     rows: list[Row] = []
@@ -397,8 +518,7 @@ def main(argv: list[str] | None = None) -> int:
     header["load_end"] = os.getloadavg()[0]
     args.out.mkdir(parents=True, exist_ok=True)
     record = {"header": header, "rows": [asdict(r) for r in rows], "notes": notes}
-    (args.out / "bench.json").write_text(json.dumps(record, indent=1) + "\n",
-                                         encoding="utf-8")
+    (args.out / "bench.json").write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
     (args.out / "bench.md").write_text(markdown(rows, header, notes), encoding="utf-8")
     print(f"wrote {args.out / 'bench.json'} and bench.md")
     return 0

@@ -25,17 +25,23 @@ in_plane = result.modal.in_plane.omega  # rad/s, rotating frame
 out_of_plane = result.modal.out_of_plane.omega
 coriolis = result.modal.in_plane_coriolis  # rad/s, with the Coriolis coupling
 # the same numbers as results.json holds them (what ft.write_case writes)
-perturbation = {plane: result.results["modal"][plane]["perturbation"]["omega"]
-                for plane in ("in_plane", "out_of_plane")}
+perturbation = {
+    plane: result.results["modal"][plane]["perturbation"]["omega"]
+    for plane in ("in_plane", "out_of_plane")
+}
 
 if __name__ == "__main__":
     import matplotlib.pyplot as plt
 
-    print(f"{'n':>3} {'in plane':>12} {'+ Coriolis':>12} {'out of plane':>13} "
-          f"{'perturb. in':>12} {'perturb. out':>13}  [rad/s]")
+    print(
+        f"{'n':>3} {'in plane':>12} {'+ Coriolis':>12} {'out of plane':>13} "
+        f"{'perturb. in':>12} {'perturb. out':>13}  [rad/s]"
+    )
     for k in range(in_plane.size):
-        print(f"{k + 1:3d} {in_plane[k]:12.8f} {coriolis[k]:12.8f} {out_of_plane[k]:13.8f} "
-              f"{perturbation['in_plane'][k]:12.8f} {perturbation['out_of_plane'][k]:13.8f}")
+        print(
+            f"{k + 1:3d} {in_plane[k]:12.8f} {coriolis[k]:12.8f} {out_of_plane[k]:13.8f} "
+            f"{perturbation['in_plane'][k]:12.8f} {perturbation['out_of_plane'][k]:13.8f}"
+        )
     n = range(1, in_plane.size + 1)
     fig, ax = plt.subplots()
     ax.plot(n, in_plane, "o", label="in plane (FEM)")

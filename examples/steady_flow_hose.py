@@ -24,11 +24,14 @@ LENGTH, RHO_T, EA, TENSION, RHO_F = 100.0, 0.5, 1.0e5, 40.0, 0.3  # m, kg/m, N, 
 SPEEDS = (0.0, 2.5, 5.0, 7.5, 10.0)  # m/s, below divergence
 TOO_FAST = 12.0  # m/s, beyond it
 
-base = ft.Case(name="hose", tether=ft.Tether(LENGTH, RHO_T, EA),
-               tension=ft.UniformTension(TENSION), fluid=ft.Fluid(RHO_F, 0.0),
-               analyses=("modal",))
-results = {c: ft.solve_case(dataclasses.replace(base, fluid=ft.Fluid(RHO_F, c)))
-           for c in SPEEDS}
+base = ft.Case(
+    name="hose",
+    tether=ft.Tether(LENGTH, RHO_T, EA),
+    tension=ft.UniformTension(TENSION),
+    fluid=ft.Fluid(RHO_F, 0.0),
+    analyses=("modal",),
+)
+results = {c: ft.solve_case(dataclasses.replace(base, fluid=ft.Fluid(RHO_F, c))) for c in SPEEDS}
 assert all(r.passed for r in results.values())
 omega = np.array([results[c].modal.in_plane.omega for c in SPEEDS])  # [speed, mode] rad/s
 divergence_speed = math.sqrt(TENSION / (1.0 + TENSION / EA) / RHO_F)  # m/s
@@ -40,8 +43,7 @@ if __name__ == "__main__":
     import matplotlib.pyplot as plt
 
     for c, row in zip(SPEEDS, omega, strict=True):
-        print(f"c = {c:4.1f} m/s: omega = " + ", ".join(f"{w:.6f}" for w in row[:4])
-              + " ... rad/s")
+        print(f"c = {c:4.1f} m/s: omega = " + ", ".join(f"{w:.6f}" for w in row[:4]) + " ... rad/s")
     print(f"divergence speed {divergence_speed:.4f} m/s; at {TOO_FAST} m/s: {beyond.message}")
     fig, ax = plt.subplots()
     ax.plot(SPEEDS, omega[:, 0], "o-", label="omega_1 (FEM)")

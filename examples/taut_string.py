@@ -20,8 +20,12 @@ EA = 1.0e6  # N
 TENSION = 100.0  # N
 MODES = 8
 
-case = ft.Case(name="taut", tether=ft.Tether(LENGTH, RHO, EA),
-               tension=ft.UniformTension(TENSION), solver=ft.Solver(modes=MODES))
+case = ft.Case(
+    name="taut",
+    tether=ft.Tether(LENGTH, RHO, EA),
+    tension=ft.UniformTension(TENSION),
+    solver=ft.Solver(modes=MODES),
+)
 result = ft.solve_case(case)  # validated like a case file, solved in memory
 assert result.passed, result.message
 

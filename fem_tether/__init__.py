@@ -108,8 +108,9 @@ def __getattr__(name: str):
         import warnings
 
         home, instead = _DEPRECATED[name]
-        warnings.warn(f"fem_tether.{name} is deprecated; use {instead}", DeprecationWarning,
-                      stacklevel=2)
+        warnings.warn(
+            f"fem_tether.{name} is deprecated; use {instead}", DeprecationWarning, stacklevel=2
+        )
         return getattr(importlib.import_module(home), name)
     raise AttributeError(f"module 'fem_tether' has no attribute {name!r}")
 

@@ -53,8 +53,11 @@ def _table(value: Any, expected: tuple[type, ...]) -> dict | None:
     if isinstance(value, Mapping):
         return plain_tables(value)
     if isinstance(value, expected):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)
-                if getattr(value, f.name) is not None}
+        return {
+            f.name: _plain(getattr(value, f.name))
+            for f in dataclasses.fields(value)
+            if getattr(value, f.name) is not None
+        }
     return None
 
 
@@ -92,8 +95,11 @@ def case_tables(case: Case) -> dict:
     if case.description:
         head["description"] = _plain(case.description)
     if case.analyses is not None:
-        head["analyses"] = (_plain(list(case.analyses))
-                            if isinstance(case.analyses, (list, tuple)) else case.analyses)
+        head["analyses"] = (
+            _plain(list(case.analyses))
+            if isinstance(case.analyses, (list, tuple))
+            else case.analyses
+        )
     reason = getattr(case.tolerances, "reason", "")
     if reason:
         head["tolerances_reason"] = reason
@@ -119,8 +125,10 @@ def case_tables(case: Case) -> dict:
             if isinstance(case.tension, models):
                 tension = {"model": case.tension.model, **tension}
             tables["tension"] = tension
-    for name, value, kind in (("fluid", case.fluid, Fluid),
-                              ("transient", case.transient, Transient)):
+    for name, value, kind in (
+        ("fluid", case.fluid, Fluid),
+        ("transient", case.transient, Transient),
+    ):
         if value is not None:
             got = table(name, value, (kind,), f"a {kind.__name__} or None")
             if got is not None:

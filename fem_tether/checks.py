@@ -123,8 +123,19 @@ class Check:
     def to_dict(self) -> dict:
         """JSON-ready: non-finite numbers become None; unset optional fields are left out."""
         out: dict = {}
-        for key in ("name", "kind", "value", "reference", "rel_error", "tolerance", "passed",
-                    "error_model", "scale", "default_tolerance", "override_reason"):
+        for key in (
+            "name",
+            "kind",
+            "value",
+            "reference",
+            "rel_error",
+            "tolerance",
+            "passed",
+            "error_model",
+            "scale",
+            "default_tolerance",
+            "override_reason",
+        ):
             value = getattr(self, key)
             if value is None and key in ("scale", "default_tolerance", "override_reason"):
                 continue
@@ -196,10 +207,13 @@ def make_check(
     default = float(tolerance)
     limit = CEILING[kind] if ceiling is None else float(ceiling)
     if not (default <= limit):  # also NaN
-        return NotVerified(name, f"not checkable here: the error model gives a tolerance of "
-                                 f"{default:.3g} ({error_model or 'no model stated'}), above "
-                                 f"the ceiling {limit:.3g} of a {kind} check, so it could "
-                                 "not fail")
+        return NotVerified(
+            name,
+            f"not checkable here: the error model gives a tolerance of "
+            f"{default:.3g} ({error_model or 'no model stated'}), above "
+            f"the ceiling {limit:.3g} of a {kind} check, so it could "
+            "not fail",
+        )
     applied, default_out, reason_out = default, None, None
     if tolerances is not None and name in tolerances:
         requested = float(tolerances[name])
@@ -221,14 +235,27 @@ def make_check(
     else:
         err = math.nan
     passed = bool(math.isfinite(err) and err <= applied)
-    return Check(name, kind, value, reference, err, float(applied), passed,
-                 error_model=error_model, scale=stated, default_tolerance=default_out,
-                 override_reason=reason_out)
+    return Check(
+        name,
+        kind,
+        value,
+        reference,
+        err,
+        float(applied),
+        passed,
+        error_model=error_model,
+        scale=stated,
+        default_tolerance=default_out,
+        override_reason=reason_out,
+    )
 
 
-def split(items: Iterable[Check | NotVerified]) -> tuple[tuple[Check, ...],
-                                                         tuple[NotVerified, ...]]:
+def split(
+    items: Iterable[Check | NotVerified],
+) -> tuple[tuple[Check, ...], tuple[NotVerified, ...]]:
     """Separate checks from not-verified entries (order kept)."""
     items = tuple(items)
-    return (tuple(i for i in items if isinstance(i, Check)),
-            tuple(i for i in items if isinstance(i, NotVerified)))
+    return (
+        tuple(i for i in items if isinstance(i, Check)),
+        tuple(i for i in items if isinstance(i, NotVerified)),
+    )

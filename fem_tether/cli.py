@@ -96,8 +96,11 @@ def _summary_line(results: dict) -> str:
     """Counts of one case's checks by kind: verification decides, the others are shown."""
     checks = results.get("checks", [])
     parts = []
-    for kind, word in (("verification", "passed"), ("consistency", "passed"),
-                       ("comparison", "within their expected size")):
+    for kind, word in (
+        ("verification", "passed"),
+        ("consistency", "passed"),
+        ("comparison", "within their expected size"),
+    ):
         own = [c for c in checks if c["kind"] == kind]
         if own or kind == "verification":
             parts.append(f"{sum(c['passed'] for c in own)}/{len(own)} {kind} checks {word}")
@@ -118,14 +121,19 @@ def _cmd_run(args) -> int:
         return EXIT_BAD_INPUT
     names = [c.name for c in cases]
     for c in {n for n in names if names.count(n) > 1}:
-        _err(f"error: two case files have case.name = {c!r}; their outputs would overwrite "
-             "each other in --out")
+        _err(
+            f"error: two case files have case.name = {c!r}; their outputs would overwrite "
+            "each other in --out"
+        )
         return EXIT_BAD_INPUT
     for case in cases:
         start = time.perf_counter()
-        result = run_case(case, out_dir=Path(args.out), figures=not args.no_figures,
-                          progress=_err if (args.verbose or sys.stderr.isatty())
-                          else (lambda m: None))
+        result = run_case(
+            case,
+            out_dir=Path(args.out),
+            figures=not args.no_figures,
+            progress=_err if (args.verbose or sys.stderr.isatty()) else (lambda m: None),
+        )
         wall = time.perf_counter() - start
         codes.append(result.exit_code)
         if not result.solved:
@@ -134,16 +142,23 @@ def _cmd_run(args) -> int:
         for note in result.notes:
             _err(f"note: {case.name}: {note}")
         status = "FAILED" if result.failed_checks else "ok"
-        _out(f"{case.name}: {status}: {_summary_line(result.results)} ({wall:.2f} s) -> "
-             f"{Path(args.out) / case.name / 'results.json'}")
+        _out(
+            f"{case.name}: {status}: {_summary_line(result.results)} ({wall:.2f} s) -> "
+            f"{Path(args.out) / case.name / 'results.json'}"
+        )
         for c in result.checks:
             if c.passed or c.kind == "comparison":
                 continue
-            label = "FAIL" if c.kind == "verification" else \
-                "FAIL (consistency: shown, does not decide the exit code)"
+            label = (
+                "FAIL"
+                if c.kind == "verification"
+                else "FAIL (consistency: shown, does not decide the exit code)"
+            )
             error = format(c.rel_error, ".3g") if math.isfinite(c.rel_error) else "NaN"
-            _out(f"  {label} {c.name}: value {_number(c.value)}, reference "
-                 f"{_number(c.reference)}, error {error} > tolerance {c.tolerance:.3g}")
+            _out(
+                f"  {label} {c.name}: value {_number(c.value)}, reference "
+                f"{_number(c.reference)}, error {error} > tolerance {c.tolerance:.3g}"
+            )
     return worst_exit_code(codes)
 
 
@@ -164,9 +179,11 @@ def _check_sweeps(specs: list[str]) -> tuple[list[str], int]:
             code = EXIT_BAD_INPUT
             continue
         axes = " x ".join(str(n) for n in plan.shape)
-        _out(f"{plan.source}: ok: sweep {plan.name!r} of {len(plan.points)} points "
-             f"({plan.grid} {axes}) over {', '.join(plan.parameters)}; every point is a "
-             "valid case")
+        _out(
+            f"{plan.source}: ok: sweep {plan.name!r} of {len(plan.points)} points "
+            f"({plan.grid} {axes}) over {', '.join(plan.parameters)}; every point is a "
+            "valid case"
+        )
     return others, code
 
 
@@ -175,8 +192,10 @@ def _cmd_check(args) -> int:
     cases, code = _load_all(specs)
     code = worst_exit_code([code, sweep_code])
     for case in cases:
-        _out(f"{case.source}: ok: case {case.name!r}, tension.model = "
-             f"{case.tension.model!r}, analyses: {', '.join(case.analyses)}")
+        _out(
+            f"{case.source}: ok: case {case.name!r}, tension.model = "
+            f"{case.tension.model!r}, analyses: {', '.join(case.analyses)}"
+        )
         for note in case.notes:
             _err(f"note: {case.source}: {note}")
     return code
@@ -211,8 +230,10 @@ class _ProgressBar:
         rate = done / max(time.monotonic() - self.start, 1e-9)
         bad = f", {failed} not ok" if failed else ""
         try:
-            sys.stderr.write(f"\r{self.name}: [{'#' * filled}{'.' * (width - filled)}] "
-                             f"{done}/{total} points{bad} ({rate:.2g}/s) ")
+            sys.stderr.write(
+                f"\r{self.name}: [{'#' * filled}{'.' * (width - filled)}] "
+                f"{done}/{total} points{bad} ({rate:.2g}/s) "
+            )
             if done == total:
                 sys.stderr.write("\n")
             sys.stderr.flush()
@@ -237,16 +258,23 @@ def _cmd_sweep(args) -> int:
     bar = _ProgressBar(plan.name, sys.stderr.isatty())
     start = time.perf_counter()
     try:
-        result = run_sweep(plan, Path(args.out), workers=args.workers,
-                           scheduler=args.scheduler, figures=not args.no_figures,
-                           progress=bar)
+        result = run_sweep(
+            plan,
+            Path(args.out),
+            workers=args.workers,
+            scheduler=args.scheduler,
+            figures=not args.no_figures,
+            progress=bar,
+        )
     except CaseError as exc:  # --scheduler without dask, or no scheduler there
         for message in exc.problems:
             _err(f"error: {message}")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        _err(f"\ninterrupted (Ctrl-C): the table of the points finished is in "
-             f"{Path(args.out) / plan.name / 'sweep.csv'}; rerun the same command to go on")
+        _err(
+            f"\ninterrupted (Ctrl-C): the table of the points finished is in "
+            f"{Path(args.out) / plan.name / 'sweep.csv'}; rerun the same command to go on"
+        )
         return EXIT_INTERRUPTED
     wall = time.perf_counter() - start
     counts: dict[str, int] = {}
@@ -254,12 +282,16 @@ def _cmd_sweep(args) -> int:
         counts[outcome.status] = counts.get(outcome.status, 0) + 1
     summary = ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
     resumed = f", {result.resumed} resumed" if result.resumed else ""
-    _out(f"{plan.name}: {len(result.outcomes)} points: {summary}{resumed} ({wall:.2f} s) -> "
-         f"{result.table}")
+    _out(
+        f"{plan.name}: {len(result.outcomes)} points: {summary}{resumed} ({wall:.2f} s) -> "
+        f"{result.table}"
+    )
     for outcome in result.outcomes:
         if outcome.exit_code not in (EXIT_OK,):
-            _out(f"  point {outcome.index}: {outcome.status} (exit {outcome.exit_code}): "
-                 f"{outcome.reason}")
+            _out(
+                f"  point {outcome.index}: {outcome.status} (exit {outcome.exit_code}): "
+                f"{outcome.reason}"
+            )
     return result.exit_code
 
 
@@ -295,35 +327,55 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=f"Analyses (case.analyses): {', '.join(ANALYSES)}. Exit codes: "
         + "; ".join(f"{code} {meaning}" for code, meaning in EXIT_MEANINGS.items())
         + ". Several cases: the worst wins, "
-        + " > ".join(str(code) for code in EXIT_PRECEDENCE) + ".",
+        + " > ".join(str(code) for code in EXIT_PRECEDENCE)
+        + ".",
     )
     parser.add_argument("--version", action="version", version=f"fem-tether {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("run", help="solve cases; writes OUT/<case.name>/results.json (+ figures)")
-    p.add_argument("cases", nargs="+", metavar="CASE",
-                   help="case file (.toml) or bundled case name")
+    p.add_argument(
+        "cases", nargs="+", metavar="CASE", help="case file (.toml) or bundled case name"
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--no-figures", action="store_true", help="write results.json only")
-    p.add_argument("-v", "--verbose", action="store_true",
-                   help="progress lines on stderr (default on a terminal)")
+    p.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="progress lines on stderr (default on a terminal)",
+    )
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser(
-        "sweep", help="parameter study of a case with a [sweep] table; writes "
+        "sweep",
+        help="parameter study of a case with a [sweep] table; writes "
         "OUT/<case.name>/sweep.csv (+ sweep.parquet, figures)",
         description="Expand the [sweep] table, run every point through the pipeline of "
         "'run' and write one table, a row per point. A rerun skips the points already "
         "done; Ctrl-C keeps the table of the finished points (exit 130). Exit code: the "
-        "worst of the points', " + " > ".join(str(c) for c in EXIT_PRECEDENCE) + ".")
-    p.add_argument("case", metavar="CASE", help="case file with a [sweep] table, or a "
-                   "bundled sweep's name (fem-tether list)")
+        "worst of the points', " + " > ".join(str(c) for c in EXIT_PRECEDENCE) + ".",
+    )
+    p.add_argument(
+        "case",
+        metavar="CASE",
+        help="case file with a [sweep] table, or a bundled sweep's name (fem-tether list)",
+    )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--workers", type=_positive_int, default=None, metavar="N",
-                   help="local worker processes (default: all cores; 1: in this process)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="run the points on the Dask cluster at ADDRESS (e.g. "
-                   "tcp://host:8786; needs pip install \"fem-tether[dask]\")")
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        metavar="N",
+        help="local worker processes (default: all cores; 1: in this process)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the points on the Dask cluster at ADDRESS (e.g. "
+        'tcp://host:8786; needs pip install "fem-tether[dask]")',
+    )
     p.add_argument("--no-figures", action="store_true", help="write the table only")
     p.set_defaults(func=_cmd_sweep)
 
@@ -348,8 +400,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         code = args.func(args)
     except KeyboardInterrupt:
-        _err("interrupted (Ctrl-C): results written before it are kept, nothing half "
-             "written is left")
+        _err(
+            "interrupted (Ctrl-C): results written before it are kept, nothing half written is left"
+        )
         return EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - a bug: exit 4 saying where, never a traceback
         _err(f"error: {internal_error_message(exc, f'fem-tether {args.command}')}")

@@ -107,9 +107,9 @@ from fem_tether.tension import Equilibrium, equilibrium
 __all__ = ["ContinuumModes", "CoriolisModes", "continuum_coriolis_modes", "continuum_modes"]
 
 _PLANES = ("in_plane", "out_of_plane")
-_RIGID = 1e-8            # contract: |omega^2| < 1e-8 of the largest reported is rigid
-_AGREEMENT = 1e-12       # adaptive degree: successive degrees agree to this ...
-_ROUND_OFF = 1e-11       # ... or stop changing (round-off floor) below this
+_RIGID = 1e-8  # contract: |omega^2| < 1e-8 of the largest reported is rigid
+_AGREEMENT = 1e-12  # adaptive degree: successive degrees agree to this ...
+_ROUND_OFF = 1e-11  # ... or stop changing (round-off floor) below this
 _MAX_DEGREE = 1024
 _EPS = float(np.finfo(float).eps)
 
@@ -173,7 +173,7 @@ class _Ends:
     fixed_tip: bool
     root_mass: float
     tip_mass: float
-    root_stiffness: float      # q at the root [1/s^2]
+    root_stiffness: float  # q at the root [1/s^2]
     tip_stiffness: float
 
 
@@ -185,13 +185,18 @@ def _ends(tension_model: TensionModel, eq: Equilibrium, plane: str) -> _Ends:
     def q_at(index: int, held: bool) -> float:
         if held:
             return 0.0
-        return float(transverse_stiffness(tension_model, eq.rate,
-                                          eq.position[index]).for_plane(plane))
+        return float(
+            transverse_stiffness(tension_model, eq.rate, eq.position[index]).for_plane(plane)
+        )
 
-    return _Ends(ends.root_held, ends.tip_held,
-                 0.0 if ends.root_held else float(ends.root_mass),
-                 0.0 if ends.tip_held else float(ends.tip_mass),
-                 q_at(0, ends.root_held), q_at(-1, ends.tip_held))
+    return _Ends(
+        ends.root_held,
+        ends.tip_held,
+        0.0 if ends.root_held else float(ends.root_mass),
+        0.0 if ends.tip_held else float(ends.tip_mass),
+        q_at(0, ends.root_held),
+        q_at(-1, ends.tip_held),
+    )
 
 
 def _tip_body(tension_model: TensionModel) -> float:
@@ -217,7 +222,7 @@ def _basis(xi: np.ndarray, degree: int):
     Returns (values, d/dxi), each of shape (len(xi), degree + 1); column 0 is the
     constant, column k + 1 is I_k = sqrt((2k+1)/2) int_{-1}^xi P_k, k = 0..degree-1.
     """
-    p = legendre.legvander(xi, degree)                  # P_0 .. P_degree
+    p = legendre.legvander(xi, degree)  # P_0 .. P_degree
     k = np.arange(degree)
     norm = np.sqrt((2 * k + 1) / 2.0)
     values = np.empty((len(xi), degree + 1))
@@ -296,6 +301,7 @@ def _one_sided(ratio: float):
 
 def _coordinate_map(length: float, root_layer: float | None, tip_layer: float | None) -> _Map:
     """Linear map, or the square-root map of each end with a thin layer (l < L)."""
+
     def identity(u):
         return u
 
@@ -328,8 +334,9 @@ def _coordinate_map(length: float, root_layer: float | None, tip_layer: float | 
     return _Map(length, position, jacobian, curvature, order)
 
 
-def _layers(tether: Tether, tension_model: TensionModel, eq: Equilibrium
-            ) -> tuple[float | None, float | None]:
+def _layers(
+    tether: Tether, tension_model: TensionModel, eq: Equilibrium
+) -> tuple[float | None, float | None]:
     """Tension boundary-layer lengths T_end/|T'(end)| [m] at root and tip, where < L.
 
     T' = -rho a(x) (the axial body force); a string only (with bending: None, None)."""
@@ -338,8 +345,9 @@ def _layers(tether: Tether, tension_model: TensionModel, eq: Equilibrium
     rho, length = tether.mass_per_length, tether.length
     out = []
     for index in (0, -1):
-        slope = rho * abs(float(axial_body_acceleration(tension_model, eq.rate,
-                                                         eq.position[index])))
+        slope = rho * abs(
+            float(axial_body_acceleration(tension_model, eq.rate, eq.position[index]))
+        )
         tension = max(float(eq.tension[index]), 0.0)
         layer = tension / slope if slope > 0.0 else np.inf
         out.append(layer if layer < length else None)
@@ -351,14 +359,14 @@ def _layers(tether: Tether, tension_model: TensionModel, eq: Equilibrium
 class _Grid:
     """Quadrature points of a degree, with the basis differentiated in s."""
 
-    weights: np.ndarray        # int f ds ~ sum weights f (Jacobian included) [m]
-    s: np.ndarray              # [m]
-    phi: np.ndarray            # w basis values
-    dphi: np.ndarray           # d/ds [1/m]
-    ddphi: np.ndarray | None   # d^2/ds^2 [1/m^2] (EI > 0)
-    ends: np.ndarray           # basis values at s = 0, L (2, size)
-    psi: np.ndarray            # axial basis (integrated Legendre) values
-    dpsi: np.ndarray           # d/ds
+    weights: np.ndarray  # int f ds ~ sum weights f (Jacobian included) [m]
+    s: np.ndarray  # [m]
+    phi: np.ndarray  # w basis values
+    dphi: np.ndarray  # d/ds [1/m]
+    ddphi: np.ndarray | None  # d^2/ds^2 [1/m^2] (EI > 0)
+    ends: np.ndarray  # basis values at s = 0, L (2, size)
+    psi: np.ndarray  # axial basis (integrated Legendre) values
+    dpsi: np.ndarray  # d/ds
     psi_ends: np.ndarray
 
 
@@ -383,8 +391,7 @@ def _grid(mapping: _Map, degree: int, bending: bool, axial: bool = False) -> _Gr
         ends = psi_ends
         dphi = d1 / jac[:, None]
         ddphi = None
-    return _Grid(wg * jac, s, phi, dphi, ddphi, ends, psi, dpsi_dx * 2.0 / mapping.length,
-                 psi_ends)
+    return _Grid(wg * jac, s, phi, dphi, ddphi, ends, psi, dpsi_dx * 2.0 / mapping.length, psi_ends)
 
 
 def _transverse_matrices(tether: Tether, eq: Equilibrium, q_of_s, ends: _Ends, grid: _Grid):
@@ -398,8 +405,10 @@ def _transverse_matrices(tether: Tether, eq: Equilibrium, q_of_s, ends: _Ends, g
     if grid.ddphi is not None:
         stiffness += ei * (grid.ddphi.T * w) @ grid.ddphi
     mass = (grid.phi.T * (w * rho)) @ grid.phi
-    for index, m_end, q_end in ((0, ends.root_mass, ends.root_stiffness),
-                                (1, ends.tip_mass, ends.tip_stiffness)):
+    for index, m_end, q_end in (
+        (0, ends.root_mass, ends.root_stiffness),
+        (1, ends.tip_mass, ends.tip_stiffness),
+    ):
         if m_end:
             outer = np.outer(grid.ends[index], grid.ends[index])
             mass += m_end * outer
@@ -415,8 +424,9 @@ def _constraint_space(at_ends: np.ndarray, held: tuple[bool, bool]) -> np.ndarra
     return null_space(np.array(rows))
 
 
-def _solve_degree(tether: Tether, eq: Equilibrium, q_of_s, ends: _Ends, n_modes: int,
-                  degree: int, mapping: _Map):
+def _solve_degree(
+    tether: Tether, eq: Equilibrium, q_of_s, ends: _Ends, n_modes: int, degree: int, mapping: _Map
+):
     grid = _grid(mapping, degree, tether.bending_stiffness > 0.0)
     stiffness, mass, q_min = _transverse_matrices(tether, eq, q_of_s, ends, grid)
     z = _constraint_space(grid.ends, (ends.fixed_root, ends.fixed_tip))
@@ -433,8 +443,9 @@ def _solve_degree(tether: Tether, eq: Equilibrium, q_of_s, ends: _Ends, n_modes:
 
     def shifted_solve(shift):
         shifted = stiffness + shift * mass
-        mu, vectors = eigh(mass, 0.5 * (shifted + shifted.T),
-                           subset_by_index=[size - n_modes, size - 1])
+        mu, vectors = eigh(
+            mass, 0.5 * (shifted + shifted.T), subset_by_index=[size - n_modes, size - 1]
+        )
         order = np.argsort(-mu)
         return 1.0 / mu[order] - shift, vectors[:, order]
 
@@ -451,8 +462,9 @@ def _solve_degree(tether: Tether, eq: Equilibrium, q_of_s, ends: _Ends, n_modes:
     return omega_squared, z @ vectors
 
 
-def _shapes(coefficients: np.ndarray, degree: int, s: np.ndarray, mapping: _Map,
-            bending: bool) -> np.ndarray:
+def _shapes(
+    coefficients: np.ndarray, degree: int, s: np.ndarray, mapping: _Map, bending: bool
+) -> np.ndarray:
     """Sampled, normalised shapes at material stations ``s`` (inverting the map)."""
     from scipy.optimize import brentq
 
@@ -464,8 +476,13 @@ def _shapes(coefficients: np.ndarray, degree: int, s: np.ndarray, mapping: _Map,
         elif si >= length:
             xi[i] = 1.0
         else:
-            xi[i] = brentq(lambda x, si=si: float(mapping.position(np.array([x]))[0]) - si,
-                           -1.0, 1.0, xtol=1e-15, rtol=4 * _EPS)
+            xi[i] = brentq(
+                lambda x, si=si: float(mapping.position(np.array([x]))[0]) - si,
+                -1.0,
+                1.0,
+                xtol=1e-15,
+                rtol=4 * _EPS,
+            )
     if bending:
         phi, dphi_dxi, _ = _beam_basis(xi, degree)
         _, d0, _ = _beam_basis(np.array([-1.0]), degree)
@@ -501,8 +518,11 @@ def error_bound(change: float) -> float:
 def _relative_change(new: np.ndarray, old: np.ndarray, scale: float) -> float:
     """Largest relative change of the flexible entries (rigid ones settle by definition)."""
     flexible = (np.abs(new) >= _RIGID * scale) | (np.abs(old) >= _RIGID * scale)
-    return float(np.max(np.abs(new - old) / np.maximum(np.abs(new), 1e-4 * scale),
-                        where=flexible, initial=0.0))
+    return float(
+        np.max(
+            np.abs(new - old) / np.maximum(np.abs(new), 1e-4 * scale), where=flexible, initial=0.0
+        )
+    )
 
 
 def _adaptive(solve, n_modes: int, natural: float, what: str, degree: int | None):
@@ -522,17 +542,24 @@ def _adaptive(solve, n_modes: int, natural: float, what: str, degree: int | None
         if change <= _AGREEMENT:
             return values, extra, degree, change
         if change < _ROUND_OFF and change > 0.5 * last_change:
-            return values, extra, degree, change          # stagnating at the round-off floor
+            return values, extra, degree, change  # stagnating at the round-off floor
         if degree > _MAX_DEGREE:
             raise ConvergenceError(
                 f"{what} not converged at degree {degree}: largest relative change "
-                f"{change:.3g} between the last two degrees")
+                f"{change:.3g} between the last two degrees"
+            )
         previous, last_change = values, change
 
 
-def continuum_modes(tether: Tether, tension_model: TensionModel, plane: str, n_modes: int,
-                    n_points: int = 201, degree: int | None = None,
-                    equilibrium_state: Equilibrium | None = None) -> ContinuumModes:
+def continuum_modes(
+    tether: Tether,
+    tension_model: TensionModel,
+    plane: str,
+    n_modes: int,
+    n_points: int = 201,
+    degree: int | None = None,
+    equilibrium_state: Equilibrium | None = None,
+) -> ContinuumModes:
     """Lowest transverse modes of one plane of the stretched continuum tether.
 
     Parameters
@@ -583,18 +610,26 @@ def continuum_modes(tether: Tether, tension_model: TensionModel, plane: str, n_m
         return _solve_degree(tether, eq, q_of_s, ends, n_modes, n, mapping)
 
     omega_squared, coefficients, degree, change = _adaptive(
-        solve, n_modes, natural, f"continuum {plane} modes", degree)
+        solve, n_modes, natural, f"continuum {plane} modes", degree
+    )
     scale = max(float(np.max(np.abs(omega_squared))), natural)
     rigid = np.abs(omega_squared) < _RIGID * scale
     if np.any(omega_squared[~rigid] < 0.0):
         raise SolveError(
             f"continuum {plane} problem is statically unstable: omega^2 = "
-            f"{omega_squared[~rigid].min():.6g} 1/s^2 < 0")
+            f"{omega_squared[~rigid].min():.6g} 1/s^2 < 0"
+        )
     omega = np.where(rigid, 0.0, np.sqrt(np.abs(omega_squared)))
     s = np.linspace(0.0, tether.length, n_points)
-    return ContinuumModes(omega=omega, omega_squared=omega_squared, s=s,
-                          shapes=_shapes(coefficients, degree, s, mapping, bending),
-                          plane=plane, degree=degree, change=change)
+    return ContinuumModes(
+        omega=omega,
+        omega_squared=omega_squared,
+        s=s,
+        shapes=_shapes(coefficients, degree, s, mapping, bending),
+        plane=plane,
+        degree=degree,
+        change=change,
+    )
 
 
 def _natural_scale(tether: Tether, eq: Equilibrium) -> float:
@@ -606,8 +641,7 @@ def _natural_scale(tether: Tether, eq: Equilibrium) -> float:
 
 
 # --------------------------------------------------------------------------- Coriolis problem
-def _coriolis_matrices(tether: Tether, tension_model: TensionModel, eq: Equilibrium,
-                       grid: _Grid):
+def _coriolis_matrices(tether: Tether, tension_model: TensionModel, eq: Equilibrium, grid: _Grid):
     """(M, G/(2 Omega) = [[0, -C], [C^T, 0]] parts, K) on the constrained trial spaces.
 
     Returns mass, coupling C, stiffness as full (axial + transverse) matrices and the
@@ -622,8 +656,7 @@ def _coriolis_matrices(tether: Tether, tension_model: TensionModel, eq: Equilibr
 
     k_ww, m_ww, _ = _transverse_matrices(tether, eq, q_of_s, ends, grid)
     gradient = axial_body_acceleration_gradient(tension_model, eq.rate, eq.position_at(grid.s))
-    gradient_tip = float(axial_body_acceleration_gradient(tension_model, eq.rate,
-                                                          eq.position[-1]))
+    gradient_tip = float(axial_body_acceleration_gradient(tension_model, eq.rate, eq.position[-1]))
     k_aa = ea * (grid.dpsi.T * w) @ grid.dpsi - (grid.psi.T * (w * rho * gradient)) @ grid.psi
     m_aa = (grid.psi.T * (w * rho)) @ grid.psi
     tip_axial = grid.psi_ends[1]
@@ -632,7 +665,7 @@ def _coriolis_matrices(tether: Tether, tension_model: TensionModel, eq: Equilibr
     coupling = (grid.psi.T * (w * rho)) @ grid.phi
     if not ends.fixed_tip:
         coupling += tip_mass * np.outer(tip_axial, grid.ends[1])
-    za = _constraint_space(grid.psi_ends, (True, False))          # u(0) = 0
+    za = _constraint_space(grid.psi_ends, (True, False))  # u(0) = 0
     zw = _constraint_space(grid.ends, (ends.fixed_root, ends.fixed_tip))
     k_aa, m_aa = za.T @ k_aa @ za, za.T @ m_aa @ za
     k_ww, m_ww = zw.T @ k_ww @ zw, zw.T @ m_ww @ zw
@@ -644,8 +677,14 @@ def _coriolis_matrices(tether: Tether, tension_model: TensionModel, eq: Equilibr
     return 0.5 * (mass + mass.T), gyro, 0.5 * (stiffness + stiffness.T), na
 
 
-def _pencil_modes(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.ndarray,
-                  count: int, rigid: int, n_axial: int):
+def _pencil_modes(
+    mass: np.ndarray,
+    gyroscopic: np.ndarray,
+    stiffness: np.ndarray,
+    count: int,
+    rigid: int,
+    n_axial: int,
+):
     """Lowest ``count`` frequencies omega >= 0 and displacement vectors of
     M x'' + G x' + K x = 0, by the Hermitian-definite pencil of the module docstring.
 
@@ -671,7 +710,7 @@ def _pencil_modes(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.ndarra
         for j in order:
             x0 = np.zeros(n, dtype=complex)
             x0[na:] = vectors[:, j]
-            rhs = -1j * gyroscopic @ x0                       # axial entries only
+            rhs = -1j * gyroscopic @ x0  # axial entries only
             x1 = np.zeros(n, dtype=complex)
             x1[:na] = np.linalg.solve(stiffness[:na, :na], rhs[:na])
             z0 = np.concatenate([x0, np.zeros(n)])
@@ -694,7 +733,7 @@ def _pencil_modes(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.ndarra
     a_mat = 0.5 * (a_mat + a_mat.conj().T)
     b_mat = 0.5 * (b_mat + b_mat.conj().T)
     size = a_mat.shape[0]
-    nu, z = eigh(b_mat, a_mat)              # nu = 1/omega, ascending
+    nu, z = eigh(b_mat, a_mat)  # nu = 1/omega, ascending
     take = min(size, 2 * count + 8)
     largest = np.argsort(-np.abs(nu))[:take]
     positive = [i for i in largest if nu[i] > 0.0][:count]
@@ -715,9 +754,13 @@ def _rigid_count(tension_model: TensionModel) -> int:
     return int(ends.root_held and not ends.tip_held)
 
 
-def continuum_coriolis_modes(tether: Tether, tension_model: TensionModel, n_modes: int,
-                             degree: int | None = None,
-                             equilibrium_state: Equilibrium | None = None) -> CoriolisModes:
+def continuum_coriolis_modes(
+    tether: Tether,
+    tension_model: TensionModel,
+    n_modes: int,
+    degree: int | None = None,
+    equilibrium_state: Equilibrium | None = None,
+) -> CoriolisModes:
     """Lowest transverse frequencies of the Coriolis-coupled in-plane continuum problem.
 
     Parameters
@@ -754,8 +797,7 @@ def continuum_coriolis_modes(tether: Tether, tension_model: TensionModel, n_mode
         mass, gyro, stiffness, na = _coriolis_matrices(tether, tension_model, eq, grid)
         count = n_modes + 4
         while True:
-            omega, vectors = _pencil_modes(mass, 2.0 * rate * gyro, stiffness, count, rigid,
-                                           na)
+            omega, vectors = _pencil_modes(mass, 2.0 * rate * gyro, stiffness, count, rigid, na)
             kinetic = np.real(np.einsum("im,ij,jm->m", vectors.conj(), mass, vectors))
             vt = vectors.copy()
             vt[:na] = 0.0
@@ -768,13 +810,16 @@ def continuum_coriolis_modes(tether: Tether, tension_model: TensionModel, n_mode
                 break
             count *= 2
         if found.size < n_modes:
-            raise SolveError(f"continuum Coriolis problem: only {found.size} transverse modes "
-                             f"of the {n_modes} asked at degree {n}")
+            raise SolveError(
+                f"continuum Coriolis problem: only {found.size} transverse modes "
+                f"of the {n_modes} asked at degree {n}"
+            )
         return found[:n_modes] ** 2, None
 
     natural = _natural_scale(tether, eq)
-    omega_squared, _, degree, change = _adaptive(solve, n_modes, natural,
-                                                 "continuum Coriolis modes", degree)
+    omega_squared, _, degree, change = _adaptive(
+        solve, n_modes, natural, "continuum Coriolis modes", degree
+    )
     omega = np.sqrt(np.abs(omega_squared))
     scale = max(float(np.max(omega_squared)), natural)
     omega[omega_squared < _RIGID * scale] = 0.0

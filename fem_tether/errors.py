@@ -104,7 +104,12 @@ def internal_error_message(exc: BaseException, where: str) -> str:
     frames = traceback.extract_tb(exc.__traceback__)
     ours = [f for f in frames if "fem_tether" in f.filename.replace("\\", "/")]
     frame = (ours or frames)[-1] if frames else None
-    at = (f" at {Path(frame.filename).name}:{frame.lineno} in {frame.name}()"
-          if frame is not None else "")
-    return (f"{where}: internal error (a bug in fem-tether, please report it){at}: "
-            f"{type(exc).__name__}: {exc}")
+    at = (
+        f" at {Path(frame.filename).name}:{frame.lineno} in {frame.name}()"
+        if frame is not None
+        else ""
+    )
+    return (
+        f"{where}: internal error (a bug in fem-tether, please report it){at}: "
+        f"{type(exc).__name__}: {exc}"
+    )

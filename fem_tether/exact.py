@@ -38,8 +38,15 @@ def taut_string_omega(n, length, tension, mass_per_length, axial_stiffness=np.in
     return n * np.pi / length * np.sqrt(tension / (mass_per_length * stretch))
 
 
-def fluid_string_omega(n, length, tension, tether_mass_per_length, fluid_mass_per_length, velocity,
-                       axial_stiffness=np.inf):
+def fluid_string_omega(
+    n,
+    length,
+    tension,
+    tether_mass_per_length,
+    fluid_mass_per_length,
+    velocity,
+    axial_stiffness=np.inf,
+):
     """Pinned-pinned string conveying fluid at steady speed c, gyroscopic term included.
 
     (rho_F + rho_T) w_tt + 2 rho_F c w_xt + (rho_F c^2 - T) w_xx = 0 has the exact
@@ -78,8 +85,9 @@ def fluid_string_omega(n, length, tension, tether_mass_per_length, fluid_mass_pe
     return n * np.pi * (t - rf * c**2) / (length * np.sqrt((rf + rt) * t - rf * rt * c**2))
 
 
-def fluid_string_omega_no_gyro(n, length, tension, tether_mass_per_length, fluid_mass_per_length,
-                               velocity):
+def fluid_string_omega_no_gyro(
+    n, length, tension, tether_mass_per_length, fluid_mass_per_length, velocity
+):
     """Paper's eq. (30): omega_r^2 = (T - rho_F c^2) pi^2 r^2 / ((rho_F + rho_T) L^2).
 
     Leaves out the gyroscopic (Coriolis) term 2 rho_F c w_xt; not exact with flow.
@@ -97,8 +105,9 @@ class RotatingEquilibrium:
     position: np.ndarray
 
 
-def rotating_stretched_equilibrium(s, length, mass_per_length, axial_stiffness, spin_rate,
-                                   end_mass):
+def rotating_stretched_equilibrium(
+    s, length, mass_per_length, axial_stiffness, spin_rate, end_mass
+):
     """Exact stretched equilibrium of a tether spinning about its pinned inner end.
 
     x' = 1 + T/EA, T' = -rho Omega^2 x, x(0) = 0, T(L) = M_E Omega^2 x(L) is linear:
@@ -132,8 +141,10 @@ def rotating_stretched_equilibrium(s, length, mass_per_length, axial_stiffness, 
     denominator = np.cos(k * length) - beta * np.sin(k * length)
     if denominator <= 0.0:
         raise ValueError("spin rate beyond the static limit: no stretched equilibrium")
-    strain = (2.0 * np.sin(0.5 * k * (length + s)) * np.sin(0.5 * k * (length - s))
-              + beta * np.sin(k * length)) / denominator
+    strain = (
+        2.0 * np.sin(0.5 * k * (length + s)) * np.sin(0.5 * k * (length - s))
+        + beta * np.sin(k * length)
+    ) / denominator
     position = np.sin(k * s) / (k * denominator)
     return RotatingEquilibrium(tension=ea * strain, position=position)
 
@@ -177,14 +188,16 @@ def end_mass_string_parameter(n, end_mass_ratio):
     # exactly one root per interval for any mu > 0: on each branch of cot (tan) the
     # curve 2 mu theta (-2 mu theta) crosses it once, where cot > 0 (tan < 0)
     if j % 2:
+
         def residual(theta):
             return np.cos(theta) - 2.0 * mu * theta * np.sin(theta)
     else:
+
         def residual(theta):
             return np.sin(theta) + 2.0 * mu * theta * np.cos(theta)
+
     low, high = (j - 1) * np.pi / 2.0, j * np.pi / 2.0
-    return brentq(residual, low, high, xtol=1e-300, rtol=4 * np.finfo(float).eps,
-                  maxiter=400)
+    return brentq(residual, low, high, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=400)
 
 
 def rotating_free_tip_omega(n_modes, spin_rate, plane):
@@ -215,8 +228,9 @@ def rotating_free_tip_omega(n_modes, spin_rate, plane):
     return spin_rate * np.sqrt(ratio)
 
 
-def end_mass_string_omega(n_modes, length, tension, mass_per_length, end_mass,
-                          axial_stiffness=np.inf):
+def end_mass_string_omega(
+    n_modes, length, tension, mass_per_length, end_mass, axial_stiffness=np.inf
+):
     """String between two equal free end masses, each pulled outward by a dead load T.
 
     rho w_tt = p w_ss with p = T / (1 + T/EA) (stretched; per unstretched length), the end
@@ -250,8 +264,9 @@ def end_mass_string_omega(n_modes, length, tension, mass_per_length, end_mass,
     return 2.0 * theta / length * np.sqrt(p / mass_per_length)
 
 
-def pinned_beam_string_omega(n, length, tension, mass_per_length, bending_stiffness,
-                             axial_stiffness=np.inf):
+def pinned_beam_string_omega(
+    n, length, tension, mass_per_length, bending_stiffness, axial_stiffness=np.inf
+):
     """Tensioned beam with pinned (w = w'' = 0) ends: sine modes are exact.
 
     rho w_tt = p w_ss - EI w_ssss with p = T / (1 + T/EA) (stretched, material
@@ -311,7 +326,7 @@ def end_mass_string_shapes(n_modes, s, length, mass_per_length, end_mass):
         theta = end_mass_string_parameter(n, ratio)
         beta = 2.0 * theta / length
         y = s - 0.5 * length
-        if (n - 1) % 2:               # antisymmetric family
+        if (n - 1) % 2:  # antisymmetric family
             shapes.append(np.sin(beta * y))
             slopes.append(beta * np.cos(theta))
         else:
@@ -321,8 +336,9 @@ def end_mass_string_shapes(n_modes, s, length, mass_per_length, end_mass):
 
 
 # --------------------------------------------------------------------------- non-uniform strings
-def _section_transfer(omega: float, p: float, length: float, rho_start: float,
-                      rho_end: float) -> np.ndarray:
+def _section_transfer(
+    omega: float, p: float, length: float, rho_start: float, rho_end: float
+) -> np.ndarray:
     """Exact transfer matrix of (w, p w') across one string section [-, m/N; N/m, -].
 
     (p w')' + rho(s) omega^2 w = 0 with p constant and rho linear in s. Constant rho:
@@ -347,13 +363,13 @@ def _section_transfer(omega: float, p: float, length: float, rho_start: float,
         return np.array([[ai, bi], [-p * kappa * aip, -p * kappa * bip]])
 
     start = basis(0.0)
-    inverse = np.array([[start[1, 1], -start[0, 1]], [-start[1, 0], start[0, 0]]]) \
-        / (-p * kappa / np.pi)
+    inverse = np.array([[start[1, 1], -start[0, 1]], [-start[1, 0], start[0, 0]]]) / (
+        -p * kappa / np.pi
+    )
     return basis(length) @ inverse
 
 
-def sectioned_string_residual(omega: float, tension: float, sections, point_masses=()
-                              ) -> float:
+def sectioned_string_residual(omega: float, tension: float, sections, point_masses=()) -> float:
     """w(L) of the solution with w(0) = 0, p w'(0) = 1 [m/N]: zero at a frequency of the
     string held at both ends (uniform tension p, sections and point masses).
 
@@ -373,8 +389,7 @@ def sectioned_string_residual(omega: float, tension: float, sections, point_mass
     events = sorted(point_masses)
     k = 0
     per_section = np.broadcast_to(np.asarray(tension, dtype=float), (len(sections),))
-    for (length, rho_a, rho_b), s0, tension in zip(sections, starts[:-1], per_section,
-                                                    strict=True):
+    for (length, rho_a, rho_b), s0, tension in zip(sections, starts[:-1], per_section, strict=True):
         tension = float(tension)
         done = 0.0
         while k < len(events) and events[k][0] < s0 + length:
@@ -391,8 +406,9 @@ def sectioned_string_residual(omega: float, tension: float, sections, point_mass
     return float(state[0])
 
 
-def sectioned_string_omega(n_modes: int, tension: float, sections, point_masses=(),
-                           xtol_relative: float = 4e-16) -> np.ndarray:
+def sectioned_string_omega(
+    n_modes: int, tension: float, sections, point_masses=(), xtol_relative: float = 4e-16
+) -> np.ndarray:
     """Lowest ``n_modes`` frequencies of a string held at both ends with sections (rho
     constant or linear in each, p constant in each) and point masses [rad/s].
 
@@ -414,9 +430,11 @@ def sectioned_string_omega(n_modes: int, tension: float, sections, point_masses=
     from scipy.optimize import brentq
 
     per_section = np.broadcast_to(np.asarray(tension, dtype=float), (len(sections),))
-    travel = sum(length * 0.5 * (np.sqrt(a) + np.sqrt(b)) / np.sqrt(p)
-                 for (length, a, b), p in zip(sections, per_section, strict=True))
-    spacing = np.pi / travel                        # omega spacing of the WKB modes
+    travel = sum(
+        length * 0.5 * (np.sqrt(a) + np.sqrt(b)) / np.sqrt(p)
+        for (length, a, b), p in zip(sections, per_section, strict=True)
+    )
+    spacing = np.pi / travel  # omega spacing of the WKB modes
     step = spacing / 64.0
     roots: list[float] = []
     low = step * 1e-3
@@ -427,10 +445,17 @@ def sectioned_string_omega(n_modes: int, tension: float, sections, point_masses=
         if f_low == 0.0:
             roots.append(low)
         elif f_low * f_high < 0.0:
-            roots.append(brentq(sectioned_string_residual, low, high,
-                                args=(tension, sections, point_masses),
-                                xtol=xtol_relative * high, rtol=4 * np.finfo(float).eps,
-                                maxiter=200))
+            roots.append(
+                brentq(
+                    sectioned_string_residual,
+                    low,
+                    high,
+                    args=(tension, sections, point_masses),
+                    xtol=xtol_relative * high,
+                    rtol=4 * np.finfo(float).eps,
+                    maxiter=200,
+                )
+            )
         low, f_low = high, f_high
         if low > 1e3 * (n_modes + 1) * spacing:
             raise RuntimeError("sectioned string: roots not found")
@@ -468,24 +493,44 @@ def uniform_case_omega(case, n_modes: int) -> np.ndarray | None:
     if tether.bending_stiffness > 0.0:
         if case.fluid is not None or model.boundary != "fixed":
             return None
-        return pinned_beam_string_omega(n, tether.length, model.value, tether.mass_per_length,
-                                        tether.bending_stiffness, tether.axial_stiffness)
+        return pinned_beam_string_omega(
+            n,
+            tether.length,
+            model.value,
+            tether.mass_per_length,
+            tether.bending_stiffness,
+            tether.axial_stiffness,
+        )
     if case.fluid is not None:
         if model.boundary != "fixed":
             return None
-        return fluid_string_omega(n, tether.length, model.value, tether.mass_per_length,
-                                  case.fluid.mass_per_length, case.fluid.velocity,
-                                  axial_stiffness=tether.axial_stiffness)
+        return fluid_string_omega(
+            n,
+            tether.length,
+            model.value,
+            tether.mass_per_length,
+            case.fluid.mass_per_length,
+            case.fluid.velocity,
+            axial_stiffness=tether.axial_stiffness,
+        )
     if model.boundary == "fixed":
-        return taut_string_omega(n, tether.length, model.value, tether.mass_per_length,
-                                 tether.axial_stiffness)
-    return end_mass_string_omega(n_modes, tether.length, model.value, tether.mass_per_length,
-                                 model.end_mass, tether.axial_stiffness)
+        return taut_string_omega(
+            n, tether.length, model.value, tether.mass_per_length, tether.axial_stiffness
+        )
+    return end_mass_string_omega(
+        n_modes,
+        tether.length,
+        model.value,
+        tether.mass_per_length,
+        model.end_mass,
+        tether.axial_stiffness,
+    )
 
 
 # --------------------------------------------------------------------------- free orbiting bodies
-def rigid_dumbbell_omega(gm: float, lower_radius: float, length: float, lower_mass: float,
-                         upper_mass: float, plane: str) -> np.ndarray:
+def rigid_dumbbell_omega(
+    gm: float, lower_radius: float, length: float, lower_mass: float, upper_mass: float, plane: str
+) -> np.ndarray:
     """Transverse frequencies of two free bodies joined by a massless inextensible tether
     on its circular relative equilibrium, in the orbit frame, without Coriolis [rad/s].
 
@@ -514,8 +559,9 @@ def rigid_dumbbell_omega(gm: float, lower_radius: float, length: float, lower_ma
     return np.sqrt(np.maximum(lam, 0.0))
 
 
-def rigid_dumbbell_rate(gm: float, lower_radius: float, length: float, lower_mass: float,
-                        upper_mass: float) -> float:
+def rigid_dumbbell_rate(
+    gm: float, lower_radius: float, length: float, lower_mass: float, upper_mass: float
+) -> float:
     """Orbit rate of :func:`rigid_dumbbell_omega`'s relative equilibrium [rad/s]."""
     r1, r2 = float(lower_radius), float(lower_radius) + float(length)
     m1, m2 = float(lower_mass), float(upper_mass)

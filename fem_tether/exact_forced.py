@@ -24,8 +24,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def string_wavenumber(omega, tension: float, mass_per_length: float,
-                      axial_stiffness: float = np.inf) -> np.ndarray:
+def string_wavenumber(
+    omega, tension: float, mass_per_length: float, axial_stiffness: float = np.inf
+) -> np.ndarray:
     """k = omega sqrt(rho / p) [1/m] with p = T / (1 + T/EA).
 
     Parameters
@@ -41,9 +42,15 @@ def string_wavenumber(omega, tension: float, mass_per_length: float,
     return np.asarray(omega, dtype=float) * np.sqrt(mass_per_length / p)
 
 
-def string_receptance(omega, force_position: float, response_positions, length: float,
-                      tension: float, mass_per_length: float,
-                      axial_stiffness: float = np.inf) -> np.ndarray:
+def string_receptance(
+    omega,
+    force_position: float,
+    response_positions,
+    length: float,
+    tension: float,
+    mass_per_length: float,
+    axial_stiffness: float = np.inf,
+) -> np.ndarray:
     """Receptance w(b)/F of the held taut string, (R1) [m/N].
 
     Parameters
@@ -68,9 +75,14 @@ def string_receptance(omega, force_position: float, response_positions, length: 
     return np.sin(k * low) * np.sin(k * (length - high)) / (p * k * np.sin(k * length))
 
 
-def string_transmissibility(omega, response_positions, length: float, tension: float,
-                            mass_per_length: float,
-                            axial_stiffness: float = np.inf) -> np.ndarray:
+def string_transmissibility(
+    omega,
+    response_positions,
+    length: float,
+    tension: float,
+    mass_per_length: float,
+    axial_stiffness: float = np.inf,
+) -> np.ndarray:
     """Transmissibility w(b)/Y of the support motion at s = 0, (R2) [m/m].
 
     Returns

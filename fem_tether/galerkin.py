@@ -296,15 +296,14 @@ class GalerkinModel:
         m = p.mass_per_length
         r = np.arange(1, modes + 1, dtype=float)
         k_shape = np.pi**2 * r**2 / (p.length**2 * m)
+        flow_coupling = p.fluid_mass_per_length / (p.length * m)  # M_f / (L m), eq. (27)
         return cls(
             params=p,
             modes=modes,
             stiffness_tension=np.diag(p.tension * k_shape),
             stiffness_flow=np.diag(p.fluid_mass_per_length * k_shape),
-            gyroscopic=4.0 * p.fluid_mass_per_length / (p.length * m)
-            * gyroscopic_shape_matrix(modes),
-            acceleration=-p.fluid_mass_per_length / (p.length * m)
-            * acceleration_shape_matrix(modes),
+            gyroscopic=4.0 * flow_coupling * gyroscopic_shape_matrix(modes),
+            acceleration=-flow_coupling * acceleration_shape_matrix(modes),
             damping=p.damping_rate,
             stretching=p.axial_stiffness * np.pi**4 * r**2 / (4.0 * p.length**4 * m),
             mode_squares=r**2,
@@ -326,8 +325,11 @@ class GalerkinModel:
     def velocity_rate(self, t):
         """dc/dt = -c_0 mu lambda sin(lambda t) [m/s^2]."""
         p = self.params
-        return -p.velocity * p.pulsation_amplitude * p.pulsation_frequency * np.sin(
-            p.pulsation_frequency * t
+        return (
+            -p.velocity
+            * p.pulsation_amplitude
+            * p.pulsation_frequency
+            * np.sin(p.pulsation_frequency * t)
         )
 
     # --- matrices ----------------------------------------------------------------------
@@ -442,9 +444,7 @@ class GalerkinModel:
         s = np.tensordot(self.mode_squares, q**2, axes=([0], [1])).sum(axis=0)
         quartic = self.stretching[0] / (4.0 * self.mode_squares[0])
         return (
-            0.5 * (qd**2).sum(axis=(0, 1))
-            + 0.5 * (kdiag * q**2).sum(axis=(0, 1))
-            + quartic * s**2
+            0.5 * (qd**2).sum(axis=(0, 1)) + 0.5 * (kdiag * q**2).sum(axis=(0, 1)) + quartic * s**2
         )
 
     def midspan(self, coordinates: np.ndarray) -> np.ndarray:
@@ -479,8 +479,12 @@ def steady_flow_omega(params: FlowParameters, modes: int) -> np.ndarray:
         At or beyond the divergence speed sqrt(T / rho_F) (c_0 only: steady flow).
     """
     steady = FlowParameters(
-        params.length, params.tension, params.tether_mass_per_length,
-        params.fluid_mass_per_length, params.axial_stiffness, params.velocity,
+        params.length,
+        params.tension,
+        params.tether_mass_per_length,
+        params.fluid_mass_per_length,
+        params.axial_stiffness,
+        params.velocity,
     )
     check_divergence(steady)
     model = GalerkinModel.from_params(steady, modes)
@@ -493,8 +497,7 @@ def steady_flow_omega(params: FlowParameters, modes: int) -> np.ndarray:
     omega = np.sort(np.abs(s.imag[s.imag > 0]))
     if omega.size != n or np.max(np.abs(s.real)) > 1e-8 * np.max(np.abs(s)):
         raise ConvergenceError(
-            "steady-flow quadratic eigenproblem: expected N purely imaginary pairs, got "
-            f"{s!r}"
+            f"steady-flow quadratic eigenproblem: expected N purely imaginary pairs, got {s!r}"
         )
     return omega
 
@@ -514,8 +517,9 @@ FREQUENCY_SAFETY = {2: 3.0, 3: 1.5}
 DECAY_SAFETY = {2: 12.0, 3: 3.5}
 
 
-def string_eigenvalue(params: FlowParameters, mode: int = 1, velocity: float | None = None
-                      ) -> complex:
+def string_eigenvalue(
+    params: FlowParameters, mode: int = 1, velocity: float | None = None
+) -> complex:
     """Exact eigenvalue s [1/s] (Im s >= 0) of the pinned string with steady flow and damping.
 
     m w_tt + 2 rho_F c w_xt + d m w_t - P w_xx = 0 (eq. (26) linearised, c steady, the
@@ -561,8 +565,9 @@ def string_eigenvalue(params: FlowParameters, mode: int = 1, velocity: float | N
     return complex(-b / (2.0 * d_coef), math.sqrt(disc) / (2.0 * d_coef))
 
 
-def frequency_truncation_bound(params: FlowParameters, modes: int, mode: int = 1,
-                               part: str = "frequency") -> float:
+def frequency_truncation_bound(
+    params: FlowParameters, modes: int, mode: int = 1, part: str = "frequency"
+) -> float:
     """A-priori bound of the relative error of the N-mode steady-flow Galerkin eigenvalue.
 
     Derivation. The exact mode k is u = exp(i beta x) sin(k pi x / l), beta l = k pi gamma
@@ -607,8 +612,10 @@ def frequency_truncation_bound(params: FlowParameters, modes: int, mode: int = 1
     if modes < 2:
         raise ValueError("N = 1 is eq. (30) itself: no truncation bound (needs N >= 2)")
     if not 1 <= mode <= max(1, modes // 4):
-        raise ValueError(f"mode {mode}: the truncation bound is measured for k <= "
-                         f"max(1, N // 4) = {max(1, modes // 4)} only")
+        raise ValueError(
+            f"mode {mode}: the truncation bound is measured for k <= "
+            f"max(1, N // 4) = {max(1, modes // 4)} only"
+        )
     if part not in ("frequency", "decay"):
         raise ValueError(f"part {part!r}: expected 'frequency' or 'decay'")
     if part == "decay" and mode != 1:
@@ -653,13 +660,14 @@ def backbone_shift_error(params: FlowParameters, shift: float) -> float:
     -------
     float [-]
     """
-    g2 = params.gyroscopic_parameter ** 2
+    g2 = params.gyroscopic_parameter**2
     s = abs(float(shift))
     return 0.01 + 0.05 * g2 + 0.35 * g2 * s / (1.0 + s)
 
 
-def bending_frequency_shift(params: FlowParameters, bending_stiffness: float,
-                            mode: int = 1) -> float:
+def bending_frequency_shift(
+    params: FlowParameters, bending_stiffness: float, mode: int = 1
+) -> float:
     """First-order relative rise of omega_k by a bending stiffness EI left out by eq. (27) [-].
 
     Adding EI w_xxxx to eq. (26), the Rayleigh functional of the exact steady-flow mode
@@ -685,10 +693,14 @@ def bending_frequency_shift(params: FlowParameters, bending_stiffness: float,
     -------
     float [-]
     """
-    g2 = params.gyroscopic_parameter ** 2
+    g2 = params.gyroscopic_parameter**2
     kappa = mode * math.pi / params.length
-    return (bending_stiffness * kappa**2 * ((1.0 + g2) ** 2 + 4.0 * g2)
-            / (2.0 * params.effective_tension))
+    return (
+        bending_stiffness
+        * kappa**2
+        * ((1.0 + g2) ** 2 + 4.0 * g2)
+        / (2.0 * params.effective_tension)
+    )
 
 
 def stretching_frequency_shift(params: FlowParameters, amplitude: float) -> float:
@@ -720,8 +732,7 @@ def stretching_frequency_shift(params: FlowParameters, amplitude: float) -> floa
     float [-]
     """
     p = params.effective_tension
-    base = 3.0 * params.axial_stiffness * math.pi**2 * amplitude**2 / (
-        32.0 * params.length**2 * p)
+    base = 3.0 * params.axial_stiffness * math.pi**2 * amplitude**2 / (32.0 * params.length**2 * p)
     return base * stretching_shape_factor(params.gyroscopic_parameter)
 
 
@@ -781,8 +792,9 @@ class ModalPhase:
     plane: str
 
 
-def modal_phase_frequency(model: GalerkinModel, t: np.ndarray, coordinates: np.ndarray
-                          ) -> ModalPhase:
+def modal_phase_frequency(
+    model: GalerkinModel, t: np.ndarray, coordinates: np.ndarray
+) -> ModalPhase:
     """Frequency of mode 1 in a steady-flow history, from the phase of its modal coordinate.
 
     In the linear model z(t) = l_1^H [q; q'] is exactly z_0 exp(s_1 t): the other modes
@@ -815,11 +827,15 @@ def modal_phase_frequency(model: GalerkinModel, t: np.ndarray, coordinates: np.n
     t = np.asarray(t, dtype=float)
     dt = float(np.max(np.diff(t)))
     if s[k].imag * dt >= 0.5 * math.pi:
-        raise SolveError(f"mode-1 phase: samples {dt:.3g} s apart, too coarse for omega_1 "
-                         f"= {s[k].imag:.4g} rad/s (need omega_1 dt < pi/2)")
+        raise SolveError(
+            f"mode-1 phase: samples {dt:.3g} s apart, too coarse for omega_1 "
+            f"= {s[k].imag:.4g} rad/s (need omega_1 dt < pi/2)"
+        )
     y = np.asarray(coordinates)
-    planes = {"in_plane": np.concatenate([y[:n], y[2 * n:3 * n]]),
-              "out_of_plane": np.concatenate([y[n:2 * n], y[3 * n:]])}
+    planes = {
+        "in_plane": np.concatenate([y[:n], y[2 * n : 3 * n]]),
+        "out_of_plane": np.concatenate([y[n : 2 * n], y[3 * n :]]),
+    }
     z = {name: left @ state for name, state in planes.items()}
     plane = max(z, key=lambda name: float(np.sum(np.abs(z[name]) ** 2)))
     zp = z[plane]
@@ -894,8 +910,9 @@ def _rk4(fun, t_samples: np.ndarray, y0: np.ndarray, steps_per_sample: int):
 def _check_t_eval(t_eval) -> np.ndarray:
     t_eval = np.asarray(t_eval, dtype=float)
     if t_eval.ndim != 1 or t_eval.size < 2:
-        raise ValueError(f"`t_eval` must be 1-dimensional with at least 2 samples, got shape "
-                         f"{t_eval.shape}")
+        raise ValueError(
+            f"`t_eval` must be 1-dimensional with at least 2 samples, got shape {t_eval.shape}"
+        )
     if not np.all(np.diff(t_eval) > 0.0):
         raise ValueError("`t_eval` must increase strictly")
     return t_eval
@@ -948,8 +965,9 @@ def simulate(
     check_divergence(params)
     y0 = np.asarray(y0, dtype=float).copy()
     if y0.shape != (4 * model.modes,):
-        raise ValueError(f"`y0` must have shape ({4 * model.modes},) for {model.modes} modes, "
-                         f"got {y0.shape}")
+        raise ValueError(
+            f"`y0` must have shape ({4 * model.modes},) for {model.modes} modes, got {y0.shape}"
+        )
     t_eval = _check_t_eval(t_eval)
     duration = float(t_eval[-1] - t_eval[0])
     samples = t_eval.size
@@ -964,8 +982,14 @@ def simulate(
         nfev = 4 * steps
     elif method in METHODS:
         sol = solve_ivp(
-            model.rhs, (float(t_eval[0]), float(t_eval[-1])), y0, method=method,
-            t_eval=t_eval, rtol=rtol, atol=atol, dense_output=True,
+            model.rhs,
+            (float(t_eval[0]), float(t_eval[-1])),
+            y0,
+            method=method,
+            t_eval=t_eval,
+            rtol=rtol,
+            atol=atol,
+            dense_output=True,
             **({"jac": model.jacobian} if method == "Radau" else {}),
         )
         if sol.status != 0:
@@ -1024,8 +1048,15 @@ def simulate_case(case, *, modes: int | None = None) -> GalerkinTransient:
         raise CaseError(
             f"transient.method = {tr.method!r}: unknown method. Supported: {sorted(METHODS)}"
         )
-    model = GalerkinModel.from_params(FlowParameters.from_case(case),
-                                      tr.modes if modes is None else modes)
-    return simulate(model, initial_state(model, tr.initial_midspan, tr.initial_midspan_out),
-                    np.linspace(0.0, tr.duration, tr.samples), method=tr.method,
-                    rtol=tr.rtol, atol=tr.atol, steps_per_cycle=tr.steps_per_cycle)
+    model = GalerkinModel.from_params(
+        FlowParameters.from_case(case), tr.modes if modes is None else modes
+    )
+    return simulate(
+        model,
+        initial_state(model, tr.initial_midspan, tr.initial_midspan_out),
+        np.linspace(0.0, tr.duration, tr.samples),
+        method=tr.method,
+        rtol=tr.rtol,
+        atol=tr.atol,
+        steps_per_cycle=tr.steps_per_cycle,
+    )

@@ -101,15 +101,23 @@ class StringData:
         """The string of a ``uniform``, ``fixed`` case (T = tension.value)."""
         t = float(case.tension.value)
         ea = case.tether.axial_stiffness
-        return cls(case.tether.length, t / (1.0 + t / ea), case.tether.mass_per_length,
-                   float(case.tether.damping_ratio))
+        return cls(
+            case.tether.length,
+            t / (1.0 + t / ea),
+            case.tether.mass_per_length,
+            float(case.tether.damping_ratio),
+        )
 
 
 def galerkin_model(string: StringData, modes: int = MODES) -> GalerkinModel:
     """The corrected eq. (27) without flow and without the stretching term."""
-    params = FlowParameters(length=string.length, tension=string.tension,
-                            tether_mass_per_length=string.mass_per_length,
-                            fluid_mass_per_length=0.0, axial_stiffness=math.inf)
+    params = FlowParameters(
+        length=string.length,
+        tension=string.tension,
+        tether_mass_per_length=string.mass_per_length,
+        fluid_mass_per_length=0.0,
+        axial_stiffness=math.inf,
+    )
     model = GalerkinModel.from_params(params, modes)
     return dataclasses.replace(model, stretching=np.zeros(modes))
 
@@ -119,13 +127,19 @@ def modal_omega(model: GalerkinModel) -> np.ndarray:
     return np.sqrt(np.diag(model.stiffness_tension))
 
 
-def modal_load(string: StringData, modes: int, excitation: str, omega: float,
-               force_position: float | None = None) -> np.ndarray:
+def modal_load(
+    string: StringData,
+    modes: int,
+    excitation: str,
+    omega: float,
+    force_position: float | None = None,
+) -> np.ndarray:
     """Modal load amplitudes g_r [m/s^2] per 1 N (G1) or per 1 m of support motion (G2)."""
     r = np.arange(1, modes + 1, dtype=float)
     if excitation == "point_force":
         return np.sin(r * np.pi * force_position / string.length) / (
-            0.5 * string.mass_per_length * string.length)
+            0.5 * string.mass_per_length * string.length
+        )
     if excitation == "support_motion":
         return omega**2 * 2.0 / (r * np.pi)
     raise ValueError(f"excitation = {excitation!r}: expected one of {EXCITATIONS}")
@@ -169,9 +183,9 @@ class DrivenGalerkin:
         n = self.modes
         # without flow (c = 0) the model's y' = A_0 y - [0; beta S q] with beta = 0
         out = self.base._two_plane_parts[0] @ y
-        qd = y[2 * n:]
+        qd = y[2 * n :]
         extra = (self.base.damping - np.tile(self.rates, 2)) * qd
-        out[2 * n:] += extra + np.tile(self.load, 2) * math.cos(self.omega * t)
+        out[2 * n :] += extra + np.tile(self.load, 2) * math.cos(self.omega * t)
         return out
 
 
@@ -217,8 +231,7 @@ class SteadyState:
         return self.truncation + self.fit + self.integration
 
 
-def truncation_bound(string: StringData, modes: int, excitation: str,
-                     omega: float) -> float:
+def truncation_bound(string: StringData, modes: int, excitation: str, omega: float) -> float:
     """Bound of the modes r > N of the steady response (module docstring) [m/N or m/m]."""
     w1 = math.pi / string.length * math.sqrt(string.tension / string.mass_per_length)
     top = modes * w1
@@ -226,14 +239,17 @@ def truncation_bound(string: StringData, modes: int, excitation: str,
         return math.inf
     if excitation == "point_force":
         # after the static correction: sum_(r>N) [1/(w_r^2 - omega^2) - 1/w_r^2]
-        return (2.0 / (string.mass_per_length * string.length)
-                * (math.log((top + omega) / (top - omega)) / (2.0 * w1 * omega)
-                   - 1.0 / (w1 * top)))
+        return (
+            2.0
+            / (string.mass_per_length * string.length)
+            * (math.log((top + omega) / (top - omega)) / (2.0 * w1 * omega) - 1.0 / (w1 * top))
+        )
     return math.log(top**2 / (top**2 - omega**2)) / math.pi
 
 
-def static_correction(string: StringData, omega_r: np.ndarray, force_position: float,
-                      positions: np.ndarray) -> np.ndarray:
+def static_correction(
+    string: StringData, omega_r: np.ndarray, force_position: float, positions: np.ndarray
+) -> np.ndarray:
     """The left-out modes' static response to a point force [m/N] (modal acceleration):
     the exact static deflection b (L - a) / (p L) (b <= a, reciprocity) less its N-mode
     sum sum_r sin(r pi a/L) sin(r pi b/L) / (rho L / 2 omega_r^2)."""
@@ -244,15 +260,22 @@ def static_correction(string: StringData, omega_r: np.ndarray, force_position: f
     r = np.arange(1, omega_r.size + 1)
     shapes = np.sin(np.outer(positions, r) * np.pi / length)
     modal = np.sin(r * np.pi * force_position / length) / (
-        0.5 * string.mass_per_length * length * omega_r**2)
+        0.5 * string.mass_per_length * length * omega_r**2
+    )
     return exact - shapes @ modal
 
 
 def _fit(t: np.ndarray, q: np.ndarray, omega: float, sigma: float, omega_d: float):
     """Least squares of one coordinate on the forced and the free harmonic: (Q, stderr)."""
     decay = np.exp(sigma * t)
-    basis = np.column_stack([np.cos(omega * t), np.sin(omega * t),
-                             decay * np.cos(omega_d * t), decay * np.sin(omega_d * t)])
+    basis = np.column_stack(
+        [
+            np.cos(omega * t),
+            np.sin(omega * t),
+            decay * np.cos(omega_d * t),
+            decay * np.sin(omega_d * t),
+        ]
+    )
     coef, _, _, _ = np.linalg.lstsq(basis, q, rcond=None)
     residual = q - basis @ coef
     dof = max(t.size - basis.shape[1], 1)
@@ -262,9 +285,16 @@ def _fit(t: np.ndarray, q: np.ndarray, omega: float, sigma: float, omega_d: floa
     return coef[0] - 1j * coef[1], stderr
 
 
-def steady_state(string: StringData, excitation: str, omega: float, positions,
-                 force_position: float | None = None, *, modes: int = MODES,
-                 load: np.ndarray | None = None) -> SteadyState:
+def steady_state(
+    string: StringData,
+    excitation: str,
+    omega: float,
+    positions,
+    force_position: float | None = None,
+    *,
+    modes: int = MODES,
+    load: np.ndarray | None = None,
+) -> SteadyState:
     """Integrate the driven Galerkin model from rest and fit its steady harmonic.
 
     Parameters
@@ -292,14 +322,16 @@ def steady_state(string: StringData, excitation: str, omega: float, positions,
     zeta = string.damping_ratio
     g = modal_load(string, modes, excitation, omega, force_position) if load is None else load
     driven = DrivenGalerkin(model, 2.0 * zeta * w_r, np.asarray(g, dtype=float), omega)
-    duration = max(FORCING_PERIODS * 2.0 * math.pi / omega,
-                   FIRST_MODE_PERIODS * 2.0 * math.pi / w_r[0])
+    duration = max(
+        FORCING_PERIODS * 2.0 * math.pi / omega, FIRST_MODE_PERIODS * 2.0 * math.pi / w_r[0]
+    )
     shortest = 2.0 * math.pi / max(omega, w_r[-1])
     samples = int(math.ceil(duration / shortest * SAMPLES_PER_PERIOD)) + 1
     t = np.linspace(0.0, duration, samples)
     static = float(np.max(np.abs(g) / w_r**2))
-    run = galerkin.simulate(driven, np.zeros(4 * modes), t, method="DOP853", rtol=RTOL,
-                            atol=ATOL_FRACTION * static)
+    run = galerkin.simulate(
+        driven, np.zeros(4 * modes), t, method="DOP853", rtol=RTOL, atol=ATOL_FRACTION * static
+    )
     sigma = -zeta * w_r
     omega_d = w_r * math.sqrt(1.0 - zeta**2)
     b = np.atleast_1d(np.asarray(positions, dtype=float))
@@ -317,8 +349,18 @@ def steady_state(string: StringData, excitation: str, omega: float, positions,
         if excitation == "support_motion":
             response = response + (1.0 - b / string.length)
         planes.append(response)
-    integration = RTOL_FACTOR * RTOL * float(np.sum(np.max(np.abs(
-        run.coordinates[:modes]), axis=1)))
-    return SteadyState(omega, planes[0], planes[1],
-                       truncation_bound(string, modes, excitation, omega), fit_error,
-                       integration, modes, samples, run.steps, time.perf_counter() - start)
+    integration = (
+        RTOL_FACTOR * RTOL * float(np.sum(np.max(np.abs(run.coordinates[:modes]), axis=1)))
+    )
+    return SteadyState(
+        omega,
+        planes[0],
+        planes[1],
+        truncation_bound(string, modes, excitation, omega),
+        fit_error,
+        integration,
+        modes,
+        samples,
+        run.steps,
+        time.perf_counter() - start,
+    )

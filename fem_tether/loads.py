@@ -116,8 +116,9 @@ class Ends:
 
 
 def _unknown(model) -> TypeError:
-    return TypeError(f"unknown tension model {type(model).__name__} (register it in "
-                     f"fem_tether.loads)")
+    return TypeError(
+        f"unknown tension model {type(model).__name__} (register it in fem_tether.loads)"
+    )
 
 
 # --------------------------------------------------------------------------- rate
@@ -227,16 +228,27 @@ def _(model: GravityGradientTension) -> Ends:
         # system's relative equilibrium, so its holding force vanishes) and moves with
         # the root; its radial balance M_1 a(r_1) + T(0) = 0 is reported as the holding
         # force (zero up to round-off at the equilibrium rate)
-        return Ends(float(model.lower_radius), False, False, float(model.lower_mass),
-                    float(model.upper_mass), root_body=float(model.lower_mass))
-    return Ends(float(model.lower_radius), True, True, 0.0, float(model.upper_mass),
-                root_body=float(model.lower_mass))
+        return Ends(
+            float(model.lower_radius),
+            False,
+            False,
+            float(model.lower_mass),
+            float(model.upper_mass),
+            root_body=float(model.lower_mass),
+        )
+    return Ends(
+        float(model.lower_radius),
+        True,
+        True,
+        0.0,
+        float(model.upper_mass),
+        root_body=float(model.lower_mass),
+    )
 
 
 # --------------------------------------------------------------------------- the field
 @singledispatch
-def axial_body_acceleration(model: TensionModel, rate: float | None,
-                            position) -> np.ndarray:
+def axial_body_acceleration(model: TensionModel, rate: float | None, position) -> np.ndarray:
     """Body force per unit mass along the tether axis, outward positive [m/s^2].
 
     Parameters
@@ -275,8 +287,9 @@ def _(model: GravityGradientTension, rate, position) -> np.ndarray:
 
 
 @singledispatch
-def axial_body_acceleration_gradient(model: TensionModel, rate: float | None,
-                                     position) -> np.ndarray:
+def axial_body_acceleration_gradient(
+    model: TensionModel, rate: float | None, position
+) -> np.ndarray:
     """d/dx of :func:`axial_body_acceleration` [1/s^2] (axial load stiffness).
 
     Omega^2 (rotating), Omega^2 + 2 GM / r^3 (gravity gradient), 0 (uniform).
@@ -326,8 +339,7 @@ def _(model: GravityGradientTension, rate, position) -> np.ndarray:
 
 
 @singledispatch
-def transverse_stiffness(model: TensionModel, rate: float | None,
-                         position) -> TransverseStiffness:
+def transverse_stiffness(model: TensionModel, rate: float | None, position) -> TransverseStiffness:
     """Transverse body-force stiffness per unit mass q(s) [1/s^2] (contract).
 
     Linearising the body-force field about the straight equilibrium gives, for a
@@ -360,16 +372,16 @@ def _(model: UniformTension, rate, position) -> TransverseStiffness:
 @transverse_stiffness.register
 def _(model: RotatingTension, rate, position) -> TransverseStiffness:
     x = np.asarray(position, dtype=float)
-    return TransverseStiffness(in_plane=np.full_like(x, -(_rate(model, rate) ** 2)),
-                               out_of_plane=np.zeros_like(x))
+    return TransverseStiffness(
+        in_plane=np.full_like(x, -(_rate(model, rate) ** 2)), out_of_plane=np.zeros_like(x)
+    )
 
 
 @transverse_stiffness.register
 def _(model: GravityGradientTension, rate, position) -> TransverseStiffness:
     x = np.asarray(position, dtype=float)
     gravity = model.gm / x**3
-    return TransverseStiffness(in_plane=gravity - _rate(model, rate) ** 2,
-                               out_of_plane=gravity)
+    return TransverseStiffness(in_plane=gravity - _rate(model, rate) ** 2, out_of_plane=gravity)
 
 
 # --------------------------------------------------------------------------- messages
@@ -383,13 +395,17 @@ def slack_advice(model: TensionModel, rate: float | None, at_tip: bool) -> str:
 def _(model: RotatingTension, rate, at_tip: bool) -> str:
     if not at_tip:
         return ""
-    return (" A rotating tether with a fixed tip needs end_mass > 0 (zero tension is "
-            "allowed only at a free end: boundary = \"free\").")
+    return (
+        " A rotating tether with a fixed tip needs end_mass > 0 (zero tension is "
+        'allowed only at a free end: boundary = "free").'
+    )
 
 
 @slack_advice.register
 def _(model: GravityGradientTension, rate, at_tip: bool) -> str:
-    return (f" At orbit_rate {rate:.9g} rad/s the mass above this "
-            f"point is pulled inward (it lies below the balance radius "
-            f"(GM/Omega^2)^(1/3)): raise the orbit rate or leave it out (the "
-            f"equilibrium rate, eq. 16 with stretch).")
+    return (
+        f" At orbit_rate {rate:.9g} rad/s the mass above this "
+        f"point is pulled inward (it lies below the balance radius "
+        f"(GM/Omega^2)^(1/3)): raise the orbit rate or leave it out (the "
+        f"equilibrium rate, eq. 16 with stretch)."
+    )

@@ -66,8 +66,9 @@ class Section:
     @property
     def end_density(self) -> float:
         """rho at the section's end [kg/m]."""
-        return (self.mass_per_length if self.mass_per_length_end is None
-                else self.mass_per_length_end)
+        return (
+            self.mass_per_length if self.mass_per_length_end is None else self.mass_per_length_end
+        )
 
     @property
     def mass(self) -> float:

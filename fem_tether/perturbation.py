@@ -317,10 +317,11 @@ def galerkin_matrices(problem: PerturbationProblem, basis: int):
     """
     ref = problem.reference
     length = ref.length
-    panels = basis // 2 + 4                      # ~2 waves of sin(m pi x/l)^2 per panel
+    panels = basis // 2 + 4  # ~2 waves of sin(m pi x/l)^2 per panel
     if problem.breakpoints:
-        u, w = _gauss_legendre_split(16, panels, tuple(
-            float(b) / length for b in problem.breakpoints))
+        u, w = _gauss_legendre_split(
+            16, panels, tuple(float(b) / length for b in problem.breakpoints)
+        )
     else:
         u, w = _gauss_legendre(16, panels)
     x = u * length
@@ -331,8 +332,11 @@ def galerkin_matrices(problem: PerturbationProblem, basis: int):
     sines = np.sin(phase)
     cosines = k[:, None] * np.cos(phase)
     delta = np.broadcast_to(np.asarray(problem.tension_gradient(x), dtype=float), x.shape)
-    eps = (np.zeros_like(x) if problem.mass_gradient is None
-           else np.broadcast_to(np.asarray(problem.mass_gradient(x), dtype=float), x.shape))
+    eps = (
+        np.zeros_like(x)
+        if problem.mass_gradient is None
+        else np.broadcast_to(np.asarray(problem.mass_gradient(x), dtype=float), x.shape)
+    )
     if problem.stiffness is None:
         extra = ref.stiffness * eps
     else:
@@ -348,24 +352,28 @@ def galerkin_matrices(problem: PerturbationProblem, basis: int):
     return k1, m1
 
 
-def _gauss_legendre_split(points: int, panels: int, cuts: tuple[float, ...]
-                          ) -> tuple[np.ndarray, np.ndarray]:
+def _gauss_legendre_split(
+    points: int, panels: int, cuts: tuple[float, ...]
+) -> tuple[np.ndarray, np.ndarray]:
     """Composite Gauss-Legendre on [0, 1] with panel ends also at ``cuts`` (in (0, 1))."""
     xg, wg = np.polynomial.legendre.leggauss(points)
     edges = np.unique(np.concatenate([np.linspace(0.0, 1.0, panels + 1), cuts]))
     edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]
     half = 0.5 * np.diff(edges)
     mid = 0.5 * (edges[1:] + edges[:-1])
-    return ((mid[:, None] + half[:, None] * xg[None, :]).ravel(),
-            (half[:, None] * wg[None, :]).ravel())
+    return (
+        (mid[:, None] + half[:, None] * xg[None, :]).ravel(),
+        (half[:, None] * wg[None, :]).ravel(),
+    )
 
 
 #: Perturbation size of the odd-part extraction of the third-order term [-].
 THIRD_ORDER_STEP = 0.05
 
 
-def _third_order_numeric(k0: np.ndarray, m0: float, k1: np.ndarray, m1: np.ndarray,
-                         n_modes: int, lam1: np.ndarray) -> np.ndarray:
+def _third_order_numeric(
+    k0: np.ndarray, m0: float, k1: np.ndarray, m1: np.ndarray, n_modes: int, lam1: np.ndarray
+) -> np.ndarray:
     """Third-order coefficient lambda3_n of the pencil (K0 + t K1, m0 I + t M1) [1/s^2].
 
     With a mass gradient the closed form of the standard problem does not hold; the
@@ -379,14 +387,19 @@ def _third_order_numeric(k0: np.ndarray, m0: float, k1: np.ndarray, m1: np.ndarr
 
     h = THIRD_ORDER_STEP
     mass0 = np.diag(np.full(k0.shape[0], m0))
-    plus, minus = (eigh(k0 + t * k1, mass0 + t * m1, eigvals_only=True,
-                        subset_by_index=[0, n_modes - 1]) for t in (h, -h))
+    plus, minus = (
+        eigh(k0 + t * k1, mass0 + t * m1, eigvals_only=True, subset_by_index=[0, n_modes - 1])
+        for t in (h, -h)
+    )
     return ((plus - minus) / (2.0 * h) - lam1) / h**2
 
 
-def solve_perturbation(problem: PerturbationProblem, n_modes: int,
-                       basis: int | None = None, numeric_third_order: bool = False
-                       ) -> PerturbationSolution:
+def solve_perturbation(
+    problem: PerturbationProblem,
+    n_modes: int,
+    basis: int | None = None,
+    numeric_third_order: bool = False,
+) -> PerturbationSolution:
     """First-order (eqs. 4-12, corrected) and second-order perturbation solution.
 
     Parameters
@@ -415,26 +428,26 @@ def solve_perturbation(problem: PerturbationProblem, n_modes: int,
     k1, m1 = galerkin_matrices(problem, basis)
     all_modes = np.arange(1, basis + 1)
     omega_ref_sq = ref.omega_squared(all_modes)
-    norm = ref.mass_per_length * ref.length / 2.0                    # rho_0 k_m, eq. (12)
+    norm = ref.mass_per_length * ref.length / 2.0  # rho_0 k_m, eq. (12)
     modes = np.arange(1, n_modes + 1)
     b = np.empty(n_modes)
     b2 = np.empty(n_modes)
     b3 = np.empty(n_modes)
     amplitude = np.zeros((n_modes, basis))
-    standard = not np.any(m1)                   # eps = 0: third order in closed form
+    standard = not np.any(m1)  # eps = 0: third order in closed form
     for i, n in enumerate(modes):
         w_n = omega_ref_sq[n - 1]
-        coupling = k1[:, n - 1] - w_n * m1[:, n - 1]                 # K1_mn - w*_n^2 M1_mn
-        lam1 = coupling[n - 1] / norm                                  # (10b): w*_n^2 b_n
+        coupling = k1[:, n - 1] - w_n * m1[:, n - 1]  # K1_mn - w*_n^2 M1_mn
+        lam1 = coupling[n - 1] / norm  # (10b): w*_n^2 b_n
         gap = w_n - omega_ref_sq
         gap[n - 1] = 1.0
-        a = coupling / (norm * gap)                                   # (10a)
+        a = coupling / (norm * gap)  # (10a)
         a[n - 1] = 0.0
         lam2 = (a @ coupling - lam1 * m1[n - 1, n - 1]) / norm
         b[i] = lam1 / w_n
         b2[i] = lam2 / w_n
         if standard:
-            lam3 = (a @ (k1 @ a) / norm - lam1 * (a @ a))                # third order
+            lam3 = a @ (k1 @ a) / norm - lam1 * (a @ a)  # third order
             b3[i] = lam3 / w_n
         amplitude[i] = a
     if not standard and numeric_third_order:
@@ -442,14 +455,19 @@ def solve_perturbation(problem: PerturbationProblem, n_modes: int,
         lam3 = _third_order_numeric(k0, norm, k1, m1, n_modes, b * omega_ref_sq[:n_modes])
         b3 = lam3 / omega_ref_sq[:n_modes]
         standard = True
-    return PerturbationSolution(problem=problem, modes=modes,
-                                omega_reference_squared=omega_ref_sq[:n_modes],
-                                string_eigenvalue=ref.string_eigenvalue(modes), b=b, b2=b2,
-                                amplitude=amplitude, b3=b3 if standard else None)
+    return PerturbationSolution(
+        problem=problem,
+        modes=modes,
+        omega_reference_squared=omega_ref_sq[:n_modes],
+        string_eigenvalue=ref.string_eigenvalue(modes),
+        b=b,
+        b2=b2,
+        amplitude=amplitude,
+        b3=b3 if standard else None,
+    )
 
 
-def ritz_omega_squared(problem: PerturbationProblem, n_modes: int, basis: int = 200
-                       ) -> np.ndarray:
+def ritz_omega_squared(problem: PerturbationProblem, n_modes: int, basis: int = 200) -> np.ndarray:
     """Rayleigh-Ritz eigenvalues omega^2 of the full problem in the sine basis [1/s^2].
 
     Solves (K0 + K1) c = omega^2 (M0 + M1) c with ``basis`` sine modes: not a
@@ -512,8 +530,11 @@ class GravityGradientTensionGradient:
     reference_tension: float
 
     def __call__(self, x) -> np.ndarray:
-        return (gravity_gradient_tension(self.tether, self.model, np.asarray(x), self.rate)
-                / self.reference_tension - 1.0)
+        return (
+            gravity_gradient_tension(self.tether, self.model, np.asarray(x), self.rate)
+            / self.reference_tension
+            - 1.0
+        )
 
 
 @dataclass(frozen=True)
@@ -563,8 +584,12 @@ class CubicTensionGradient:
     length: float
 
     def __call__(self, x) -> np.ndarray:
-        mu, big_l, c, gap = (self.mass_ratio, self.length_ratio, self.rate_parameter,
-                             self.one_minus_c)
+        mu, big_l, c, gap = (
+            self.mass_ratio,
+            self.length_ratio,
+            self.rate_parameter,
+            self.one_minus_c,
+        )
         xi = np.asarray(x) / self.length
         return mu / gap * (gap * xi - (1.0 + c / 2.0) * big_l * xi**2 + big_l**2 * xi**3)
 
@@ -575,8 +600,9 @@ def _check_plane(plane: str) -> None:
         raise ValueError(f"unknown plane {plane!r}; expected one of {PLANES}")
 
 
-def rotating_problem(tether: Tether, model: RotatingTension, plane: str = "in_plane"
-                     ) -> PerturbationProblem:
+def rotating_problem(
+    tether: Tether, model: RotatingTension, plane: str = "in_plane"
+) -> PerturbationProblem:
     """Rotating tether with end mass, eq. (13), the paper's eq. (1) (inextensible).
 
     T_0 = M_E l Omega^2, delta(x) = rho_0 (l^2 - x^2) / (2 M_E l), eps = 0,
@@ -589,12 +615,16 @@ def rotating_problem(tether: Tether, model: RotatingTension, plane: str = "in_pl
     t0 = model.end_mass * length * omega**2
     q0 = -(omega**2) if plane == "in_plane" else 0.0
     delta = RotatingTensionGradient(length, rho / (2.0 * model.end_mass * length))
-    return PerturbationProblem(ReferenceString(length, t0, rho, q0), delta,
-                               description=f"rotating tether, eq. (13), {plane}")
+    return PerturbationProblem(
+        ReferenceString(length, t0, rho, q0),
+        delta,
+        description=f"rotating tether, eq. (13), {plane}",
+    )
 
 
-def gravity_gradient_rate_parameter(tether: Tether, model: GravityGradientTension,
-                                    rate: float | None = None) -> float:
+def gravity_gradient_rate_parameter(
+    tether: Tether, model: GravityGradientTension, rate: float | None = None
+) -> float:
     """c = Omega^2 r_1^3 / GM, the parameter of eq. (20) (eq. 21 assumes c << 1).
 
     Default rate: ``model.orbit_rate`` or eq. (16) solved for Omega. Where 1 - c is
@@ -603,8 +633,9 @@ def gravity_gradient_rate_parameter(tether: Tether, model: GravityGradientTensio
     return gravity_gradient_rate(tether, model, rate).c
 
 
-def gravity_gradient_rate(tether: Tether, model: GravityGradientTension,
-                          rate: float | None = None) -> RateParameter:
+def gravity_gradient_rate(
+    tether: Tether, model: GravityGradientTension, rate: float | None = None
+) -> RateParameter:
     """Omega, c = Omega^2 r_1^3/GM and 1 - c without cancellation (one place for all).
 
     Default rate: ``model.orbit_rate`` or eq. (16) solved for Omega (inextensible).
@@ -620,8 +651,9 @@ def _orbit_rate(tether: Tether, model: GravityGradientTension) -> float:
     return orbit_rate_inextensible(tether, model)
 
 
-def gravity_gradient_tension(tether: Tether, model: GravityGradientTension, x,
-                             rate: float) -> np.ndarray:
+def gravity_gradient_tension(
+    tether: Tether, model: GravityGradientTension, x, rate: float
+) -> np.ndarray:
     """Inextensible tension of the radial tether, integrated down from M_2 [N].
 
     T(r) = M_2 (Omega^2 r_2 - GM/r_2^2) + rho [Omega^2 (r_2^2 - r^2)/2 - GM (1/r - 1/r_2)],
@@ -652,17 +684,25 @@ def gravity_gradient_tension(tether: Tether, model: GravityGradientTension, x,
     r_1, ell = float(model.lower_radius), float(tether.length)
     r, r_2 = r_1 + x, r_1 + ell
     gm, rho = model.gm, tether.mass_per_length
-    top = model.upper_mass * gm / r_2**2 * (c * ell * (3.0 * r_1**2 + 3.0 * r_1 * ell + ell**2)
-                                            / r_1**3 - one_minus_c)
-    poly = (3.0 * r_1**2 * (x + ell) + r_1 * ((x + ell) ** 2 + 2.0 * x * ell)
-            + x * ell * (x + ell))
+    top = (
+        model.upper_mass
+        * gm
+        / r_2**2
+        * (c * ell * (3.0 * r_1**2 + 3.0 * r_1 * ell + ell**2) / r_1**3 - one_minus_c)
+    )
+    poly = 3.0 * r_1**2 * (x + ell) + r_1 * ((x + ell) ** 2 + 2.0 * x * ell) + x * ell * (x + ell)
     along = gm * (ell - x) / (r * r_2) * (c * poly / (2.0 * r_1**3) - one_minus_c)
     return top + rho * along
 
 
-def gravity_gradient_problem(tether: Tether, model: GravityGradientTension,
-                             plane: str = "in_plane", *, rate: float | None = None,
-                             gravity_stiffness: bool = True) -> PerturbationProblem:
+def gravity_gradient_problem(
+    tether: Tether,
+    model: GravityGradientTension,
+    plane: str = "in_plane",
+    *,
+    rate: float | None = None,
+    gravity_stiffness: bool = True,
+) -> PerturbationProblem:
     """Gravity-gradient tether, eqs. (17)-(19), inextensible, x = r - r_1.
 
     T_0 = T(r_1), the tension at M_1 (= F_1 of eq. 18 at the equilibrium rate), delta from
@@ -695,22 +735,32 @@ def gravity_gradient_problem(tether: Tether, model: GravityGradientTension,
         raise SlackTetherError(
             f"gravity-gradient tether slack at Omega = {omega:.6g} rad/s: inextensible "
             f"tension {tension[j]:.6g} N at s = {probe[j]:.6g} m (must be > 0)",
-            float(probe[j]), float(tension[j]))
+            float(probe[j]),
+            float(tension[j]),
+        )
     f_1 = float(tension[0])
     q0 = -(omega**2) if plane == "in_plane" else 0.0
 
     delta = GravityGradientTensionGradient(tether, model, omega, f_1)
     stiffness = GravityGradientStiffness(model, omega, plane) if gravity_stiffness else None
     kind = "with gravity stiffness GM/r^3" if gravity_stiffness else "paper eq. (1)"
-    return PerturbationProblem(ReferenceString(length, f_1, rho, q0), delta,
-                               stiffness=stiffness,
-                               description=f"gravity-gradient tether, eq. (17), {kind}, {plane}")
+    return PerturbationProblem(
+        ReferenceString(length, f_1, rho, q0),
+        delta,
+        stiffness=stiffness,
+        description=f"gravity-gradient tether, eq. (17), {kind}, {plane}",
+    )
 
 
-def gravity_gradient_cubic_problem(mass_ratio: float, length_ratio: float,
-                                   rate_parameter: float, *, length: float = 1.0,
-                                   plane: str = "out_of_plane",
-                                   one_minus_c: float | None = None) -> PerturbationProblem:
+def gravity_gradient_cubic_problem(
+    mass_ratio: float,
+    length_ratio: float,
+    rate_parameter: float,
+    *,
+    length: float = 1.0,
+    plane: str = "out_of_plane",
+    one_minus_c: float | None = None,
+) -> PerturbationProblem:
     """Eq. (17) expanded to third order in x/r_1: the delta behind eqs. (20) and (22).
 
     delta(x) = mu/(1 - c) [(1 - c) xi - (1 + c/2) L xi^2 + L^2 xi^3], xi = x/l,
@@ -731,16 +781,22 @@ def gravity_gradient_cubic_problem(mass_ratio: float, length_ratio: float,
     mu, big_l, c = float(mass_ratio), float(length_ratio), float(rate_parameter)
     gap = 1.0 - c if one_minus_c is None else float(one_minus_c)
     if gap == 0.0:
-        raise ValueError("c = Omega^2 r_1^3/GM = 1: F_1 (eq. 18) = 0, the reference tension "
-                         "of eqs. (17)-(22) vanishes and delta = T/F_1 - 1 does not exist")
+        raise ValueError(
+            "c = Omega^2 r_1^3/GM = 1: F_1 (eq. 18) = 0, the reference tension "
+            "of eqs. (17)-(22) vanishes and delta = T/F_1 - 1 does not exist"
+        )
 
     delta = CubicTensionGradient(mu, big_l, c, gap, length)
-    return PerturbationProblem(ReferenceString(length, 1.0, 1.0, 0.0), delta,
-                               description="gravity gradient, eq. (17) to O((l/r_1)^2)")
+    return PerturbationProblem(
+        ReferenceString(length, 1.0, 1.0, 0.0),
+        delta,
+        description="gravity gradient, eq. (17) to O((l/r_1)^2)",
+    )
 
 
-def gravity_gradient_cubic_magnitude(mass_ratio: float, length_ratio: float,
-                                     rate_parameter: float, one_minus_c: float) -> float:
+def gravity_gradient_cubic_magnitude(
+    mass_ratio: float, length_ratio: float, rate_parameter: float, one_minus_c: float
+) -> float:
     """Size of the terms that cancel in delta of :func:`gravity_gradient_cubic_problem` [-].
 
     max over xi in [0, 1] of |mu/(1 - c)| (|1 - c| xi + |1 + c/2| L xi^2 + L^2 xi^3): the
@@ -801,13 +857,17 @@ class ProfileStiffness:
 
     def __call__(self, x):
         x = np.asarray(x, dtype=float)
-        return np.asarray(transverse_stiffness(self.model, self.rate, np.asarray(
-            self.equilibrium.position_at(x), dtype=float)).for_plane(self.plane),
-            dtype=float)
+        return np.asarray(
+            transverse_stiffness(
+                self.model, self.rate, np.asarray(self.equilibrium.position_at(x), dtype=float)
+            ).for_plane(self.plane),
+            dtype=float,
+        )
 
 
-def profile_problem(tether: Tether, model: TensionModel, plane: str, equilibrium
-                    ) -> PerturbationProblem:
+def profile_problem(
+    tether: Tether, model: TensionModel, plane: str, equilibrium
+) -> PerturbationProblem:
     """The actual delta(s) and eps(s) of a non-uniform tether (sections, tapers, EA(s),
     point masses) held at both ends, about the uniform mean (eqs. 2-3 in general).
 
@@ -845,30 +905,39 @@ def profile_problem(tether: Tether, model: TensionModel, plane: str, equilibrium
     masses = []
     for pm in tether.point_masses:
         x_m = float(np.asarray(equilibrium.position_at(np.array([pm.position])))[0])
-        q_m = float(np.asarray(transverse_stiffness(model, rate, np.array([x_m]))
-                               .for_plane(plane), dtype=float)[0])
+        q_m = float(
+            np.asarray(
+                transverse_stiffness(model, rate, np.array([x_m])).for_plane(plane), dtype=float
+            )[0]
+        )
         masses.append((float(pm.position), float(pm.mass), q_m))
 
     delta = ProfileTensionGradient(p_of, t_0)
     eps = ProfileMassGradient(tether, rho_0)
     return PerturbationProblem(
-        reference=ReferenceString(length, t_0, rho_0, q_0), tension_gradient=delta,
-        mass_gradient=eps, stiffness=q_of,
+        reference=ReferenceString(length, t_0, rho_0, q_0),
+        tension_gradient=delta,
+        mass_gradient=eps,
+        stiffness=q_of,
         description=f"non-uniform tether about its mean (T_0 = {t_0:.6g} N, rho_0 = "
-                    f"{rho_0:.6g} kg/m, {len(masses)} point mass(es))",
-        point_masses=tuple(masses), breakpoints=cuts)
+        f"{rho_0:.6g} kg/m, {len(masses)} point mass(es))",
+        point_masses=tuple(masses),
+        breakpoints=cuts,
+    )
 
 
-def case_problem(tether: Tether, model: TensionModel, plane: str,
-                 gravity_stiffness: bool = True) -> PerturbationProblem:
+def case_problem(
+    tether: Tether, model: TensionModel, plane: str, gravity_stiffness: bool = True
+) -> PerturbationProblem:
     """The perturbation problem of a case's tension model (rotating or gravity gradient)."""
     if isinstance(model, RotatingTension):
         return rotating_problem(tether, model, plane)
     if isinstance(model, GravityGradientTension):
-        return gravity_gradient_problem(tether, model, plane,
-                                        gravity_stiffness=gravity_stiffness)
-    raise ValueError(f"the perturbation theory applies to the rotating and gravity_gradient "
-                     f"tension models, not {model.model!r}")
+        return gravity_gradient_problem(tether, model, plane, gravity_stiffness=gravity_stiffness)
+    raise ValueError(
+        f"the perturbation theory applies to the rotating and gravity_gradient "
+        f"tension models, not {model.model!r}"
+    )
 
 
 # --------------------------------------------------------------------------- range of the theory
@@ -892,12 +961,15 @@ def minimum_tension(tether: Tether, model: TensionModel, rate: float | None = No
         omega = _orbit_rate(tether, model) if rate is None else float(rate)
         probe = np.linspace(0.0, tether.length, 401)
         return float(np.min(gravity_gradient_tension(tether, model, probe, omega)))
-    raise ValueError(f"the perturbation theory applies to the rotating and gravity_gradient "
-                     f"tension models, not {model.model!r}")
+    raise ValueError(
+        f"the perturbation theory applies to the rotating and gravity_gradient "
+        f"tension models, not {model.model!r}"
+    )
 
 
-def bending_ratio(tether: Tether, model: TensionModel, n_modes: int,
-                  rate: float | None = None) -> np.ndarray:
+def bending_ratio(
+    tether: Tether, model: TensionModel, n_modes: int, rate: float | None = None
+) -> np.ndarray:
     """EI (n pi/l)^2 / T_min for n = 1..n_modes [-]: bending against tension stiffness.
 
     The fraction by which bending stiffens mode n at most (see :data:`BENDING_LIMIT`);
@@ -922,11 +994,13 @@ def bending_outside_range(tether: Tether, model: TensionModel, n_modes: int) -> 
     ratio = bending_ratio(tether, model, 1)[0]
     if ratio <= BENDING_LIMIT:
         return None
-    return (f"the string perturbation theory (eq. 1 has no bending) does not describe this "
-            f"tether: bending against tension stiffness EI (pi/l)^2 / T_min = {ratio:.3g} for "
-            f"mode 1 (EI = {tether.bending_stiffness:.6g} N m^2, T_min = "
-            f"{minimum_tension(tether, model):.6g} N), above the theory's range "
-            f"{BENDING_LIMIT:g}; the FEM (modal) includes bending")
+    return (
+        f"the string perturbation theory (eq. 1 has no bending) does not describe this "
+        f"tether: bending against tension stiffness EI (pi/l)^2 / T_min = {ratio:.3g} for "
+        f"mode 1 (EI = {tether.bending_stiffness:.6g} N m^2, T_min = "
+        f"{minimum_tension(tether, model):.6g} N), above the theory's range "
+        f"{BENDING_LIMIT:g}; the FEM (modal) includes bending"
+    )
 
 
 # --------------------------------------------------------------------------- closed forms
@@ -973,14 +1047,14 @@ def rotating_a(m, n, mass_ratio):
     m = np.asarray(m, dtype=float)
     n = np.asarray(n, dtype=float)
     sign = (-1.0) ** (m + n)
-    return (2.0 * mass_ratio * sign * m * n * (m**2 + n**2)
-            / (np.pi**2 * (m + n) ** 2 * (m - n) ** 2 * (m**2 - n**2)))
+    numerator = 2.0 * mass_ratio * sign * m * n * (m**2 + n**2)
+    return numerator / (np.pi**2 * (m + n) ** 2 * (m - n) ** 2 * (m**2 - n**2))
 
 
 def rotating_a_printed(m, n, mass_ratio):
     """Eq. (14) as printed: :func:`rotating_a` / (1 + Omega^2/omega*_n^2) (in plane)."""
     n_arr = np.asarray(n, dtype=float)
-    ratio = mass_ratio / (n_arr**2 * np.pi**2 - mass_ratio)        # Omega^2 / omega*_n^2
+    ratio = mass_ratio / (n_arr**2 * np.pi**2 - mass_ratio)  # Omega^2 / omega*_n^2
     return rotating_a(m, n, mass_ratio) / (1.0 + ratio)
 
 
@@ -999,13 +1073,16 @@ def gravity_gradient_beta(n, mass_ratio, length_ratio, rate_parameter, one_minus
     n2 = np.asarray(n, dtype=float) ** 2 * np.pi**2
     mu, big_l, c = mass_ratio, length_ratio, rate_parameter
     gap = 1.0 - c if one_minus_c is None else one_minus_c
-    brace = (gap - big_l * (2.0 / 3.0 + 1.0 / n2) - c * big_l * (1.0 / 3.0 + 0.5 / n2)
-             + big_l**2 * (0.5 + 1.5 / n2))
+    brace = (
+        gap
+        - big_l * (2.0 / 3.0 + 1.0 / n2)
+        - c * big_l * (1.0 / 3.0 + 0.5 / n2)
+        + big_l**2 * (0.5 + 1.5 / n2)
+    )
     return mu / 2.0 / gap * brace
 
 
-def gravity_gradient_beta_magnitude(n, mass_ratio, length_ratio, rate_parameter,
-                                    one_minus_c):
+def gravity_gradient_beta_magnitude(n, mass_ratio, length_ratio, rate_parameter, one_minus_c):
     """Size of the terms of :func:`gravity_gradient_beta` that cancel [-] (error model).
 
     (mu/2)/|1 - c| (|1 - c| + L (2/3 + 1/(n pi)^2) + |c| L (1/3 + 1/(2 (n pi)^2))
@@ -1013,17 +1090,23 @@ def gravity_gradient_beta_magnitude(n, mass_ratio, length_ratio, rate_parameter,
     """
     n2 = np.asarray(n, dtype=float) ** 2 * np.pi**2
     mu, big_l, c = mass_ratio, length_ratio, rate_parameter
-    return abs(mu / 2.0 / one_minus_c) * (abs(one_minus_c) + big_l * (2.0 / 3.0 + 1.0 / n2)
-                                          + abs(c) * big_l * (1.0 / 3.0 + 0.5 / n2)
-                                          + big_l**2 * (0.5 + 1.5 / n2))
+    return abs(mu / 2.0 / one_minus_c) * (
+        abs(one_minus_c)
+        + big_l * (2.0 / 3.0 + 1.0 / n2)
+        + abs(c) * big_l * (1.0 / 3.0 + 0.5 / n2)
+        + big_l**2 * (0.5 + 1.5 / n2)
+    )
 
 
 def gravity_gradient_beta_printed(n, mass_ratio, length_ratio, rate_parameter):
     """Eq. (20) exactly as printed [-] (for the errata comparison)."""
     n2 = np.asarray(n, dtype=float) ** 2 * np.pi**2
     mu, big_l, c = mass_ratio, length_ratio, rate_parameter
-    brace = ((1.0 - big_l * (2.0 / 3.0 + 1.0 / n2)) + big_l**2 * (0.5 + 3.0 / n2)
-             - c * (1.0 - big_l * (1.0 / 3.0 + 0.5 / n2)))
+    brace = (
+        (1.0 - big_l * (2.0 / 3.0 + 1.0 / n2))
+        + big_l**2 * (0.5 + 3.0 / n2)
+        - c * (1.0 - big_l * (1.0 / 3.0 + 0.5 / n2))
+    )
     return mu / 2.0 / (1.0 - c) * brace
 
 
@@ -1032,8 +1115,7 @@ def gravity_gradient_beta_small_rate(n, mass_ratio, length_ratio, printed: bool 
     n2 = np.asarray(n, dtype=float) ** 2 * np.pi**2
     big_l = length_ratio
     quadratic = 3.0 / n2 if printed else 1.5 / n2
-    return mass_ratio / 2.0 * (1.0 - big_l * (2.0 / 3.0 + 1.0 / n2)
-                               + big_l**2 * (0.5 + quadratic))
+    return mass_ratio / 2.0 * (1.0 - big_l * (2.0 / 3.0 + 1.0 / n2) + big_l**2 * (0.5 + quadratic))
 
 
 def _parity_pair(m, n):
@@ -1042,8 +1124,9 @@ def _parity_pair(m, n):
     return m, n, (-1.0) ** (m + n)
 
 
-def gravity_gradient_amplitude_integral(m, n, *, gm, tether_mass, lower_force, length,
-                                        lower_radius, rate):
+def gravity_gradient_amplitude_integral(
+    m, n, *, gm, tether_mass, lower_force, length, lower_radius, rate
+):
     """I = int_0^l [delta V_n']' V_m dx of eq. (22), corrected [1/m] (m != n).
 
     For delta of eq. (17) expanded to third order in x/r_1 (as eq. 20):
@@ -1071,18 +1154,31 @@ def gravity_gradient_amplitude_integral(m, n, *, gm, tether_mass, lower_force, l
     m, n, sign = _parity_pair(m, n)
     gmt, f1, ell, r1 = gm * tether_mass, lower_force, length, lower_radius
     odd = np.where(sign < 0, 1.0, 0.0)
-    linear = ((gmt / (f1 * ell * r1**2) - tether_mass * r1 * rate**2 / (f1 * ell))
-              * m * n * ((n + m) ** -2.0 + (n - m) ** -2.0) * odd)
-    quadratic = ((2.0 * gmt / (f1 * r1**3) + tether_mass * rate**2 / f1)
-                 * m * n * sign * (m**2 + n**2) / ((n - m) ** 2 * (n + m) ** 2))
-    brace = ((((n - m) ** 2 * np.pi**2 - 2.0) * sign + 2.0) / (n - m) ** 4
-             + (((n + m) ** 2 * np.pi**2 - 2.0) * sign + 2.0) / (n + m) ** 4)
+    linear = (
+        (gmt / (f1 * ell * r1**2) - tether_mass * r1 * rate**2 / (f1 * ell))
+        * m
+        * n
+        * ((n + m) ** -2.0 + (n - m) ** -2.0)
+        * odd
+    )
+    quadratic = (
+        (2.0 * gmt / (f1 * r1**3) + tether_mass * rate**2 / f1)
+        * m
+        * n
+        * sign
+        * (m**2 + n**2)
+        / ((n - m) ** 2 * (n + m) ** 2)
+    )
+    brace = (((n - m) ** 2 * np.pi**2 - 2.0) * sign + 2.0) / (n - m) ** 4 + (
+        ((n + m) ** 2 * np.pi**2 - 2.0) * sign + 2.0
+    ) / (n + m) ** 4
     cubic = -1.5 * ell * gmt * m * n / (f1 * np.pi**2 * r1**4) * brace
     return linear + quadratic + cubic
 
 
-def gravity_gradient_amplitude_integral_magnitude(m, n, *, gm, tether_mass, lower_force,
-                                                  length, lower_radius, rate):
+def gravity_gradient_amplitude_integral_magnitude(
+    m, n, *, gm, tether_mass, lower_force, length, lower_radius, rate
+):
     """Size of the terms of :func:`gravity_gradient_amplitude_integral` [1/m] (error model).
 
     The same expression with every sum taken of absolute values: the first group's two
@@ -1093,28 +1189,52 @@ def gravity_gradient_amplitude_integral_magnitude(m, n, *, gm, tether_mass, lowe
     m, n, sign = _parity_pair(m, n)
     gmt, f1, ell, r1 = gm * tether_mass, abs(lower_force), length, lower_radius
     odd = np.where(sign < 0, 1.0, 0.0)
-    linear = ((gmt / (f1 * ell * r1**2) + tether_mass * r1 * rate**2 / (f1 * ell))
-              * m * n * ((n + m) ** -2.0 + (n - m) ** -2.0) * odd)
-    quadratic = ((2.0 * gmt / (f1 * r1**3) + tether_mass * rate**2 / f1)
-                 * m * n * (m**2 + n**2) / ((n - m) ** 2 * (n + m) ** 2))
-    brace = (((n - m) ** 2 * np.pi**2 + 4.0) / (n - m) ** 4
-             + ((n + m) ** 2 * np.pi**2 + 4.0) / (n + m) ** 4)
+    linear = (
+        (gmt / (f1 * ell * r1**2) + tether_mass * r1 * rate**2 / (f1 * ell))
+        * m
+        * n
+        * ((n + m) ** -2.0 + (n - m) ** -2.0)
+        * odd
+    )
+    quadratic = (
+        (2.0 * gmt / (f1 * r1**3) + tether_mass * rate**2 / f1)
+        * m
+        * n
+        * (m**2 + n**2)
+        / ((n - m) ** 2 * (n + m) ** 2)
+    )
+    brace = ((n - m) ** 2 * np.pi**2 + 4.0) / (n - m) ** 4 + ((n + m) ** 2 * np.pi**2 + 4.0) / (
+        n + m
+    ) ** 4
     cubic = 1.5 * ell * gmt * m * n / (f1 * np.pi**2 * r1**4) * brace
     return linear + quadratic + cubic
 
 
-def gravity_gradient_amplitude_integral_printed(m, n, *, gm, tether_mass, lower_force, length,
-                                                lower_radius, rate):
+def gravity_gradient_amplitude_integral_printed(
+    m, n, *, gm, tether_mass, lower_force, length, lower_radius, rate
+):
     """Eq. (22) exactly as printed (for the errata comparison) [1/m, except the last term]."""
     m, n, sign = _parity_pair(m, n)
     gmt, f1, ell, r1 = gm * tether_mass, lower_force, length, lower_radius
     odd = np.where(sign < 0, 1.0, 0.0)
-    linear = ((gmt / (f1 * ell * r1**2) - tether_mass * r1 * rate**2 / (f1 * ell))
-              * m * n * ((n + m) ** -2.0 + (n - m) ** -2.0) * odd)
-    quadratic = ((2.0 * gmt / (f1 * r1**3) + tether_mass * rate**2 / f1)
-                 * m * n * sign * (m**2 + n**2) / ((n - m) ** 2 * (n + m) ** 2))
-    brace = ((((n - m) ** 2 * np.pi**2 - 2.0) * sign + 2.0) / (n - m)
-             + (((n + m) ** 2 * np.pi**2 - 2.0) * sign + 2.0) / (n + m) ** 4)
+    linear = (
+        (gmt / (f1 * ell * r1**2) - tether_mass * r1 * rate**2 / (f1 * ell))
+        * m
+        * n
+        * ((n + m) ** -2.0 + (n - m) ** -2.0)
+        * odd
+    )
+    quadratic = (
+        (2.0 * gmt / (f1 * r1**3) + tether_mass * rate**2 / f1)
+        * m
+        * n
+        * sign
+        * (m**2 + n**2)
+        / ((n - m) ** 2 * (n + m) ** 2)
+    )
+    brace = (((n - m) ** 2 * np.pi**2 - 2.0) * sign + 2.0) / (n - m) + (
+        ((n + m) ** 2 * np.pi**2 - 2.0) * sign + 2.0
+    ) / (n + m) ** 4
     cubic = -gmt * m * n / (f1 * np.pi**2 * r1**4) * brace
     return linear + quadratic + cubic
 

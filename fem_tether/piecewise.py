@@ -54,12 +54,10 @@ def piece_data(tether: Tether, a: float, b: float):
     (linear in s, as the section defines them; a piece lies in one section)."""
     sections = sections_of(tether)
     starts = np.concatenate([[0.0], np.cumsum([sec.length for sec in sections])])
-    k = int(np.clip(np.searchsorted(starts, 0.5 * (a + b), side="right") - 1, 0,
-                    len(sections) - 1))
+    k = int(np.clip(np.searchsorted(starts, 0.5 * (a + b), side="right") - 1, 0, len(sections) - 1))
     sec, s0 = sections[k], float(starts[k])
     rho_a, rho_b = float(sec.mass_per_length), float(sec.end_density)
-    ea_a = float(tether.axial_stiffness if sec.axial_stiffness is None
-                 else sec.axial_stiffness)
+    ea_a = float(tether.axial_stiffness if sec.axial_stiffness is None else sec.axial_stiffness)
     ea_b = ea_a if sec.axial_stiffness_end is None else float(sec.axial_stiffness_end)
 
     def rho(s):
@@ -102,16 +100,16 @@ class PiecewiseModes:
     degree: int
 
 
-def _solve(tether: Tether, model: TensionModel, equilibrium, plane: str, n: int,
-           n_modes: int) -> np.ndarray:
+def _solve(
+    tether: Tether, model: TensionModel, equilibrium, plane: str, n: int, n_modes: int
+) -> np.ndarray:
     rate = equilibrium.rate
     ends = loads.ends(model)
     cuts = piece_ends(tether)
 
     def _end_stiffness(s_end: float) -> float:
         x_end = float(np.asarray(equilibrium.position_at(np.array([s_end])))[0])
-        return float(loads.transverse_stiffness(model, rate, np.array([x_end]))
-                     .for_plane(plane)[0])
+        return float(loads.transverse_stiffness(model, rate, np.array([x_end])).for_plane(plane)[0])
 
     masses = {float(pm.position): float(pm.mass) for pm in tether.point_masses}
     xi, d = _chebyshev(n)
@@ -119,7 +117,7 @@ def _solve(tether: Tether, model: TensionModel, equilibrium, plane: str, n: int,
     size = pieces * (n + 1)
     a_mat = np.zeros((size, size))
     b_mat = np.zeros((size, size))
-    flux = []                                   # p D per piece (rows: p w' at the nodes)
+    flux = []  # p D per piece (rows: p w' at the nodes)
     for k in range(pieces):
         lo, hi = cuts[k], cuts[k + 1]
         half = 0.5 * (hi - lo)
@@ -142,8 +140,8 @@ def _solve(tether: Tether, model: TensionModel, equilibrium, plane: str, n: int,
             a_mat[row, :] = 0.0
             b_mat[row, :] = 0.0
             if ends.root_held:
-                a_mat[row, row] = 1.0                      # w(0) = 0
-            else:                                          # M_1 w'' = p w'(0) - M_1 q w
+                a_mat[row, row] = 1.0  # w(0) = 0
+            else:  # M_1 w'' = p w'(0) - M_1 q w
                 a_mat[row, block] = -pd[0]
                 a_mat[row, row] += ends.root_mass * _end_stiffness(0)
                 b_mat[row, row] = ends.root_mass
@@ -152,14 +150,14 @@ def _solve(tether: Tether, model: TensionModel, equilibrium, plane: str, n: int,
             a_mat[row, :] = 0.0
             b_mat[row, :] = 0.0
             if ends.tip_held:
-                a_mat[row, row] = 1.0                      # w(L) = 0
-            else:                                          # M_2 w'' = -p w'(L) - M_2 q w
+                a_mat[row, row] = 1.0  # w(L) = 0
+            else:  # M_2 w'' = -p w'(L) - M_2 q w
                 a_mat[row, block] = pd[-1]
                 a_mat[row, row] += ends.tip_mass * _end_stiffness(tether.length)
                 b_mat[row, row] = ends.tip_mass
     for k in range(pieces - 1):
-        left_end = (k + 1) * (n + 1) - 1                  # last node of piece k
-        right_start = (k + 1) * (n + 1)                   # first node of piece k + 1
+        left_end = (k + 1) * (n + 1) - 1  # last node of piece k
+        right_start = (k + 1) * (n + 1)  # first node of piece k + 1
         s_m = float(cuts[k + 1])
         m = masses.get(s_m, 0.0)
         # continuity row (replaces piece k's last collocation row)
@@ -176,8 +174,9 @@ def _solve(tether: Tether, model: TensionModel, equilibrium, plane: str, n: int,
         a_mat[right_start, left_block] += flux[k][-1]
         if m:
             x_m = float(equilibrium.position_at(s_m))
-            q_m = float(loads.transverse_stiffness(model, rate, np.array([x_m]))
-                        .for_plane(plane)[0])
+            q_m = float(
+                loads.transverse_stiffness(model, rate, np.array([x_m])).for_plane(plane)[0]
+            )
             a_mat[right_start, right_start] += m * q_m
             b_mat[right_start, right_start] = m
     values = eig(a_mat, b_mat, right=False)
@@ -197,8 +196,9 @@ def _solve(tether: Tether, model: TensionModel, equilibrium, plane: str, n: int,
     return np.sqrt(lam)
 
 
-def piecewise_modes(tether: Tether, model: TensionModel, equilibrium, plane: str,
-                    n_modes: int) -> PiecewiseModes:
+def piecewise_modes(
+    tether: Tether, model: TensionModel, equilibrium, plane: str, n_modes: int
+) -> PiecewiseModes:
     """Lowest ``n_modes`` transverse frequencies of ``plane`` (both ends held) [rad/s].
 
     Parameters
@@ -220,8 +220,10 @@ def piecewise_modes(tether: Tether, model: TensionModel, equilibrium, plane: str
     """
     ends = loads.ends(model)
     if ends.dead_tension is not None and not (ends.root_held and ends.tip_held):
-        raise SolveError("the piecewise reference covers free ends with a body force only "
-                         "(end bodies carrying their own field), not dead loads")
+        raise SolveError(
+            "the piecewise reference covers free ends with a body force only "
+            "(end bodies carrying their own field), not dead loads"
+        )
     n = max(16, 2 * n_modes + 8)
     previous = _solve(tether, model, equilibrium, plane, n, n_modes)
     last = None
@@ -229,17 +231,23 @@ def piecewise_modes(tether: Tether, model: TensionModel, equilibrium, plane: str
         n = int(n * 1.5)
         omega = _solve(tether, model, equilibrium, plane, n, n_modes)
         with np.errstate(divide="ignore", invalid="ignore"):
-            change = np.where(previous == 0.0, np.where(omega == 0.0, 0.0, 1.0),
-                              np.abs(omega / previous - 1.0))
+            change = np.where(
+                previous == 0.0, np.where(omega == 0.0, 0.0, 1.0), np.abs(omega / previous - 1.0)
+            )
         if np.max(change) <= TARGET:
             return PiecewiseModes(omega, np.maximum(10.0 * change, 1e-14), n)
-        if last is not None and np.max(change) > np.max(last[1]) and np.max(last[1]) <= \
-                ROUND_OFF_FLOOR:
+        if (
+            last is not None
+            and np.max(change) > np.max(last[1])
+            and np.max(last[1]) <= ROUND_OFF_FLOOR
+        ):
             # the change grows with the degree: round-off (heavy end bodies condition the
             # end rows ~ n^2 M/(rho L)) has taken over from truncation; the previous
             # degree's change is the error
             return PiecewiseModes(last[0], np.maximum(10.0 * last[1], 1e-14), last[2])
         last = (omega, change, n)
         previous = omega
-    raise SolveError(f"piecewise collocation did not converge to {TARGET:g} by degree {n} "
-                     f"(last change {np.max(change):.2g})")
+    raise SolveError(
+        f"piecewise collocation did not converge to {TARGET:g} by degree {n} "
+        f"(last change {np.max(change):.2g})"
+    )

@@ -151,8 +151,9 @@ def _progress_none(message: str) -> None:
     pass
 
 
-def _unsolved(case: Case, outputs: Mapping[str, AnalysisOutput], code: int,
-              message: str) -> CaseResult:
+def _unsolved(
+    case: Case, outputs: Mapping[str, AnalysisOutput], code: int, message: str
+) -> CaseResult:
     return CaseResult(case, {}, dict(outputs), exit_code=code, message=message)
 
 
@@ -193,13 +194,15 @@ def solve_case(case: Case, *, progress: Callable[[str], None] = _progress_none) 
             out = REGISTRY[name].run(case, outputs)
             deep_merge(results, out.results)
         except SolveError as exc:
-            return _unsolved(case, outputs, EXIT_NO_SOLUTION,
-                             f"{case.name}: {name}: no solution: {exc}")
+            return _unsolved(
+                case, outputs, EXIT_NO_SOLUTION, f"{case.name}: {name}: no solution: {exc}"
+            )
         except CaseError as exc:
             return _unsolved(case, outputs, EXIT_BAD_INPUT, f"{case.name}: {name}: {exc}")
         except Exception as exc:  # noqa: BLE001 - a bug: exit 4 saying where, never 1
-            return _unsolved(case, outputs, EXIT_INTERNAL,
-                             internal_error_message(exc, f"{case.name}: {name}"))
+            return _unsolved(
+                case, outputs, EXIT_INTERNAL, internal_error_message(exc, f"{case.name}: {name}")
+            )
         outputs[name] = out
         checks += out.checks
         unverified += out.not_verified
@@ -209,23 +212,36 @@ def solve_case(case: Case, *, progress: Callable[[str], None] = _progress_none) 
     names = [c.name for c in checks]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
-        return _unsolved(case, outputs, EXIT_INTERNAL,
-                         f"{case.name}: internal error (a bug in fem-tether, please report "
-                         f"it): duplicate check names {dup}")
+        return _unsolved(
+            case,
+            outputs,
+            EXIT_INTERNAL,
+            f"{case.name}: internal error (a bug in fem-tether, please report "
+            f"it): duplicate check names {dup}",
+        )
     unused = sorted(set(case.tolerances) - set(names) - {n.name for n in unverified})
     if unused:
-        notes.append(f"tolerances {', '.join(unused)} match no check of this case (see "
-                     "the names in 'checks'); they were not used")
+        notes.append(
+            f"tolerances {', '.join(unused)} match no check of this case (see "
+            "the names in 'checks'); they were not used"
+        )
     for c in checks:
-        if c.default_tolerance is not None and not c.override_reason \
-                and c.tolerance < float(case.tolerances[c.name]):
-            notes.append(f"tolerances.{c.name} = {case.tolerances[c.name]!r} is more "
-                         f"than {OVERRIDE_FACTOR:g}x the default {c.default_tolerance:.3g}; "
-                         f"capped at {c.tolerance:.3g} (give case.tolerances_reason to say "
-                         "why a looser tolerance is right)")
+        if (
+            c.default_tolerance is not None
+            and not c.override_reason
+            and c.tolerance < float(case.tolerances[c.name])
+        ):
+            notes.append(
+                f"tolerances.{c.name} = {case.tolerances[c.name]!r} is more "
+                f"than {OVERRIDE_FACTOR:g}x the default {c.default_tolerance:.3g}; "
+                f"capped at {c.tolerance:.3g} (give case.tolerances_reason to say "
+                "why a looser tolerance is right)"
+            )
     if not any(c.kind == "verification" for c in checks):
-        notes.append("no verification check ran for this case: none of its numbers is "
-                     "verified here" + (" (see not_verified)" if unverified else ""))
+        notes.append(
+            "no verification check ran for this case: none of its numbers is "
+            "verified here" + (" (see not_verified)" if unverified else "")
+        )
     results["checks"] = [c.to_dict() for c in checks]
     if unverified:
         results["not_verified"] = [n.to_dict() for n in unverified]
@@ -234,9 +250,15 @@ def solve_case(case: Case, *, progress: Callable[[str], None] = _progress_none) 
     results["timing"] = timing
     results["provenance"] = provenance(case.sha256)
     failed = any(c.kind == "verification" and not c.passed for c in checks)
-    return CaseResult(case, results, outputs,
-                      exit_code=EXIT_CHECK_FAILED if failed else EXIT_OK,
-                      checks=tuple(checks), not_verified=tuple(unverified), notes=tuple(notes))
+    return CaseResult(
+        case,
+        results,
+        outputs,
+        exit_code=EXIT_CHECK_FAILED if failed else EXIT_OK,
+        checks=tuple(checks),
+        not_verified=tuple(unverified),
+        notes=tuple(notes),
+    )
 
 
 def write_case(result: CaseResult, out_dir: str | Path, *, figures: bool = True) -> CaseResult:
@@ -270,8 +292,10 @@ def write_case(result: CaseResult, out_dir: str | Path, *, figures: bool = True)
         a file: a user's file is never replaced).
     """
     if not result.solved:
-        raise ValueError(f"{result.case.name}: nothing to write, the case has no solution "
-                         f"(exit code {result.exit_code}): {result.message}")
+        raise ValueError(
+            f"{result.case.name}: nothing to write, the case has no solution "
+            f"(exit code {result.exit_code}): {result.message}"
+        )
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     final = out_dir / result.case.name
@@ -294,8 +318,13 @@ def write_case(result: CaseResult, out_dir: str | Path, *, figures: bool = True)
     return replace(result, figures=moved)
 
 
-def run_case(case: Case, *, out_dir: str | Path | None = None, figures: bool = True,
-             progress: Callable[[str], None] = _progress_none) -> CaseResult:
+def run_case(
+    case: Case,
+    *,
+    out_dir: str | Path | None = None,
+    figures: bool = True,
+    progress: Callable[[str], None] = _progress_none,
+) -> CaseResult:
     """Solve a case and, when ``out_dir`` is given and it solved, write its results.
 
     What ``fem-tether run`` does for each case: a folder that cannot be written becomes
@@ -327,10 +356,17 @@ def run_case(case: Case, *, out_dir: str | Path | None = None, figures: bool = T
         try:
             result = write_case(result, out_dir, figures=figures)
         except OSError as exc:  # the output folder, not the case: bad input (exit 2)
-            return _unsolved(result.case, result.outputs, EXIT_BAD_INPUT,
-                             f"{case.name}: cannot write {Path(out_dir) / case.name}: "
-                             f"{exc.strerror or exc}")
+            return _unsolved(
+                result.case,
+                result.outputs,
+                EXIT_BAD_INPUT,
+                f"{case.name}: cannot write {Path(out_dir) / case.name}: {exc.strerror or exc}",
+            )
         except Exception as exc:  # noqa: BLE001 - NaN in results, a figure that raised: a bug
-            return _unsolved(result.case, result.outputs, EXIT_INTERNAL,
-                             internal_error_message(exc, f"{case.name}: writing the results"))
+            return _unsolved(
+                result.case,
+                result.outputs,
+                EXIT_INTERNAL,
+                internal_error_message(exc, f"{case.name}: writing the results"),
+            )
     return result

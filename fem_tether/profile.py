@@ -13,8 +13,15 @@ import numpy as np
 
 from fem_tether.model import Section, Tether
 
-__all__ = ["breakpoints", "sections_of", "mass_per_length_at", "axial_stiffness_at",
-           "bending_stiffness_at", "total_mass", "compliance"]
+__all__ = [
+    "breakpoints",
+    "sections_of",
+    "mass_per_length_at",
+    "axial_stiffness_at",
+    "bending_stiffness_at",
+    "total_mass",
+    "compliance",
+]
 
 
 def sections_of(tether: Tether) -> tuple[Section, ...]:
@@ -52,12 +59,12 @@ def _piecewise(tether: Tether, s, start_value, end_value) -> np.ndarray:
 
 def mass_per_length_at(tether: Tether, s) -> np.ndarray:
     """rho(s) [kg/m]; at a section end, the value of the section that starts there."""
-    return _piecewise(tether, s, lambda sec: sec.mass_per_length,
-                      lambda sec: sec.end_density)
+    return _piecewise(tether, s, lambda sec: sec.mass_per_length, lambda sec: sec.end_density)
 
 
 def axial_stiffness_at(tether: Tether, s) -> np.ndarray:
     """EA(s) [N] (a section without its own EA takes the ``[tether]`` value)."""
+
     def start(sec):
         return tether.axial_stiffness if sec.axial_stiffness is None else sec.axial_stiffness
 
@@ -69,17 +76,18 @@ def axial_stiffness_at(tether: Tether, s) -> np.ndarray:
 
 def bending_stiffness_at(tether: Tether, s) -> np.ndarray:
     """EI(s) [N m^2] (piecewise constant)."""
+
     def value(sec):
-        return (tether.bending_stiffness if sec.bending_stiffness is None
-                else sec.bending_stiffness)
+        return tether.bending_stiffness if sec.bending_stiffness is None else sec.bending_stiffness
 
     return _piecewise(tether, s, value, value)
 
 
 def total_mass(tether: Tether) -> float:
     """Mass of the tether and its point masses [kg]."""
-    return float(sum(sec.mass for sec in sections_of(tether))
-                 + sum(pm.mass for pm in tether.point_masses))
+    return float(
+        sum(sec.mass for sec in sections_of(tether)) + sum(pm.mass for pm in tether.point_masses)
+    )
 
 
 def compliance(tether: Tether) -> float:
@@ -91,6 +99,6 @@ def compliance(tether: Tether) -> float:
         b = a if sec.axial_stiffness_end is None else sec.axial_stiffness_end
         if b == a:
             total += sec.length / a
-        else:                                   # int ds / (a + (b - a) s / l)
+        else:  # int ds / (a + (b - a) s / l)
             total += sec.length * np.log(b / a) / (b - a)
     return float(total)

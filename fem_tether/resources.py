@@ -21,7 +21,8 @@ def _data_dir(package: str, repo_folder: str) -> Path:
     if repo.is_dir():
         return repo  # a source checkout or an editable install
     raise FileNotFoundError(
-        f"package data {package!r} not found (looked in {installed} and {repo})")
+        f"package data {package!r} not found (looked in {installed} and {repo})"
+    )
 
 
 def cases_dir() -> Path:

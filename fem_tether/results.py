@@ -43,14 +43,20 @@ def git_revision() -> str:
     try:
         out = subprocess.run(
             ["git", "-C", str(here), "rev-parse", "HEAD"],
-            capture_output=True, text=True, timeout=10, check=False,
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=False,
         )
         sha = out.stdout.strip()
         if not sha:
             return ""
         dirty = subprocess.run(
             ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
-            capture_output=True, text=True, timeout=10, check=False,
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=False,
         ).stdout.strip()
         return sha + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
@@ -131,8 +137,11 @@ def interrupts_deferred() -> Iterator[None]:
     them, the earlier output would be gone and the new one not in place. Outside the
     main thread (where no signal handler can be set) the block runs unprotected.
     """
-    if _deferring or threading.current_thread() is not threading.main_thread() \
-            or signal.getsignal(signal.SIGINT) is None:  # nested, or not set from Python
+    if (
+        _deferring
+        or threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGINT) is None
+    ):  # nested, or not set from Python
         yield
         return
     caught: list[int] = []

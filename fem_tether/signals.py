@@ -92,10 +92,15 @@ def fit_damped_sine(t: np.ndarray, x: np.ndarray, omega_guess: float) -> SignalF
     # coarse scan around the guess (the cost is multimodal in w)
     ws = omega_guess * np.linspace(0.9, 1.1, 201)
     w0 = ws[np.argmin([np.sum(residual((w, 0.0)) ** 2) for w in ws])]
-    sol = least_squares(residual, x0=[w0, 0.0], x_scale=[omega_guess * 1e-3, 1e-4],
-                        xtol=1e-14, ftol=1e-14, gtol=1e-14)
-    return SignalFit(float(sol.x[0]), float(sol.x[1]),
-                     float(np.sqrt(np.mean(sol.fun**2))))
+    sol = least_squares(
+        residual,
+        x0=[w0, 0.0],
+        x_scale=[omega_guess * 1e-3, 1e-4],
+        xtol=1e-14,
+        ftol=1e-14,
+        gtol=1e-14,
+    )
+    return SignalFit(float(sol.x[0]), float(sol.x[1]), float(np.sqrt(np.mean(sol.fun**2))))
 
 
 @dataclass(frozen=True)
@@ -126,8 +131,9 @@ class FrequencyFit:
             return math.sqrt(2.0) * self.residual_rms / self.amplitude
 
 
-def fit_frequencies(t: np.ndarray, x: np.ndarray, guesses, *, trend: bool = False,
-                    full: bool = False):
+def fit_frequencies(
+    t: np.ndarray, x: np.ndarray, guesses, *, trend: bool = False, full: bool = False
+):
     """Least-squares frequencies [rad/s] of x(t) = sum_k A_k cos w_k t + B_k sin w_k t.
 
     Variable projection (amplitudes linear), ``scipy.optimize.least_squares``
@@ -182,8 +188,9 @@ def fit_frequencies(t: np.ndarray, x: np.ndarray, guesses, *, trend: bool = Fals
             trial[k] = g
             costs.append(np.sum(residual(trial) ** 2))
         w[k] = grid[int(np.argmin(costs))]
-    sol = least_squares(residual, x0=w, x_scale=resolution * 1e-2, xtol=1e-15, ftol=1e-15,
-                        gtol=1e-15)
+    sol = least_squares(
+        residual, x0=w, x_scale=resolution * 1e-2, xtol=1e-15, ftol=1e-15, gtol=1e-15
+    )
     if not full:
         return np.sort(sol.x)
     base = [np.ones_like(t)] + ([t - t.mean()] if trend else [])
@@ -193,9 +200,8 @@ def fit_frequencies(t: np.ndarray, x: np.ndarray, guesses, *, trend: bool = Fals
     rms = residual_rms / oscillation if oscillation > 0 else math.inf
     cols = base + [f(wk * t) for wk in sol.x for f in (np.cos, np.sin)]
     coef, *_ = np.linalg.lstsq(np.column_stack(cols), x, rcond=None)
-    ab = coef[len(base):].reshape(-1, 2)
-    return FrequencyFit(np.asarray(sol.x, float), rms, np.hypot(ab[:, 0], ab[:, 1]),
-                        residual_rms)
+    ab = coef[len(base) :].reshape(-1, 2)
+    return FrequencyFit(np.asarray(sol.x, float), rms, np.hypot(ab[:, 0], ab[:, 1]), residual_rms)
 
 
 # ---------------------------------------------------------------------------
@@ -281,7 +287,9 @@ def envelope(t: np.ndarray, signal: np.ndarray):
 
 
 def fit_growth_rate(
-    t: np.ndarray, signal: np.ndarray, window: tuple[float, float] | None = None,
+    t: np.ndarray,
+    signal: np.ndarray,
+    window: tuple[float, float] | None = None,
     saturation: float = 0.3,
 ) -> GrowthFit:
     """Least-squares slope of log(envelope) over a window where growth is exponential.
@@ -315,12 +323,14 @@ def fit_growth_rate(
         raise SolveError(f"growth-rate fit: fewer than 4 envelope peaks in window {window}")
     coef = np.polyfit(tp[sel], np.log(ap[sel]), 1)
     res = np.log(ap[sel]) - np.polyval(coef, tp[sel])
-    return GrowthFit(float(coef[0]), (float(window[0]), float(window[1])),
-                     float(np.sqrt(np.mean(res**2))))
+    return GrowthFit(
+        float(coef[0]), (float(window[0]), float(window[1])), float(np.sqrt(np.mean(res**2)))
+    )
 
 
-def windowed_growth_rate(t: np.ndarray, x: np.ndarray, window: float,
-                         start: float | None = None) -> float:
+def windowed_growth_rate(
+    t: np.ndarray, x: np.ndarray, window: float, start: float | None = None
+) -> float:
     """Growth rate [1/s] of the RMS of x over consecutive windows.
 
     log RMS(x) over windows of length ``window`` (e.g. a few pulsation
@@ -434,17 +444,18 @@ def generalized_alpha_frequency(omega, step_size: float, spectral_radius: float 
     out = []
     for w in np.atleast_1d(np.asarray(omega, float)):
         w2 = (w * step_size) ** 2
-        a = np.array([[1.0, 0.0, -beta], [0.0, 1.0, -gamma],
-                      [(1 - alpha_f) * w2, 0.0, 1 - alpha_m]])
-        b = np.array([[1.0, 1.0, 0.5 - beta], [0.0, 1.0, 1 - gamma],
-                      [-alpha_f * w2, 0.0, -alpha_m]])
+        a = np.array(
+            [[1.0, 0.0, -beta], [0.0, 1.0, -gamma], [(1 - alpha_f) * w2, 0.0, 1 - alpha_m]]
+        )
+        b = np.array(
+            [[1.0, 1.0, 0.5 - beta], [0.0, 1.0, 1 - gamma], [-alpha_f * w2, 0.0, -alpha_m]]
+        )
         lam = np.linalg.eigvals(np.linalg.solve(a, b))
         out.append(abs(np.angle(lam[np.argmax(np.abs(lam.imag))])) / step_size)
     return np.asarray(out) if np.ndim(omega) else float(out[0])
 
 
-def generalized_alpha_correction(omega_numerical, step_size: float,
-                                 spectral_radius: float = 1.0):
+def generalized_alpha_correction(omega_numerical, step_size: float, spectral_radius: float = 1.0):
     """Invert :func:`generalized_alpha_frequency`: the exact frequency [rad/s] of a linear
     oscillation that the integrator showed at ``omega_numerical`` (exact for a linear
     time-invariant system; rho = 1 is :func:`trapezoidal_frequency`)."""
@@ -455,7 +466,9 @@ def generalized_alpha_correction(omega_numerical, step_size: float,
         if not (0.0 < wn * step_size < 2.0):
             out.append(math.nan)
             continue
+
         def gap(w, wn=wn):
             return generalized_alpha_frequency(w, step_size, spectral_radius) - wn
+
         out.append(brentq(gap, wn, min(1.5 * wn, 3.0 / step_size), xtol=1e-15 * wn, rtol=1e-15))
     return np.asarray(out) if np.ndim(omega_numerical) else float(out[0])

@@ -193,8 +193,13 @@ def monodromy_batch(model: GalerkinModel, amplitudes, frequency: float, steps: i
     return phi
 
 
-def monodromy_reference(model: GalerkinModel, amplitude: float, frequency: float,
-                        rtol: float = 1e-11, atol: float = 1e-13) -> np.ndarray:
+def monodromy_reference(
+    model: GalerkinModel,
+    amplitude: float,
+    frequency: float,
+    rtol: float = 1e-11,
+    atol: float = 1e-13,
+) -> np.ndarray:
     """Monodromy matrix by adaptive DOP853 on the time-domain system (independent check)."""
     n2 = 2 * model.modes
     period = 2.0 * np.pi / frequency
@@ -203,15 +208,15 @@ def monodromy_reference(model: GalerkinModel, amplitude: float, frequency: float
         a = _plane_matrix(model, [amplitude], frequency, frequency * t)[0]
         return (a @ y.reshape(n2, n2)).ravel()
 
-    sol = solve_ivp(fun, (0.0, period), np.eye(n2).ravel(), method="DOP853",
-                    rtol=rtol, atol=atol)
+    sol = solve_ivp(fun, (0.0, period), np.eye(n2).ravel(), method="DOP853", rtol=rtol, atol=atol)
     if sol.status != 0:
         raise ConvergenceError(f"monodromy (DOP853) failed: {sol.message}")
     return sol.y[:, -1].reshape(n2, n2)
 
 
-def rk4_monodromy_error(model: GalerkinModel, amplitude: float, frequency: float,
-                        steps: int) -> float:
+def rk4_monodromy_error(
+    model: GalerkinModel, amplitude: float, frequency: float, steps: int
+) -> float:
     """Error model of the batched RK4 monodromy, relative to ||Phi|| [-].
 
     Classical RK4 on y' = A(t) y with h max|eig A| = h rho: the local error of an
@@ -296,8 +301,15 @@ def _result(phi: np.ndarray, frequency: float, steps: int) -> FloquetResult:
     mult = mult[np.argsort(-np.abs(mult), kind="stable")]
     max_abs = float(np.abs(mult[0]))
     period = 2.0 * np.pi / frequency
-    return FloquetResult(mult, max_abs, bool(max_abs <= 1.0 + MARGINAL), period,
-                         float(math.log(max_abs) / period), phi, steps)
+    return FloquetResult(
+        mult,
+        max_abs,
+        bool(max_abs <= 1.0 + MARGINAL),
+        period,
+        float(math.log(max_abs) / period),
+        phi,
+        steps,
+    )
 
 
 def floquet_multipliers(
@@ -406,11 +418,21 @@ def stability_chart(
     params = model.params
     steady = replace(params, pulsation_amplitude=0.0)
     check_divergence(steady)
-    omega1 = float(fluid_string_omega(1, params.length, params.tension,
-                                      params.tether_mass_per_length,
-                                      params.fluid_mass_per_length, params.velocity))
-    ratios = np.linspace(0.5, 4.5, 40) if frequency_ratios is None else np.asarray(
-        frequency_ratios, dtype=float)
+    omega1 = float(
+        fluid_string_omega(
+            1,
+            params.length,
+            params.tension,
+            params.tether_mass_per_length,
+            params.fluid_mass_per_length,
+            params.velocity,
+        )
+    )
+    ratios = (
+        np.linspace(0.5, 4.5, 40)
+        if frequency_ratios is None
+        else np.asarray(frequency_ratios, dtype=float)
+    )
     mus = np.linspace(0.0, 0.8, 40) if amplitudes is None else np.asarray(amplitudes, float)
     ok = params.velocity * (1.0 + mus) < params.divergence_speed
     result = np.full((mus.size, ratios.size), np.inf)
@@ -439,5 +461,6 @@ def stability_chart(
                 done += 1
                 if progress:
                     progress(done, ratios.size)
-    return StabilityChart(ratios, mus, result, omega1, params.velocity, model.modes,
-                          params.damping_ratio)
+    return StabilityChart(
+        ratios, mus, result, omega1, params.velocity, model.modes, params.damping_ratio
+    )

@@ -83,10 +83,10 @@ def _values_to_coefficients(n: int) -> np.ndarray:
 def _cumulative_integration(n: int) -> np.ndarray:
     """Matrix Q with (Q f)_j = int_{-1}^{xi_j} p_f, p_f the interpolant of f at the nodes."""
     xi = _chebyshev_lobatto(n)
-    vander = cheb.chebvander(xi, n)                          # values = vander @ coefficients
-    antideriv = cheb.chebint(np.eye(n + 1), lbnd=-1.0, axis=0)   # coefficients, per basis T_k
-    values = cheb.chebval(xi, antideriv).T                   # [j, k] = int_{-1}^{xi_j} T_k
-    matrix = np.linalg.solve(vander.T, values.T).T           # values @ inv(vander)
+    vander = cheb.chebvander(xi, n)  # values = vander @ coefficients
+    antideriv = cheb.chebint(np.eye(n + 1), lbnd=-1.0, axis=0)  # coefficients, per basis T_k
+    values = cheb.chebval(xi, antideriv).T  # [j, k] = int_{-1}^{xi_j} T_k
+    matrix = np.linalg.solve(vander.T, values.T).T  # values @ inv(vander)
     matrix.setflags(write=False)
     return matrix
 
@@ -188,8 +188,7 @@ class PiecewiseEquilibrium(Equilibrium):
         flat = np.atleast_1d(s).ravel()
         out = np.empty_like(flat)
         starts = np.array([piece[0] for piece in self.pieces])
-        index = np.clip(np.searchsorted(starts, flat, side="right") - 1, 0,
-                        len(self.pieces) - 1)
+        index = np.clip(np.searchsorted(starts, flat, side="right") - 1, 0, len(self.pieces) - 1)
         for k, piece in enumerate(self.pieces):
             here = index == k
             if np.any(here):
@@ -211,7 +210,7 @@ class _Profile:
     s: np.ndarray
     tension: np.ndarray
     position: np.ndarray
-    displacement: np.ndarray      # u = x - x(0) - s [m], computed directly (full digits)
+    displacement: np.ndarray  # u = x - x(0) - s [m], computed directly (full digits)
 
 
 def _boundary_data(tension_model: TensionModel, rate: float):
@@ -225,8 +224,7 @@ def _boundary_data(tension_model: TensionModel, rate: float):
     )
 
 
-def _solve_on_nodes(tether: Tether, tension_model: TensionModel, rate: float,
-                    n: int) -> _Profile:
+def _solve_on_nodes(tether: Tether, tension_model: TensionModel, rate: float, n: int) -> _Profile:
     """Newton solution of x' = 1 + T/EA, T' = -rho a(x) on n + 1 Chebyshev nodes.
 
     Unknown: T at the nodes. u = x - x(0) - s = Q T / EA (exactly 0 at s = 0) and
@@ -235,8 +233,8 @@ def _solve_on_nodes(tether: Tether, tension_model: TensionModel, rate: float,
     length, rho, ea = tether.length, tether.mass_per_length, tether.axial_stiffness
     xi = _chebyshev_lobatto(n)
     s = 0.5 * length * (xi + 1.0)
-    q = 0.5 * length * _cumulative_integration(n)             # int_0^{s_j}
-    q_tail = q[-1][None, :] - q                               # int_{s_j}^L
+    q = 0.5 * length * _cumulative_integration(n)  # int_0^{s_j}
+    q_tail = q[-1][None, :] - q  # int_{s_j}^L
     x_root, tip_force, tip_force_gradient = _boundary_data(tension_model, rate)
 
     def update(t):
@@ -244,34 +242,41 @@ def _solve_on_nodes(tether: Tether, tension_model: TensionModel, rate: float,
         a = axial_body_acceleration(tension_model, rate, x)
         return x, tip_force(x[-1]) + rho * (q_tail @ a)
 
-    x, t = update(np.zeros(n + 1))            # inextensible start (x = x(0) + s)
+    x, t = update(np.zeros(n + 1))  # inextensible start (x = x(0) + s)
     eye = np.eye(n + 1)
     for _ in range(60):
         x, t_new = update(t)
         residual = t - t_new
         da = axial_body_acceleration_gradient(tension_model, rate, x)
-        jac = (eye
-               - np.outer(np.ones(n + 1), tip_force_gradient(x[-1]) * q[-1] / ea)
-               - rho * (q_tail * da[None, :]) @ q / ea)
+        jac = (
+            eye
+            - np.outer(np.ones(n + 1), tip_force_gradient(x[-1]) * q[-1] / ea)
+            - rho * (q_tail * da[None, :]) @ q / ea
+        )
         step = np.linalg.solve(jac, residual)
         t = t - step
         # round-off floor: the tension is a sum of forces that may cancel (a heavy upper
         # body's gravity against its centrifugal force, 3.6e6 N each for an 83 N tension):
         # the step cannot fall below a few eps of their size, not of the tension's
-        scale = max(np.max(np.abs(t)), _force_scale(tension_model, rate, x, rho, length),
-                    np.finfo(float).tiny)
+        scale = max(
+            np.max(np.abs(t)),
+            _force_scale(tension_model, rate, x, rho, length),
+            np.finfo(float).tiny,
+        )
         if np.max(np.abs(step)) <= 8 * _EPS * scale:
             break
     else:
         raise ConvergenceError(
             f"equilibrium tension: Newton's method did not converge on {n + 1} nodes "
-            f"(last correction {np.max(np.abs(step)):.3g} N)")
+            f"(last correction {np.max(np.abs(step)):.3g} N)"
+        )
     u = (q @ t) / ea
     return _Profile(s=s, tension=t, position=x_root + (s + u), displacement=u)
 
 
-def _force_scale(tension_model: TensionModel, rate: float, x: np.ndarray, rho: float,
-                 length: float) -> float:
+def _force_scale(
+    tension_model: TensionModel, rate: float, x: np.ndarray, rho: float, length: float
+) -> float:
     """Size of the forces summed into the tension before they cancel [N]: the tip body's
     and the tether's gravity and centrifugal force taken separately."""
     gross = loads.body_force_magnitude(tension_model, rate, np.asarray(x, dtype=float))
@@ -296,14 +301,15 @@ def _solve(tether: Tether, tension_model: TensionModel, rate: float) -> _Profile
     n = _MIN_NODES
     while True:
         profile = _solve_on_nodes(tether, tension_model, rate, n)
-        floor = _EPS * _force_scale(tension_model, rate, profile.position,
-                                    tether.mass_per_length, tether.length)
+        floor = _EPS * _force_scale(
+            tension_model, rate, profile.position, tether.mass_per_length, tether.length
+        )
         if _resolved(profile.tension, floor=floor) and _resolved(
-                profile.displacement, floor=floor * tether.length / tether.axial_stiffness):
+            profile.displacement, floor=floor * tether.length / tether.axial_stiffness
+        ):
             return profile
         if 2 * n > _MAX_NODES:
-            raise ConvergenceError(
-                f"equilibrium tension not resolved by {n + 1} Chebyshev nodes")
+            raise ConvergenceError(f"equilibrium tension not resolved by {n + 1} Chebyshev nodes")
         n *= 2
 
 
@@ -328,8 +334,9 @@ def rate(tether: Tether, tension_model: TensionModel) -> float | None:
     return equilibrium_orbit_rate(tether, tension_model)
 
 
-def _check_slack(tether: Tether, tension_model: TensionModel, profile: _Profile,
-                 rate: float | None) -> None:
+def _check_slack(
+    tether: Tether, tension_model: TensionModel, profile: _Profile, rate: float | None
+) -> None:
     """Contract: T > 0 everywhere except at a free end, where T = 0 is allowed."""
     t = profile.tension
     ends = loads.ends(tension_model)
@@ -343,14 +350,21 @@ def _check_slack(tether: Tether, tension_model: TensionModel, profile: _Profile,
         return
     index = int(np.argmin(np.where(bad, t, np.inf)))
     s_bad, t_bad = float(profile.s[index]), float(t[index])
-    where = ("the root s = 0" if index == 0
-             else "the tip s = L" if index == len(t) - 1 else "the interior")
+    where = (
+        "the root s = 0"
+        if index == 0
+        else "the tip s = L"
+        if index == len(t) - 1
+        else "the interior"
+    )
     hint = loads.slack_advice(tension_model, rate, index == len(t) - 1)
     raise SlackTetherError(
         f"slack tether ({tension_model.model} tension): tension {t_bad:.6g} N at "
         f"{where}, s = {s_bad:.6g} m of L = {tether.length:.6g} m; the tension must "
         f"be positive everywhere except at a free end.{hint}",
-        position=s_bad, tension=t_bad)
+        position=s_bad,
+        tension=t_bad,
+    )
 
 
 def equilibrium(tether: Tether, tension_model: TensionModel) -> Equilibrium:
@@ -387,20 +401,28 @@ def equilibrium(tether: Tether, tension_model: TensionModel) -> Equilibrium:
     else:
         profile = _solve(tether, tension_model, omega)
     if np.any(1.0 + profile.tension / tether.axial_stiffness <= 0.0) or np.any(
-            np.diff(profile.position) <= 0.0):
+        np.diff(profile.position) <= 0.0
+    ):
         raise SolveError(
             f"no stretched equilibrium ({tension_model.model} tension): the solution of "
             f"x' = 1 + T/EA, T' = -rho a(x) folds back (stretch 1 + T/EA down to "
             f"{np.min(1.0 + profile.tension / tether.axial_stiffness):.3g}); the body force "
             f"outgrows the axial stiffness EA = {tether.axial_stiffness:.6g} N (for a rotating "
-            f"tether: the spin rate is beyond the static limit)")
+            f"tether: the spin rate is beyond the static limit)"
+        )
     _check_slack(tether, tension_model, profile, omega)
     holding = None
     if loads.ends(tension_model).root_body is not None:
         holding = _holding_force(tension_model, omega, profile)
-    return Equilibrium(s=profile.s, tension=profile.tension, position=profile.position,
-                       rate=omega, tip_tension=float(profile.tension[-1]),
-                       root_tension=float(profile.tension[0]), holding_force=holding)
+    return Equilibrium(
+        s=profile.s,
+        tension=profile.tension,
+        position=profile.position,
+        rate=omega,
+        tip_tension=float(profile.tension[-1]),
+        root_tension=float(profile.tension[0]),
+        holding_force=holding,
+    )
 
 
 def _holding_force(model: TensionModel, rate: float, profile: _Profile) -> float:
@@ -411,8 +433,9 @@ def _holding_force(model: TensionModel, rate: float, profile: _Profile) -> float
     return -(ends.root_body * a_1 + float(profile.tension[0]))
 
 
-def _piecewise_equilibrium(tether: Tether, model: TensionModel, omega: float,
-                           check: bool = True) -> PiecewiseEquilibrium:
+def _piecewise_equilibrium(
+    tether: Tether, model: TensionModel, omega: float, check: bool = True
+) -> PiecewiseEquilibrium:
     """Stretched equilibrium of a tether with sections and point masses, by shooting.
 
     Integrates x' = 1 + T/EA(s), T' = -rho(s) a(x) from the tip down (DOP853, rtol
@@ -442,41 +465,57 @@ def _piecewise_equilibrium(tether: Tether, model: TensionModel, omega: float,
         for k in range(len(cuts) - 2, -1, -1):
             a, b = cuts[k], cuts[k + 1]
             rho, ea = props[k]
-            if k < len(cuts) - 2 and b in masses:          # crossing a mass downwards
+            if k < len(cuts) - 2 and b in masses:  # crossing a mass downwards
                 state = np.array([state[0], state[1] + masses[b] * accel(state[0])])
 
             def rhs(s, y, rho=rho, ea=ea):
                 return [1.0 + y[1] / ea(s), -rho(s) * accel(y[0])]
 
-            sol = solve_ivp(rhs, (b, a), state, method="DOP853", rtol=1e-13,
-                            atol=[1e-15 * max(abs(x_0), length), 1e-300],
-                            dense_output=dense)
+            sol = solve_ivp(
+                rhs,
+                (b, a),
+                state,
+                method="DOP853",
+                rtol=1e-13,
+                atol=[1e-15 * max(abs(x_0), length), 1e-300],
+                dense_output=dense,
+            )
             if not sol.success:
                 raise SolveError(f"equilibrium of the sectioned tether: {sol.message}")
             state = sol.y[:, -1]
             solutions.append((a, b, sol, rho, ea))
         return state, solutions[::-1]
 
-    x_tip = newton(lambda xt: integrate(xt)[0][0] - x_0, x_0 + length,
-                   x1=x_0 + length * (1.0 + 1e-6), tol=1e-15 * max(abs(x_0), length),
-                   maxiter=50)
+    x_tip = newton(
+        lambda xt: integrate(xt)[0][0] - x_0,
+        x_0 + length,
+        x1=x_0 + length * (1.0 + 1e-6),
+        tol=1e-15 * max(abs(x_0), length),
+        maxiter=50,
+    )
     _, solutions = integrate(float(x_tip), dense=True)
     pieces, s_all, t_all, x_all = [], [], [], []
     for a, b, sol, rho, ea in solutions:
         s = np.linspace(a, b, 257)
         x, t = sol.sol(s)
         dx = 1.0 + t / ea(s)
-        dt = -rho(s) * np.asarray(
-            axial_body_acceleration(model, omega, x), dtype=float)
+        dt = -rho(s) * np.asarray(axial_body_acceleration(model, omega, x), dtype=float)
         pieces.append((a, b, CubicHermiteSpline(s, t, dt), CubicHermiteSpline(s, x, dx)))
         s_all.append(s), t_all.append(t), x_all.append(x)
     s, t, x = (np.concatenate(v) for v in (s_all, t_all, x_all))
     holding = None
     if ends.root_body is not None:
         holding = -(ends.root_body * accel(ends.root_position) + float(t[0]))
-    result = PiecewiseEquilibrium(s=s, tension=t, position=x, rate=omega,
-                                  tip_tension=float(t[-1]), root_tension=float(t[0]),
-                                  holding_force=holding, pieces=tuple(pieces))
+    result = PiecewiseEquilibrium(
+        s=s,
+        tension=t,
+        position=x,
+        rate=omega,
+        tip_tension=float(t[-1]),
+        root_tension=float(t[0]),
+        holding_force=holding,
+        pieces=tuple(pieces),
+    )
     if check:
         bad = t <= 0.0
         bad[-1] &= ends.tip_held
@@ -487,7 +526,9 @@ def _piecewise_equilibrium(tether: Tether, model: TensionModel, omega: float,
                 f"slack tether ({model.model} tension, sections): tension {t[i]:.6g} N "
                 f"at s = {s[i]:.6g} m; the tension must be positive except at a free end."
                 + loads.slack_advice(model, omega, i == len(t) - 1),
-                position=float(s[i]), tension=float(t[i]))
+                position=float(s[i]),
+                tension=float(t[i]),
+            )
     return result
 
 
@@ -598,8 +639,9 @@ def orbit_rate_inextensible(tether: Tether, model: GravityGradientTension) -> fl
     return float(np.sqrt(gravity / centrifugal))
 
 
-def inextensible_tension(tether: Tether, tension_model: TensionModel, s,
-                         rate: float | None = None) -> np.ndarray:
+def inextensible_tension(
+    tether: Tether, tension_model: TensionModel, s, rate: float | None = None
+) -> np.ndarray:
     """The paper's closed-form tensions (EA -> inf), for comparison [N].
 
     - uniform: T = value;
@@ -633,7 +675,8 @@ def inextensible_tension(tether: Tether, tension_model: TensionModel, s,
 @singledispatch
 def _closed_form_tension(tension_model, tether, s, rate):
     raise NotImplementedError(
-        f"no closed-form tension for the {tension_model.model!r} tension model")
+        f"no closed-form tension for the {tension_model.model!r} tension model"
+    )
 
 
 @_closed_form_tension.register
@@ -647,8 +690,7 @@ def _(tension_model: RotatingTension, tether: Tether, s, rate=None) -> np.ndarra
     length, rho = tether.length, tether.mass_per_length
     omega = tension_model.spin_rate if rate is None else rate
     # eq. (13), T_0 [1 + delta(x)] multiplied out (valid also for M_E = 0)
-    return (tension_model.end_mass * length * omega**2
-            + rho * omega**2 * (length**2 - s**2) / 2.0)
+    return tension_model.end_mass * length * omega**2 + rho * omega**2 * (length**2 - s**2) / 2.0
 
 
 @_closed_form_tension.register
@@ -656,12 +698,16 @@ def _(tension_model: GravityGradientTension, tether: Tether, s, rate=None) -> np
     s = np.asarray(s, dtype=float)
     length = tether.length
     if rate is None:
-        rate = (tension_model.orbit_rate if tension_model.orbit_rate is not None
-                else orbit_rate_inextensible(tether, tension_model))
+        rate = (
+            tension_model.orbit_rate
+            if tension_model.orbit_rate is not None
+            else orbit_rate_inextensible(tether, tension_model)
+        )
     r_1, gm, m_t = tension_model.lower_radius, tension_model.gm, tether.mass
     r = r_1 + s
-    f_1 = lower_force(tension_model, rate)                            # eq. (18)
+    f_1 = lower_force(tension_model, rate)  # eq. (18)
     # eq. (17) with r_1^2 - r^2 = -s (r_1 + r) and 1/r_1 - 1/r = s / (r_1 r),
     # the same expression without the cancellation of nearly equal radii
-    return (-rate**2 * m_t * s * (r_1 + r) / (2.0 * length)
-            + gm * m_t * s / (r_1 * r * length) + f_1)
+    return (
+        -(rate**2) * m_t * s * (r_1 + r) / (2.0 * length) + gm * m_t * s / (r_1 * r * length) + f_1
+    )

@@ -33,12 +33,28 @@ PLANES: tuple[Plane, ...] = get_args(Plane)
 #: Coriolis coupling, the perturbation theory (first order with the contract's stiffness,
 #: the paper's eq. (1) as written, second order), Exudyn (linearised, with Coriolis,
 #: fitted to an inertial-frame transient). A method that does not apply is left out.
-MODAL_METHODS: Mapping[Plane, tuple[str, ...]] = MappingProxyType({
-    "in_plane": ("fem", "fem_coriolis", "perturbation", "perturbation_paper",
-                 "perturbation_2nd", "exudyn", "exudyn_coriolis", "exudyn_transient"),
-    "out_of_plane": ("fem", "perturbation", "perturbation_paper", "perturbation_2nd",
-                     "exudyn", "exudyn_transient"),
-})
+MODAL_METHODS: Mapping[Plane, tuple[str, ...]] = MappingProxyType(
+    {
+        "in_plane": (
+            "fem",
+            "fem_coriolis",
+            "perturbation",
+            "perturbation_paper",
+            "perturbation_2nd",
+            "exudyn",
+            "exudyn_coriolis",
+            "exudyn_transient",
+        ),
+        "out_of_plane": (
+            "fem",
+            "perturbation",
+            "perturbation_paper",
+            "perturbation_2nd",
+            "exudyn",
+            "exudyn_transient",
+        ),
+    }
+)
 #: ``forced.<plane>.<method>`` keys of results.json: modal superposition (with the
 #: residual correction), the direct harmonic solve of the full FEM (with Coriolis in the
 #: plane of rotation), the direct solve without Coriolis (rotating and orbiting cases).
@@ -71,22 +87,50 @@ EXIT_NO_SOLUTION = 3  #: no solution (slack, divergence, a solver that gave up)
 EXIT_INTERNAL = 4  #: internal error (a bug in fem-tether)
 EXIT_INTERRUPTED = 130  #: Ctrl-C (128 + SIGINT, the shell's convention)
 #: What each exit code means, in one line (the CLI's help).
-EXIT_MEANINGS: Mapping[int, str] = MappingProxyType({
-    EXIT_OK: "all verification checks passed",
-    EXIT_CHECK_FAILED: "a verification check failed",
-    EXIT_BAD_INPUT: "bad input",
-    EXIT_NO_SOLUTION: "no solution",
-    EXIT_INTERNAL: "internal error (a bug)",
-    EXIT_INTERRUPTED: "interrupted (Ctrl-C)",
-})
+EXIT_MEANINGS: Mapping[int, str] = MappingProxyType(
+    {
+        EXIT_OK: "all verification checks passed",
+        EXIT_CHECK_FAILED: "a verification check failed",
+        EXIT_BAD_INPUT: "bad input",
+        EXIT_NO_SOLUTION: "no solution",
+        EXIT_INTERNAL: "internal error (a bug)",
+        EXIT_INTERRUPTED: "interrupted (Ctrl-C)",
+    }
+)
 #: Which code wins when several cases end differently, worst first: 2 > 4 > 3 > 1 > 0.
-EXIT_PRECEDENCE: tuple[int, ...] = (EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_NO_SOLUTION,
-                                    EXIT_CHECK_FAILED, EXIT_OK)
+EXIT_PRECEDENCE: tuple[int, ...] = (
+    EXIT_BAD_INPUT,
+    EXIT_INTERNAL,
+    EXIT_NO_SOLUTION,
+    EXIT_CHECK_FAILED,
+    EXIT_OK,
+)
 
 __all__ = [
-    "ANALYSES", "BOUNDARIES", "EXCITATIONS", "EXIT_BAD_INPUT", "EXIT_CHECK_FAILED",
-    "EXIT_INTERNAL", "EXIT_INTERRUPTED", "EXIT_MEANINGS", "EXIT_NO_SOLUTION", "EXIT_OK",
-    "EXIT_PRECEDENCE", "FORCED_METHODS", "MODAL_METHODS", "OPT_IN_ANALYSES", "PLANES",
-    "SPACINGS", "TENSION_MODELS", "TIME_INTEGRATORS", "TRANSIENT_METHODS", "AnalysisName",
-    "Boundary", "Excitation", "Plane", "Spacing", "TensionModelName", "TimeIntegrator",
+    "ANALYSES",
+    "BOUNDARIES",
+    "EXCITATIONS",
+    "EXIT_BAD_INPUT",
+    "EXIT_CHECK_FAILED",
+    "EXIT_INTERNAL",
+    "EXIT_INTERRUPTED",
+    "EXIT_MEANINGS",
+    "EXIT_NO_SOLUTION",
+    "EXIT_OK",
+    "EXIT_PRECEDENCE",
+    "FORCED_METHODS",
+    "MODAL_METHODS",
+    "OPT_IN_ANALYSES",
+    "PLANES",
+    "SPACINGS",
+    "TENSION_MODELS",
+    "TIME_INTEGRATORS",
+    "TRANSIENT_METHODS",
+    "AnalysisName",
+    "Boundary",
+    "Excitation",
+    "Plane",
+    "Spacing",
+    "TensionModelName",
+    "TimeIntegrator",
 ]

@@ -31,8 +31,10 @@ def main(argv: list[str]) -> int:
                 "case": path,
                 "exit_code": int(result.exit_code),
                 "message": result.message,
-                "checks": [{"name": c.name, "kind": c.kind, "passed": bool(c.passed)}
-                           for c in result.checks],
+                "checks": [
+                    {"name": c.name, "kind": c.kind, "passed": bool(c.passed)}
+                    for c in result.checks
+                ],
                 "not_verified": [n.name for n in result.not_verified],
             }
         except Exception as error:  # noqa: BLE001 - a mutant may raise anything: a kill

@@ -130,8 +130,10 @@ def load_list(path: Path = DEFAULT_LIST) -> tuple[list[Mutant], dict[str, Suite]
         A mutant lacks a key, an id repeats, or its category has no suite.
     """
     data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    suites = {name: Suite(tuple(s.get("cases", ())), tuple(s.get("tests", ())))
-              for name, s in data.get("suites", {}).items()}
+    suites = {
+        name: Suite(tuple(s.get("cases", ())), tuple(s.get("tests", ())))
+        for name, s in data.get("suites", {}).items()
+    }
     mutants, seen = [], set()
     for entry in data.get("mutant", []):
         missing = [k for k in REQUIRED_KEYS if not entry.get(k)]
@@ -144,13 +146,24 @@ def load_list(path: Path = DEFAULT_LIST) -> tuple[list[Mutant], dict[str, Suite]
             raise ListError(f"{path}: mutant {entry['id']!r}: replace equals find")
         base = suites.get(entry["category"])
         if base is None and not ("cases" in entry or "tests" in entry):
-            raise ListError(f"{path}: mutant {entry['id']!r}: no suite for category "
-                            f"{entry['category']!r} and none of its own")
+            raise ListError(
+                f"{path}: mutant {entry['id']!r}: no suite for category "
+                f"{entry['category']!r} and none of its own"
+            )
         base = base or Suite()
         suite = Suite(tuple(entry.get("cases", base.cases)), tuple(entry.get("tests", base.tests)))
-        mutants.append(Mutant(entry["id"], entry["file"], entry["find"], entry["replace"],
-                              entry["category"], " ".join(entry["why"].split()), suite,
-                              entry.get("equivalent")))
+        mutants.append(
+            Mutant(
+                entry["id"],
+                entry["file"],
+                entry["find"],
+                entry["replace"],
+                entry["category"],
+                " ".join(entry["why"].split()),
+                suite,
+                entry.get("equivalent"),
+            )
+        )
     return mutants, suites
 
 
@@ -172,11 +185,16 @@ def locate(mutant: Mutant, root: Path) -> Location:
     total = sum(count for _, count in hits)
     if total == 1:
         return Location(hits[0][0], moved=True)
-    where = ("not found anywhere in " + SEARCH_TREE + "/" if not hits else
-             "found " + str(total) + " times: "
-             + ", ".join(f"{p} x{c}" for p, c in hits))
-    return Location(None, stale=f"STALE: snippet of {mutant.id!r} (hint {mutant.file}) "
-                    f"{where}; update its 'find' in mutants.toml")
+    where = (
+        "not found anywhere in " + SEARCH_TREE + "/"
+        if not hits
+        else "found " + str(total) + " times: " + ", ".join(f"{p} x{c}" for p, c in hits)
+    )
+    return Location(
+        None,
+        stale=f"STALE: snippet of {mutant.id!r} (hint {mutant.file}) "
+        f"{where}; update its 'find' in mutants.toml",
+    )
 
 
 def apply(mutant: Mutant, root: Path, location: Location) -> None:
@@ -189,8 +207,9 @@ def apply(mutant: Mutant, root: Path, location: Location) -> None:
 
 def tracked_files(root: Path = ROOT) -> list[str]:
     """The project's tracked files (``git ls-files``), the content of every copy."""
-    out = subprocess.run(["git", "ls-files", "-z"], cwd=root, check=True,
-                         capture_output=True).stdout.decode()
+    out = subprocess.run(
+        ["git", "ls-files", "-z"], cwd=root, check=True, capture_output=True
+    ).stdout.decode()
     return [f for f in out.split("\0") if f and (root / f).is_file()]
 
 
@@ -206,8 +225,9 @@ def copy_project(destination: Path, files: list[str], root: Path = ROOT) -> Path
 # --------------------------------------------------------------------------- running suites
 def _environment(copy: Path) -> dict[str, str]:
     env = dict(os.environ)
-    env["PYTHONPATH"] = str(copy) + (os.pathsep + env["PYTHONPATH"]
-                                     if env.get("PYTHONPATH") else "")
+    env["PYTHONPATH"] = str(copy) + (
+        os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else ""
+    )
     env["PYTHONDONTWRITEBYTECODE"] = "1"
     env["MPLBACKEND"] = "Agg"
     for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -238,20 +258,26 @@ def _case_verdict(line: dict, baseline: CaseBaseline | None) -> list[str]:
     case = line["case"]
     if "exception" in line:
         return [f"{case}: raised {line['exception']}"]
-    failed = [f"{c['kind']} {c['name']}" for c in line["checks"]
-              if c["kind"] in KILLING_KINDS and not c["passed"]]
+    failed = [
+        f"{c['kind']} {c['name']}"
+        for c in line["checks"]
+        if c["kind"] in KILLING_KINDS and not c["passed"]
+    ]
     reasons = [f"{case}: {name} failed" for name in failed]  # the checks first: the killer
     if line["exit_code"] != 0:
-        reasons.append(f"{case}: exit code {line['exit_code']}"
-                       + (f" ({line['message'][:200]})" if line["message"] else ""))
+        reasons.append(
+            f"{case}: exit code {line['exit_code']}"
+            + (f" ({line['message'][:200]})" if line["message"] else "")
+        )
     if baseline is not None:
         missing = sorted(baseline.checks - {c["name"] for c in line["checks"]})
         reasons += [f"{case}: check {name} missing" for name in missing]
     return reasons
 
 
-def run_cases(copy: Path, cases: tuple[str, ...], baseline: dict[str, CaseBaseline] | None,
-              timeout: float) -> tuple[list[str], dict[str, CaseBaseline], list[dict]]:
+def run_cases(
+    copy: Path, cases: tuple[str, ...], baseline: dict[str, CaseBaseline] | None, timeout: float
+) -> tuple[list[str], dict[str, CaseBaseline], list[dict]]:
     """Solve ``cases`` in ``copy``; stop at the first killing case.
 
     Returns (kill reasons, per-case baseline of this run, raw lines).
@@ -259,9 +285,15 @@ def run_cases(copy: Path, cases: tuple[str, ...], baseline: dict[str, CaseBaseli
     if not cases:
         return [], {}, []
     command = [sys.executable, str(DRIVER), *[str(copy / c) for c in cases]]
-    process = subprocess.Popen(command, cwd=copy, env=_environment(copy), text=True,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               start_new_session=True)
+    process = subprocess.Popen(
+        command,
+        cwd=copy,
+        env=_environment(copy),
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
     reasons: list[str] = []
     seen: dict[str, CaseBaseline] = {}
     lines: list[dict] = []
@@ -273,16 +305,19 @@ def run_cases(copy: Path, cases: tuple[str, ...], baseline: dict[str, CaseBaseli
             line = json.loads(raw)
             if "module" in line:
                 if not Path(line["module"]).resolve().is_relative_to(copy.resolve()):
-                    reasons.append(f"driver imported {line['module']}, not the copy "
-                                   f"{copy}: the mutant was not under test")
+                    reasons.append(
+                        f"driver imported {line['module']}, not the copy "
+                        f"{copy}: the mutant was not under test"
+                    )
                     break
                 continue
             now = time.monotonic()
             rel = Path(line["case"]).relative_to(copy).as_posix()
             line["case"] = rel
             lines.append(line)
-            seen[rel] = CaseBaseline(frozenset(c["name"] for c in line.get("checks", ())),
-                                     now - last)
+            seen[rel] = CaseBaseline(
+                frozenset(c["name"] for c in line.get("checks", ())), now - last
+            )
             last = now
             reasons += _case_verdict(line, None if baseline is None else baseline.get(rel))
             if reasons:
@@ -294,12 +329,16 @@ def run_cases(copy: Path, cases: tuple[str, ...], baseline: dict[str, CaseBaseli
         process.stdout.close()
         process.stderr.close()
     if timer.fired and not reasons:
-        reasons.append(f"timeout: cases did not finish in {timeout:.0f} s "
-                       f"(after {time.monotonic() - start:.0f} s, {len(lines)} of "
-                       f"{len(cases)} solved)")
+        reasons.append(
+            f"timeout: cases did not finish in {timeout:.0f} s "
+            f"(after {time.monotonic() - start:.0f} s, {len(lines)} of "
+            f"{len(cases)} solved)"
+        )
     elif not reasons and len(lines) < len(cases):
-        reasons.append(f"driver stopped after {len(lines)} of {len(cases)} cases "
-                       f"(exit {process.returncode}): {stderr.strip()}")
+        reasons.append(
+            f"driver stopped after {len(lines)} of {len(cases)} cases "
+            f"(exit {process.returncode}): {stderr.strip()}"
+        )
     return reasons, seen, lines
 
 
@@ -330,11 +369,29 @@ def run_tests(copy: Path, tests: tuple[str, ...], timeout: float) -> list[str]:
     """pytest ``tests`` in ``copy`` (stop at the first failure); kill reasons."""
     if not tests:
         return []
-    command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
-               "-m", "not slow", "-W", "error", *tests]
-    process = subprocess.Popen(command, cwd=copy, env=_environment(copy), text=True,
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                               start_new_session=True)
+    command = [
+        sys.executable,
+        "-m",
+        "pytest",
+        "-x",
+        "-q",
+        "-p",
+        "no:cacheprovider",
+        "-m",
+        "not slow",
+        "-W",
+        "error",
+        *tests,
+    ]
+    process = subprocess.Popen(
+        command,
+        cwd=copy,
+        env=_environment(copy),
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
     try:
         output, _ = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -344,8 +401,11 @@ def run_tests(copy: Path, tests: tuple[str, ...], timeout: float) -> list[str]:
         _stop(process)
     if process.returncode == 0:
         return []
-    failed = [ln.split(" ", 1)[1].split(" - ")[0] for ln in output.splitlines()
-              if ln.startswith(("FAILED ", "ERROR "))]
+    failed = [
+        ln.split(" ", 1)[1].split(" - ")[0]
+        for ln in output.splitlines()
+        if ln.startswith(("FAILED ", "ERROR "))
+    ]
     if process.returncode == 5:  # nothing collected: the list names tests that are gone
         return [f"pytest collected nothing from {' '.join(tests)} (exit 5)"]
     tail = output.strip().splitlines()[-1] if output.strip() else ""
@@ -394,8 +454,9 @@ def run_baseline(files: list[str], mutants: list[Mutant], workdir: Path) -> Base
 def run_mutant(mutant: Mutant, files: list[str], baseline: Baseline, workdir: Path) -> Outcome:
     """Copy, locate, apply and run the kill-suite of one mutant (cases first, then tests)."""
     start = time.monotonic()
-    outcome = Outcome(mutant.id, mutant.category, "stale", why=mutant.why,
-                      equivalent=mutant.equivalent)
+    outcome = Outcome(
+        mutant.id, mutant.category, "stale", why=mutant.why, equivalent=mutant.equivalent
+    )
     copy = Path(tempfile.mkdtemp(prefix=f"{mutant.id}-", dir=workdir))
     try:
         copy_project(copy, files)
@@ -405,13 +466,16 @@ def run_mutant(mutant: Mutant, files: list[str], baseline: Baseline, workdir: Pa
             return outcome
         outcome.path = location.path + (" (moved)" if location.moved else "")
         apply(mutant, copy, location)
-        case_time = sum(baseline.cases[c].seconds for c in mutant.suite.cases
-                        if c in baseline.cases)
-        reasons, _, _ = run_cases(copy, mutant.suite.cases, baseline.cases,
-                                  max(MIN_TIMEOUT, TIMEOUT_FACTOR * case_time))
+        case_time = sum(
+            baseline.cases[c].seconds for c in mutant.suite.cases if c in baseline.cases
+        )
+        reasons, _, _ = run_cases(
+            copy, mutant.suite.cases, baseline.cases, max(MIN_TIMEOUT, TIMEOUT_FACTOR * case_time)
+        )
         if not reasons:
-            reasons = run_tests(copy, mutant.suite.tests,
-                                max(MIN_TIMEOUT, TIMEOUT_FACTOR * baseline.test_seconds))
+            reasons = run_tests(
+                copy, mutant.suite.tests, max(MIN_TIMEOUT, TIMEOUT_FACTOR * baseline.test_seconds)
+            )
         if reasons:
             outcome.status = "killed"
             outcome.killer = reasons[0]
@@ -427,18 +491,24 @@ def run_mutant(mutant: Mutant, files: list[str], baseline: Baseline, workdir: Pa
 # --------------------------------------------------------------------------- summary
 def summary(outcomes: list[Outcome]) -> dict:
     """Kill rate overall and per category (equivalent mutants count as not killable)."""
+
     def rate(group: list[Outcome]) -> dict:
         killable = [o for o in group if o.status != "equivalent"]
         killed = sum(o.status == "killed" for o in killable)
-        return {"mutants": len(group), "killed": killed,
-                "survived": sum(o.status == "survived" for o in group),
-                "equivalent": sum(o.status == "equivalent" for o in group),
-                "stale": sum(o.status == "stale" for o in group),
-                "kill_rate": killed / len(killable) if killable else 1.0}
+        return {
+            "mutants": len(group),
+            "killed": killed,
+            "survived": sum(o.status == "survived" for o in group),
+            "equivalent": sum(o.status == "equivalent" for o in group),
+            "stale": sum(o.status == "stale" for o in group),
+            "kill_rate": killed / len(killable) if killable else 1.0,
+        }
+
     categories = sorted({o.category for o in outcomes})
-    return {"total": rate(outcomes),
-            "by_category": {c: rate([o for o in outcomes if o.category == c])
-                            for c in categories}}
+    return {
+        "total": rate(outcomes),
+        "by_category": {c: rate([o for o in outcomes if o.category == c]) for c in categories},
+    }
 
 
 def _print_table(outcomes: list[Outcome], stats: dict, seconds: float) -> None:
@@ -448,18 +518,23 @@ def _print_table(outcomes: list[Outcome], stats: dict, seconds: float) -> None:
         print(f"{o.status.upper():10s} {o.id:{width}s} {o.seconds:6.1f}s  {said}")
     print()
     for name, r in stats["by_category"].items():
-        print(f"  {name:28s} {r['killed']:3d}/{r['mutants'] - r['equivalent']:<3d} killed"
-              + (f", {r['equivalent']} equivalent" if r["equivalent"] else "")
-              + (f", {r['stale']} STALE" if r["stale"] else ""))
+        print(
+            f"  {name:28s} {r['killed']:3d}/{r['mutants'] - r['equivalent']:<3d} killed"
+            + (f", {r['equivalent']} equivalent" if r["equivalent"] else "")
+            + (f", {r['stale']} STALE" if r["stale"] else "")
+        )
     t = stats["total"]
-    print(f"kill rate {t['killed']}/{t['mutants'] - t['equivalent']} = {t['kill_rate']:.1%}"
-          f" ({t['survived']} survived, {t['equivalent']} equivalent, {t['stale']} stale)"
-          f" in {seconds:.0f} s wall")
+    print(
+        f"kill rate {t['killed']}/{t['mutants'] - t['equivalent']} = {t['kill_rate']:.1%}"
+        f" ({t['survived']} survived, {t['equivalent']} equivalent, {t['stale']} stale)"
+        f" in {seconds:.0f} s wall"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m mutation.run", description=__doc__.split(
-        "\n\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m mutation.run", description=__doc__.split("\n\n")[0]
+    )
     parser.add_argument("--jobs", type=int, default=1, help="mutants run at once (<= 2 here)")
     parser.add_argument("--only", nargs="+", metavar="ID", help="run only these mutant ids")
     parser.add_argument("--json", type=Path, metavar="OUT", help="write the outcomes as JSON")
@@ -485,25 +560,36 @@ def main(argv: list[str] | None = None) -> int:
         except RuntimeError as error:
             print(f"mutation run aborted: {error}", file=sys.stderr)
             return 2
-        print(f"baseline green in {baseline.seconds:.0f} s "
-              f"({len(baseline.cases)} cases, tests {baseline.test_seconds:.0f} s)", flush=True)
+        print(
+            f"baseline green in {baseline.seconds:.0f} s "
+            f"({len(baseline.cases)} cases, tests {baseline.test_seconds:.0f} s)",
+            flush=True,
+        )
         with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
             futures = [pool.submit(run_mutant, m, files, baseline, workdir) for m in mutants]
             outcomes = []
             for future in futures:
                 outcome = future.result()
                 outcomes.append(outcome)
-                print(f"  {outcome.status:10s} {outcome.id} ({outcome.seconds:.0f} s)",
-                      flush=True)
+                print(f"  {outcome.status:10s} {outcome.id} ({outcome.seconds:.0f} s)", flush=True)
     seconds = time.monotonic() - start
     stats = summary(outcomes)
     _print_table(outcomes, stats, seconds)
     if args.json:
-        args.json.write_text(json.dumps({"seconds": seconds, "jobs": args.jobs,
-                                         "baseline_seconds": baseline.seconds,
-                                         "summary": stats,
-                                         "mutants": [asdict(o) for o in outcomes]},
-                                        indent=2) + "\n", encoding="utf-8")
+        args.json.write_text(
+            json.dumps(
+                {
+                    "seconds": seconds,
+                    "jobs": args.jobs,
+                    "baseline_seconds": baseline.seconds,
+                    "summary": stats,
+                    "mutants": [asdict(o) for o in outcomes],
+                },
+                indent=2,
+            )
+            + "\n",
+            encoding="utf-8",
+        )
     ok = all(o.status in ("killed", "equivalent") for o in outcomes)
     return 0 if ok else 1
 

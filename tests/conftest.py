@@ -58,8 +58,10 @@ def _orbit_at_rate(name: str, orbit_rate: float) -> str:
     """
     header = 'name = "orbit-radial"\n'
     assert header in _ORBIT_RADIAL
-    return (_ORBIT_RADIAL.replace(header, f'name = "{name}"\nanalyses = ["modal"]\n')
-            + f"orbit_rate = {orbit_rate!r}\n")
+    return (
+        _ORBIT_RADIAL.replace(header, f'name = "{name}"\nanalyses = ["modal"]\n')
+        + f"orbit_rate = {orbit_rate!r}\n"
+    )
 
 
 @pytest.fixture(scope="session")

@@ -104,24 +104,32 @@ def _solve(load, out_dir: Path) -> Outcome:
     try:
         case = load()
     except CaseError as exc:
-        return Outcome(EXIT_BAD_INPUT, "\n".join(exc.messages),
-                       wall=time.perf_counter() - start, stage="validation")
+        return Outcome(
+            EXIT_BAD_INPUT,
+            "\n".join(exc.messages),
+            wall=time.perf_counter() - start,
+            stage="validation",
+        )
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
             result = run_case(case, out_dir=out_dir, figures=False)
         except Exception:  # noqa: BLE001 - a crash is an outcome to report, not to hide
-            return Outcome(EXIT_CRASH, traceback.format_exc(),
-                           warnings=[f"{w.category.__name__}: {w.message}" for w in caught],
-                           wall=time.perf_counter() - start)
+            return Outcome(
+                EXIT_CRASH,
+                traceback.format_exc(),
+                warnings=[f"{w.category.__name__}: {w.message}" for w in caught],
+                wall=time.perf_counter() - start,
+            )
     seen = [f"{w.category.__name__}: {w.message}" for w in caught]
     path = out_dir / case.name / "results.json"
     raw = path.read_text(encoding="utf-8") if path.exists() else None
     results = None
     if raw is not None:
         results = json.loads(raw, parse_constant=lambda c: float(c))  # NaN kept, judged below
-    return Outcome(int(result.exit_code), result.error or "", results, raw, seen,
-                   time.perf_counter() - start)
+    return Outcome(
+        int(result.exit_code), result.error or "", results, raw, seen, time.perf_counter() - start
+    )
 
 
 def run_file(path: Path, out_dir: Path) -> Outcome:
@@ -140,8 +148,10 @@ def _g(x) -> str:
 
 
 def describe_check(c: dict) -> str:
-    return (f"{c['name']}: value {c['value']!r}, reference {c['reference']!r}, "
-            f"error {_g(c['rel_error'])} > tolerance {_g(c['tolerance'])}")
+    return (
+        f"{c['name']}: value {c['value']!r}, reference {c['reference']!r}, "
+        f"error {_g(c['rel_error'])} > tolerance {_g(c['tolerance'])}"
+    )
 
 
 def _walk(node, path=""):
@@ -197,22 +207,31 @@ def judge(outcome: Outcome, expect: int, reason: str = "") -> list[str]:
     if outcome.exit_code == EXIT_CRASH:
         return [f"crash (an exception escaped; expected exit {expect}):\n{outcome.message}"]
     if outcome.exit_code != expect:
-        problems.append(f"exit {outcome.exit_code}, expected {expect}"
-                        + (f": {outcome.message}" if outcome.message else ""))
+        problems.append(
+            f"exit {outcome.exit_code}, expected {expect}"
+            + (f": {outcome.message}" if outcome.message else "")
+        )
     if expect in (EXIT_BAD_INPUT, EXIT_NO_SOLUTION):
-        if expect == EXIT_BAD_INPUT and outcome.exit_code == expect \
-                and outcome.stage != "validation":
-            problems.append("exit 2 only after solving began; expected at validation "
-                            f"(`fem-tether check`): {outcome.message}")
+        if (
+            expect == EXIT_BAD_INPUT
+            and outcome.exit_code == expect
+            and outcome.stage != "validation"
+        ):
+            problems.append(
+                "exit 2 only after solving began; expected at validation "
+                f"(`fem-tether check`): {outcome.message}"
+            )
         if outcome.exit_code == expect and reason.lower() not in outcome.message.lower():
-            problems.append(f"exit {expect} but the message does not say {reason!r}: "
-                            f"{outcome.message}")
+            problems.append(
+                f"exit {expect} but the message does not say {reason!r}: {outcome.message}"
+            )
         if expect == EXIT_NO_SOLUTION and outcome.raw_json is not None:
             problems.append("exit 3 but a results.json was written")
         return problems
     if outcome.exit_code in (EXIT_OK, EXIT_CHECK_FAILED):
-        problems += [f"failing verification check {describe_check(c)}"
-                     for c in outcome.failed_verifications]
+        problems += [
+            f"failing verification check {describe_check(c)}" for c in outcome.failed_verifications
+        ]
         problems += results_problems(outcome)
     if outcome.warnings:
         problems += [f"warning while solving: {w}" for w in outcome.warnings]
@@ -236,17 +255,27 @@ def _main(argv: list[str] | None = None) -> int:
             exp = expected[path.stem]
             outcome = run_file(path, Path(tmp))
             problems = judge(outcome, exp["exit"], exp.get("reason", ""))
-            rows.append({"case": path.stem, "expected": exp["exit"],
-                         "exit": outcome.exit_code, "wall": round(outcome.wall, 2),
-                         "message": outcome.message, "warnings": outcome.warnings,
-                         "failed": outcome.failed_verifications,
-                         "checks": len(outcome.checks),
-                         "verifications": sum(c["kind"] == "verification"
-                                              for c in outcome.checks),
-                         "all_checks": outcome.checks,
-                         "stage": outcome.stage, "problems": problems})
-            print(f"{path.stem:40s} exit {outcome.exit_code} (expected {exp['exit']}) "
-                  f"{outcome.wall:7.2f} s  {len(problems)} problem(s)", flush=True)
+            rows.append(
+                {
+                    "case": path.stem,
+                    "expected": exp["exit"],
+                    "exit": outcome.exit_code,
+                    "wall": round(outcome.wall, 2),
+                    "message": outcome.message,
+                    "warnings": outcome.warnings,
+                    "failed": outcome.failed_verifications,
+                    "checks": len(outcome.checks),
+                    "verifications": sum(c["kind"] == "verification" for c in outcome.checks),
+                    "all_checks": outcome.checks,
+                    "stage": outcome.stage,
+                    "problems": problems,
+                }
+            )
+            print(
+                f"{path.stem:40s} exit {outcome.exit_code} (expected {exp['exit']}) "
+                f"{outcome.wall:7.2f} s  {len(problems)} problem(s)",
+                flush=True,
+            )
             for p in problems:
                 print("    " + p.replace("\n", "\n    "))
     if args.json:

@@ -69,8 +69,7 @@ def ratios(modes: int, fractions, zetas=(0.0, 0.01, 0.05, 0.2)) -> tuple[float, 
     worst_f = worst_d = 0.0
     for zeta in zetas:
         for frac in fractions:
-            p = FlowParameters(LENGTH, TENSION, RHO_T, RHO_F, 1.0e5, frac * c_div, 0.0, 0.0,
-                               zeta)
+            p = FlowParameters(LENGTH, TENSION, RHO_T, RHO_F, 1.0e5, frac * c_div, 0.0, 0.0, zeta)
             model = GalerkinModel.from_params(p, modes)
             s = np.linalg.eigvals(linear_steady_matrix(model))
             s = s[s.imag > 0.0]
@@ -78,11 +77,11 @@ def ratios(modes: int, fractions, zetas=(0.0, 0.01, 0.05, 0.2)) -> tuple[float, 
             law = TRUNCATION_CONSTANT * p.gyroscopic_parameter**2 / modes**3
             for k in range(1, k_max + 1):
                 exact = string_eigenvalue(p, k)
-                worst_f = max(worst_f, abs(s[k - 1].imag - exact.imag) / exact.imag
-                              / (k**2 * law))
+                worst_f = max(worst_f, abs(s[k - 1].imag - exact.imag) / exact.imag / (k**2 * law))
                 if zeta > 0.0 and k == 1:
-                    worst_d = max(worst_d, abs(s[k - 1].real - exact.real) / abs(exact.real)
-                                  / (k**2 * law))
+                    worst_d = max(
+                        worst_d, abs(s[k - 1].real - exact.real) / abs(exact.real) / (k**2 * law)
+                    )
     return worst_f, worst_d
 
 

@@ -19,16 +19,42 @@ from fem_tether import vocabulary
 from fem_tether.resources import bundled_case_paths
 
 ROOT = Path(__file__).resolve().parent.parent
-PUBLIC = {"Case", "CaseError", "CaseResult", "Check", "ExudynSettings", "Fluid",
-          "GravityGradientTension", "NotVerified", "Overrides", "RotatingTension",
-          "SolveError", "Solver", "Tether", "Transient", "UniformTension", "__version__",
-          "load_case", "load_sweep", "run_case", "run_sweep", "solve_case", "write_case"}
+PUBLIC = {
+    "Case",
+    "CaseError",
+    "CaseResult",
+    "Check",
+    "ExudynSettings",
+    "Fluid",
+    "GravityGradientTension",
+    "NotVerified",
+    "Overrides",
+    "RotatingTension",
+    "SolveError",
+    "Solver",
+    "Tether",
+    "Transient",
+    "UniformTension",
+    "__version__",
+    "load_case",
+    "load_sweep",
+    "run_case",
+    "run_sweep",
+    "solve_case",
+    "write_case",
+}
 
 
 def _python(code: str) -> subprocess.CompletedProcess:
     """Run ``code`` in a fresh interpreter (imports and matplotlib state of its own)."""
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=300, cwd=ROOT, check=False)
+    return subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=ROOT,
+        check=False,
+    )
 
 
 # --------------------------------------------------------------------------- the names
@@ -59,7 +85,8 @@ def test_import_and_load_case_are_cheap():
         "import fem_tether as ft\n"
         "names = dir(ft)\n"
         "case = ft.load_case('taut-string')\n"
-        "print(sorted(m for m in ('numpy', 'scipy', 'matplotlib') if m in sys.modules))\n")
+        "print(sorted(m for m in ('numpy', 'scipy', 'matplotlib') if m in sys.modules))\n"
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["[]"]
 
@@ -73,7 +100,8 @@ def test_import_and_solve_leave_the_matplotlib_backend_alone():
         "result = ft.solve_case(ft.load_case('taut-string'))\n"
         "plots = sorted(m for m in sys.modules if m.startswith('fem_tether.plots')\n"
         "               or m == 'matplotlib.pyplot')\n"
-        "print(before, plots, result.passed, matplotlib.get_backend())\n")
+        "print(before, plots, result.passed, matplotlib.get_backend())\n"
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["svg", "[]", "True", "svg"], done.stdout
     assert done.stderr == ""
@@ -88,7 +116,8 @@ def test_solving_a_flow_case_leaves_the_backend_alone_too():
         "t = dataclasses.replace(case.transient, duration=20.0)\n"
         "result = ft.solve_case(dataclasses.replace(case, transient=t, analyses=('modal', "
         "'transient')))\n"
-        "print(result.solved, result.transient is not None, matplotlib.get_backend())\n")
+        "print(result.solved, result.transient is not None, matplotlib.get_backend())\n"
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["True", "True", "pdf"], done.stdout
 
@@ -99,7 +128,8 @@ def test_writing_figures_leaves_the_backend_alone(tmp_path):
         "matplotlib.use('svg')\n"
         "import fem_tether as ft\n"
         f"ft.write_case(ft.solve_case(ft.load_case('taut-string')), {str(tmp_path)!r})\n"
-        "print(matplotlib.get_backend())\n")
+        "print(matplotlib.get_backend())\n"
+    )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["svg"]
     assert list(tmp_path.rglob("*.png"))  # figures were written, on their own canvas
@@ -120,8 +150,10 @@ def test_load_case_takes_a_path_a_bundled_name_or_a_mapping():
     tables = tomllib.loads(path.read_text(encoding="utf-8"))
     from_mapping = ft.load_case(tables)
     assert from_mapping.source == "<mapping>" and from_mapping.sha256 is None
-    assert dataclasses.replace(from_mapping, source=from_file.source,
-                               sha256=from_file.sha256) == from_file
+    assert (
+        dataclasses.replace(from_mapping, source=from_file.source, sha256=from_file.sha256)
+        == from_file
+    )
     assert ft.load_case(tables, origin="notebook cell 3").source == "notebook cell 3"
     with pytest.raises(ft.CaseError, match=r"^no-such-case: cannot read the case file"):
         ft.load_case("no-such-case")
@@ -158,8 +190,12 @@ def test_a_case_written_back_into_its_tables_reads_as_itself(path):
 # Each: a Case built in Python and the same case written by hand as a TOML file.
 INVALID = {
     "several": (
-        lambda: ft.Case(name="Bad Name", tether=ft.Tether(-100.0, 0.5, 1e6),
-                        tension=ft.UniformTension(100.0, "free"), solver=ft.Solver(modes=0)),
+        lambda: ft.Case(
+            name="Bad Name",
+            tether=ft.Tether(-100.0, 0.5, 1e6),
+            tension=ft.UniformTension(100.0, "free"),
+            solver=ft.Solver(modes=0),
+        ),
         """
         [case]
         name = "Bad Name"
@@ -173,10 +209,15 @@ INVALID = {
         boundary = "free"
         [solver]
         modes = 0
-        """),
+        """,
+    ),
     "types": (
-        lambda: ft.Case(name="t", tether=ft.Tether("100", 0.5, float("inf")),
-                        tension=ft.RotatingTension(0.2, 0.0), analyses=("modal", "transient")),
+        lambda: ft.Case(
+            name="t",
+            tether=ft.Tether("100", 0.5, float("inf")),
+            tension=ft.RotatingTension(0.2, 0.0),
+            analyses=("modal", "transient"),
+        ),
         """
         [case]
         name = "t"
@@ -189,12 +230,17 @@ INVALID = {
         model = "rotating"
         spin_rate = 0.2
         end_mass = 0.0
-        """),
+        """,
+    ),
     "tables": (
-        lambda: ft.Case(name="g", tether=ft.Tether(2e4, 0.02, 2e6),
-                        tension=ft.GravityGradientTension(1e3, 1e3, 6.778e6, boundary="free"),
-                        fluid=ft.Fluid(0.3, 2.0, 0.3), exudyn=ft.ExudynSettings(elements=4),
-                        tolerances=ft.Overrides({"omega_1": 1e-3})),
+        lambda: ft.Case(
+            name="g",
+            tether=ft.Tether(2e4, 0.02, 2e6),
+            tension=ft.GravityGradientTension(1e3, 1e3, 6.778e6, boundary="free"),
+            fluid=ft.Fluid(0.3, 2.0, 0.3),
+            exudyn=ft.ExudynSettings(elements=4),
+            tolerances=ft.Overrides({"omega_1": 1e-3}),
+        ),
         """
         [case]
         name = "g"
@@ -216,12 +262,16 @@ INVALID = {
         elements = 4
         [tolerances]
         omega_1 = 1e-3
-        """),
+        """,
+    ),
     "mesh": (
-        lambda: ft.Case(name="m", tether=ft.Tether(100.0, 0.5, 1e6),
-                        tension=ft.UniformTension(100.0),
-                        solver=ft.Solver(modes=4, elements=2, order=2),
-                        transient=ft.Transient(10.0, 0.0, 4)),
+        lambda: ft.Case(
+            name="m",
+            tether=ft.Tether(100.0, 0.5, 1e6),
+            tension=ft.UniformTension(100.0),
+            solver=ft.Solver(modes=4, elements=2, order=2),
+            transient=ft.Transient(10.0, 0.0, 4),
+        ),
         """
         [case]
         name = "m"
@@ -240,7 +290,8 @@ INVALID = {
         duration = 10.0
         initial_midspan = 0.0
         modes = 4
-        """),
+        """,
+    ),
 }
 
 
@@ -255,13 +306,13 @@ def test_a_python_case_and_its_toml_file_give_the_same_messages(tmp_path, name):
         ft.solve_case(build())
     assert len(from_file.value.problems) >= 2  # several problems, all reported at once
     assert all(p.startswith("<python>: ") for p in from_python.value.problems)
-    assert [p.removeprefix("<python>: ") for p in from_python.value.problems] == \
-        [p.removeprefix(f"{path}: ") for p in from_file.value.problems]
+    assert [p.removeprefix("<python>: ") for p in from_python.value.problems] == [
+        p.removeprefix(f"{path}: ") for p in from_file.value.problems
+    ]
 
 
 def test_an_invalid_tether_is_refused_before_the_mesh_code():
-    case = ft.Case(name="neg", tether=ft.Tether(-100.0, 0.5, 1e6),
-                   tension=ft.UniformTension(100.0))
+    case = ft.Case(name="neg", tether=ft.Tether(-100.0, 0.5, 1e6), tension=ft.UniformTension(100.0))
     with pytest.raises(ft.CaseError) as info:
         ft.solve_case(case)
     assert info.value.problems == ("<python>: tether.length = -100.0: expected > 0 [m]",)
@@ -275,10 +326,12 @@ def test_a_python_case_solves_as_its_file_does():
     path = ROOT / "cases" / "rotating-mass-ratio-1p0.toml"
     tables = tomllib.loads(path.read_text(encoding="utf-8"))
     tether, tension = tables["tether"], tables["tension"]
-    built = ft.Case(name=tables["case"]["name"], description=tables["case"]["description"],
-                    tether=ft.Tether(tether["length"], tether["mass_per_length"],
-                                     tether["axial_stiffness"]),
-                    tension=ft.RotatingTension(tension["spin_rate"], tension["end_mass"]))
+    built = ft.Case(
+        name=tables["case"]["name"],
+        description=tables["case"]["description"],
+        tether=ft.Tether(tether["length"], tether["mass_per_length"], tether["axial_stiffness"]),
+        tension=ft.RotatingTension(tension["spin_rate"], tension["end_mass"]),
+    )
     assert built.analyses is None  # the default list, as for a file without the key
     mine, theirs = ft.solve_case(built), ft.solve_case(ft.load_case(path))
     assert mine.case.analyses == theirs.case.analyses == ("modal", "perturbation")
@@ -291,8 +344,7 @@ def test_a_python_case_solves_as_its_file_does():
 # --------------------------------------------------------------------------- CaseResult
 def test_a_result_carries_checks_typed_results_and_exactly_the_json(tmp_path):
     result = ft.solve_case(ft.load_case("rotating-mass-ratio-1p0"))
-    assert (result.solved, result.passed, result.message, result.exit_code) == (True, True,
-                                                                                "", 0)
+    assert (result.solved, result.passed, result.message, result.exit_code) == (True, True, "", 0)
     assert result.checks and all(isinstance(c, ft.Check) for c in result.checks)
     assert [c.to_dict() for c in result.checks] == result.results["checks"]
     assert all(isinstance(n, ft.NotVerified) for n in result.not_verified)
@@ -337,8 +389,14 @@ def test_the_registry_and_the_vocabulary_agree():
     registry = analyses.REGISTRY
     assert tuple(registry) == vocabulary.ANALYSES  # the same names, in pipeline order
     assert all(entry.name == name for name, entry in registry.items())
-    modules = {"modal": modal, "perturbation": perturbation, "transient": transient,
-               "stability": stability, "exudyn": exudyn, "forced": forced}
+    modules = {
+        "modal": modal,
+        "perturbation": perturbation,
+        "transient": transient,
+        "stability": stability,
+        "exudyn": exudyn,
+        "forced": forced,
+    }
     assert all(registry[name].run is modules[name].run for name in vocabulary.ANALYSES)
     assert all(callable(entry.write_figures) for entry in registry.values())
     assert pipeline.REGISTRY is registry
@@ -347,8 +405,12 @@ def test_the_registry_and_the_vocabulary_agree():
     assert tuple(cases._TENSION_KEYS) == vocabulary.TENSION_MODELS
     assert cases._BOUNDARY.choices == vocabulary.BOUNDARIES
     assert cases._TRANSIENT_KEYS["method"].choices == vocabulary.TIME_INTEGRATORS
-    assert cases.applicable_analyses("rotating", False) == ("modal", "perturbation", "exudyn",
-                                                            "forced")
+    assert cases.applicable_analyses("rotating", False) == (
+        "modal",
+        "perturbation",
+        "exudyn",
+        "forced",
+    )
     for name in vocabulary.ANALYSES:
         assert cases._CHECK_NAME_RE.match(f"{name}.in_plane.x")
     assert not cases._CHECK_NAME_RE.match("sweep.in_plane.x")
@@ -378,8 +440,9 @@ def _assert_keys_in_vocabulary(results: dict) -> None:
     assert all(c["name"].split(".")[0] in vocabulary.ANALYSES for c in results["checks"])
 
 
-@pytest.mark.parametrize("name", ["rotating-mass-ratio-1p0", "gravity-gradient-l05-m0p4",
-                                  "rotating-free-tip"])
+@pytest.mark.parametrize(
+    "name", ["rotating-mass-ratio-1p0", "gravity-gradient-l05-m0p4", "rotating-free-tip"]
+)
 def test_results_use_only_the_vocabularys_names(name):
     _assert_keys_in_vocabulary(ft.solve_case(ft.load_case(name)).results)
 
@@ -393,12 +456,22 @@ def test_exudyn_results_use_only_the_vocabularys_names(name):
 def test_exit_codes_have_one_home():
     from fem_tether import cli, errors, pipeline
 
-    for name in ("EXIT_OK", "EXIT_CHECK_FAILED", "EXIT_BAD_INPUT", "EXIT_NO_SOLUTION",
-                 "EXIT_INTERNAL"):
+    for name in (
+        "EXIT_OK",
+        "EXIT_CHECK_FAILED",
+        "EXIT_BAD_INPUT",
+        "EXIT_NO_SOLUTION",
+        "EXIT_INTERNAL",
+    ):
         assert getattr(pipeline, name) == getattr(vocabulary, name)
     assert cli.EXIT_INTERRUPTED == vocabulary.EXIT_INTERRUPTED == 130
-    assert (vocabulary.EXIT_OK, vocabulary.EXIT_CHECK_FAILED, vocabulary.EXIT_BAD_INPUT,
-            vocabulary.EXIT_NO_SOLUTION, vocabulary.EXIT_INTERNAL) == (0, 1, 2, 3, 4)
+    assert (
+        vocabulary.EXIT_OK,
+        vocabulary.EXIT_CHECK_FAILED,
+        vocabulary.EXIT_BAD_INPUT,
+        vocabulary.EXIT_NO_SOLUTION,
+        vocabulary.EXIT_INTERNAL,
+    ) == (0, 1, 2, 3, 4)
     assert errors.worst_exit_code([0, 1, 3, 4, 2, 1]) == 2
     assert errors.worst_exit_code([0, 1, 3, 4]) == 4
     assert errors.worst_exit_code([1, 3, 0]) == 3 and errors.worst_exit_code([]) == 0
@@ -411,8 +484,10 @@ def test_the_version_has_one_home():
 
     config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
     assert "version" not in config["project"] and "version" in config["project"]["dynamic"]
-    assert config["tool"]["setuptools"]["dynamic"]["version"]["attr"] == \
-        "fem_tether._version.__version__"
+    assert (
+        config["tool"]["setuptools"]["dynamic"]["version"]["attr"]
+        == "fem_tether._version.__version__"
+    )
     assert ft.__version__ is _version.__version__
     assert provenance(None)["version"] == ft.__version__
     assert metadata.version("fem-tether") == ft.__version__  # the installed copy agrees
@@ -426,8 +501,9 @@ def test_the_mesh_limits_have_one_home_and_validation_does_not_load_the_fem(tmp_
     assert solve.MAX_NODES is limits.MAX_NODES
     assert solve.DEFAULT_ORDER is limits.DEFAULT_ORDER
     assert cases._SOLVER_KEYS["elements"].expect == f"in 1..{limits.MAX_ELEMENTS}"
-    big = (ROOT / "cases" / "taut-string.toml").read_text(encoding="utf-8") + \
-        f"\n[solver]\nelements = {limits.MAX_NODES // 2 + 1}\norder = 2\nmodes = 3\n"
+    big = (ROOT / "cases" / "taut-string.toml").read_text(
+        encoding="utf-8"
+    ) + f"\n[solver]\nelements = {limits.MAX_NODES // 2 + 1}\norder = 2\nmodes = 3\n"
     path = tmp_path / "big.toml"
     path.write_text(big, encoding="utf-8")
     done = _python(
@@ -436,11 +512,14 @@ def test_the_mesh_limits_have_one_home_and_validation_does_not_load_the_fem(tmp_
         "from fem_tether.errors import CaseError\n"
         f"try:\n    load_case({str(path)!r})\n"
         "except CaseError as exc:\n    print(exc.problems[0])\n"
-        "print(sorted(m for m in sys.modules if m.startswith('fem_tether.fem') or m == 'numpy'))\n")
+        "print(sorted(m for m in sys.modules if m.startswith('fem_tether.fem') or m == 'numpy'))\n"
+    )
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
-    assert f"the mesh has {2 * (limits.MAX_NODES // 2 + 1) + 1} nodes; the FEM takes at " \
+    assert (
+        f"the mesh has {2 * (limits.MAX_NODES // 2 + 1) + 1} nodes; the FEM takes at "
         f"most {limits.MAX_NODES}" in lines[0]
+    )
     assert lines[1] == "[]"
 
 

@@ -10,23 +10,43 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-FIELDS = {"case", "method", "mesh", "dofs", "error", "reference", "wall_ms", "repeats",
-          "peak_rss_mib", "peak_heap_mib"}
+FIELDS = {
+    "case",
+    "method",
+    "mesh",
+    "dofs",
+    "error",
+    "reference",
+    "wall_ms",
+    "repeats",
+    "peak_rss_mib",
+    "peak_heap_mib",
+}
 
 
 def test_quick_benchmark_writes_the_table(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "benchmarks", "--quick", "--out",
-                           str(tmp_path)], cwd=ROOT, capture_output=True, text=True,
-                          timeout=600)
+    done = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "--quick", "--out", str(tmp_path)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert done.returncode == 0, done.stderr
     record = json.loads((tmp_path / "bench.json").read_text(encoding="utf-8"))
     rows = record["rows"]
     assert rows and all(set(row) == FIELDS for row in rows)
     methods = {(row["case"], row["method"]) for row in rows}
-    expected = {("taut-string", "fem"), ("rotating-bar", "fem"),
-                ("rotating-bar", "fem_coriolis"), ("taut-string", "fem-sparse"),
-                ("rotating-bar", "fem-sparse"), ("taut-string", "fem tol 1e-08"),
-                ("rotating-bar", "fem tol 1e-08"), ("rotating-bar", "fem+check tol 1e-08")}
+    expected = {
+        ("taut-string", "fem"),
+        ("rotating-bar", "fem"),
+        ("rotating-bar", "fem_coriolis"),
+        ("taut-string", "fem-sparse"),
+        ("rotating-bar", "fem-sparse"),
+        ("taut-string", "fem tol 1e-08"),
+        ("rotating-bar", "fem tol 1e-08"),
+        ("rotating-bar", "fem+check tol 1e-08"),
+    }
     if importlib.util.find_spec("openseespy") is not None:
         expected.add(("rotating-bar", "opensees"))
     if importlib.util.find_spec("exudyn") is not None:

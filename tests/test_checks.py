@@ -56,8 +56,14 @@ def test_an_override_is_capped_without_a_reason_and_kept_with_one():
     assert capped.tolerance == pytest.approx(OVERRIDE_FACTOR * 1e-7)
     assert capped.default_tolerance == 1e-7 and capped.override_reason is None
     assert not capped.passed
-    kept = make_check(name, "verification", 1.5, 1.0, 1e-7,
-                      Overrides({name: 1.0}, reason="measured hardware scatter"))
+    kept = make_check(
+        name,
+        "verification",
+        1.5,
+        1.0,
+        1e-7,
+        Overrides({name: 1.0}, reason="measured hardware scatter"),
+    )
     assert kept.tolerance == 1.0 and kept.passed
     assert kept.override_reason == "measured hardware scatter"
     tighter = make_check(name, "verification", 1.0, 1.0, 1e-7, Overrides({name: 1e-9}))
@@ -67,8 +73,10 @@ def test_an_override_is_capped_without_a_reason_and_kept_with_one():
 
 
 def test_analysis_output_moves_refused_checks_to_not_verified():
-    items = (make_check("modal.a", "verification", 1.0, 1.0, 1e-7),
-             make_check("modal.b", "verification", 1.0, 1.0, 0.5))
+    items = (
+        make_check("modal.a", "verification", 1.0, 1.0, 1e-7),
+        make_check("modal.b", "verification", 1.0, 1.0, 0.5),
+    )
     out = AnalysisOutput("modal", {}, items, not_verified=(NotVerified("modal.c", "none"),))
     assert [c.name for c in out.checks] == ["modal.a"]
     assert [n.name for n in out.not_verified] == ["modal.c", "modal.b"]

@@ -75,8 +75,7 @@ def test_run_writes_contract_results(tmp_path):
     assert len(fem["omega"]) == 6 and fem["dofs"] > 0
     assert len(fem["shapes"]["modes"]) == 6
     assert len(fem["shapes"]["modes"][0]) == len(fem["shapes"]["s"])
-    assert set(res["provenance"]) >= {"version", "git", "case_sha256", "python", "numpy",
-                                      "exudyn"}
+    assert set(res["provenance"]) >= {"version", "git", "case_sha256", "python", "numpy", "exudyn"}
     assert res["timing"]["modal"] > 0
     assert res["checks"] and all(c["passed"] for c in res["checks"])
     assert list(out.glob("taut/*.png")), "figures expected without --no-figures"
@@ -113,8 +112,7 @@ def test_worst_exit_code_wins(tmp_path):
     good.write_text(TAUT)
     bad = tmp_path / "bad.toml"
     bad.write_text("not toml [")
-    assert main(["run", str(good), str(bad), "--out", str(tmp_path / "o"),
-                 "--no-figures"]) == 2
+    assert main(["run", str(good), str(bad), "--out", str(tmp_path / "o"), "--no-figures"]) == 2
     assert (tmp_path / "o" / "taut" / "results.json").exists()
 
 
@@ -130,14 +128,24 @@ def test_bundled_case_by_name(tmp_path, capsys):
 SCRIPT = Path(sys.executable).with_name("fem-tether")
 #: Every verification check of the taut string's FEM frequencies (a few of them are 0
 #: only by luck: asking 1e-300 of all makes at least one fail for certain).
-TAUT_FREQUENCIES = [f"modal.{plane}.fem.omega_{n}.vs_exact"
-                    for plane in ("in_plane", "out_of_plane") for n in range(1, 7)]
+TAUT_FREQUENCIES = [
+    f"modal.{plane}.fem.omega_{n}.vs_exact"
+    for plane in ("in_plane", "out_of_plane")
+    for n in range(1, 7)
+]
 
 
 def _script(*args: str, env: dict | None = None, **kwargs) -> subprocess.CompletedProcess:
     assert SCRIPT.is_file(), f"the console script is not installed beside {sys.executable}"
-    return subprocess.run([str(SCRIPT), *args], capture_output=True, text=True, timeout=600,
-                          env=env, check=False, **kwargs)
+    return subprocess.run(
+        [str(SCRIPT), *args],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=env,
+        check=False,
+        **kwargs,
+    )
 
 
 def _hidden(folder: Path) -> list[Path]:
@@ -153,8 +161,10 @@ def _case(tmp_path: Path, text: str, name: str = "taut") -> Path:
 
 def _failing_taut(tmp_path: Path) -> Path:
     lines = "\n".join(f'"{name}" = 1e-300' for name in TAUT_FREQUENCIES)
-    text = TAUT.replace('name = "taut"', 'name = "taut"\ntolerances_reason = "deliberately '
-                        'impossible (exit-code test)"')
+    text = TAUT.replace(
+        'name = "taut"',
+        'name = "taut"\ntolerances_reason = "deliberately impossible (exit-code test)"',
+    )
     return _case(tmp_path, text + f"\n[tolerances]\n{lines}\n")
 
 
@@ -172,7 +182,8 @@ def _site(tmp_path: Path, body: str) -> dict:
         "module = types.ModuleType('fem_tether_exit_code_test')\n"
         "exec(compile(" + repr(body) + ", 'exit_code_test_analysis', 'exec'), module.__dict__)\n"
         "REGISTRY['modal'] = dataclasses.replace(REGISTRY['modal'], run=module.run)\n",
-        encoding="utf-8")
+        encoding="utf-8",
+    )
     return dict(os.environ, PYTHONPATH=str(site))
 
 
@@ -227,21 +238,27 @@ def test_script_exit_2_for_an_empty_analyses_list_at_check_time(tmp_path):
 
 def test_script_exit_3_for_no_solution(tmp_path, orbit_at_rate):
     out = tmp_path / "out"
-    done = _script("run", str(_case(tmp_path, orbit_at_rate("slack", 0.0005), "slack")),
-                   "--out", str(out))
+    done = _script(
+        "run", str(_case(tmp_path, orbit_at_rate("slack", 0.0005), "slack")), "--out", str(out)
+    )
     assert done.returncode == 3
     assert "error: slack: modal: no solution: slack tether" in done.stderr
     assert not (out / "slack").exists() and not _hidden(out)
 
 
 def test_script_exit_4_for_an_internal_error_saying_where(tmp_path):
-    env = _site(tmp_path, "def run(case, previous):\n"
-                          "    raise ZeroDivisionError('deliberate bug for the exit-code test')\n")
+    env = _site(
+        tmp_path,
+        "def run(case, previous):\n"
+        "    raise ZeroDivisionError('deliberate bug for the exit-code test')\n",
+    )
     out = tmp_path / "out"
     done = _script("run", str(_case(tmp_path, TAUT)), "--out", str(out), env=env)
     assert done.returncode == 4, done.stderr
-    assert "error: taut: modal: internal error (a bug in fem-tether, please report it) at " \
+    assert (
+        "error: taut: modal: internal error (a bug in fem-tether, please report it) at "
         "pipeline.py:" in done.stderr
+    )
     assert "ZeroDivisionError: deliberate bug for the exit-code test" in done.stderr
     assert "Traceback" not in done.stderr
     assert not (out / "taut").exists()
@@ -266,8 +283,7 @@ def run(case, previous):
 def test_script_a_nan_check_value_fails_the_check_and_is_written_as_null(tmp_path):
     env = _site(tmp_path, _NAN_ANALYSIS)
     out = tmp_path / "out"
-    done = _script("run", str(_case(tmp_path, TAUT)), "--out", str(out), "--no-figures",
-                   env=env)
+    done = _script("run", str(_case(tmp_path, TAUT)), "--out", str(out), "--no-figures", env=env)
     assert done.returncode == 1, done.stderr
     text = (out / "taut" / "results.json").read_text()
     assert "NaN" not in text  # strict JSON
@@ -282,8 +298,7 @@ def test_script_nan_anywhere_else_in_results_is_a_bug_exit_4(tmp_path):
     env = _site(tmp_path, _NAN_ANALYSIS)
     text = TAUT.replace('name = "taut"', 'name = "taut"\ndescription = "nan elsewhere"')
     out = tmp_path / "out"
-    done = _script("run", str(_case(tmp_path, text)), "--out", str(out), "--no-figures",
-                   env=env)
+    done = _script("run", str(_case(tmp_path, text)), "--out", str(out), "--no-figures", env=env)
     assert done.returncode == 4, done.stderr
     assert "internal error" in done.stderr and "non-finite number nan in results" in done.stderr
     assert not (out / "taut").exists() and not _hidden(out)
@@ -292,17 +307,29 @@ def test_script_nan_anywhere_else_in_results_is_a_bug_exit_4(tmp_path):
 def test_script_broken_pipe_keeps_the_contract_exit_code(tmp_path):
     case = _failing_taut(tmp_path)
     # the reader is gone before the first line is written: every write meets EPIPE
-    proc = subprocess.Popen([str(SCRIPT), "run", str(case), "--out", str(tmp_path / "a"),
-                             "--no-figures"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [str(SCRIPT), "run", str(case), "--out", str(tmp_path / "a"), "--no-figures"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     proc.stdout.close()
     _, err = proc.communicate(timeout=600)
     assert proc.returncode == 1, err.decode()
     assert b"Traceback" not in err and b"BrokenPipe" not in err
     assert (tmp_path / "a" / "taut" / "results.json").is_file()
     # the literal shell pipe: the reader leaves after one byte
-    done = subprocess.run(["bash", "-c", f'"{SCRIPT}" run "{case}" --out "{tmp_path / "b"}" '
-                           '--no-figures | head -c1; exit "${PIPESTATUS[0]}"'],
-                          capture_output=True, text=True, timeout=600, check=False)
+    done = subprocess.run(
+        [
+            "bash",
+            "-c",
+            f'"{SCRIPT}" run "{case}" --out "{tmp_path / "b"}" '
+            '--no-figures | head -c1; exit "${PIPESTATUS[0]}"',
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
     assert done.returncode == 1, done.stderr
     assert done.stdout == "t" and "Traceback" not in done.stderr
 
@@ -336,33 +363,44 @@ def test_a_fluid_line_without_transient_runs_modal_with_a_note(tmp_path, capsys)
     assert main(["run", str(path), "--out", str(out), "--no-figures"]) == 0
     res = json.loads((out / "hose" / "results.json").read_text())
     assert "transient" not in res and "stability" not in res
-    assert any(n.startswith("case: analyses 'transient' and 'stability' left out")
-               for n in res["notes"])
+    assert any(
+        n.startswith("case: analyses 'transient' and 'stability' left out") for n in res["notes"]
+    )
 
 
 # --------------------------------------------------------------------------- Ctrl-C
 #: A fluid line whose Galerkin transient takes minutes (about 2000 simulated seconds per
 #: wall second): interrupted while it runs.
-SLOW_HOSE = HOSE_NO_TRANSIENT.replace('name = "hose"', 'name = "slow-hose"\n'
-                                      'analyses = ["modal", "transient"]') + """
+SLOW_HOSE = (
+    HOSE_NO_TRANSIENT.replace(
+        'name = "hose"', 'name = "slow-hose"\nanalyses = ["modal", "transient"]'
+    )
+    + """
 [transient]
 duration = 1.0e6
 initial_midspan = 0.1
 modes = 4
 """
+)
 
 
 def _snapshot(folder: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(folder)): p.read_bytes()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+    return {
+        str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()
+    }
 
 
 def _interrupt_when(command: list[str], marker: str) -> tuple[int, str]:
     """Start ``command``; on the first stderr line holding ``marker`` send Ctrl-C (SIGINT
     to its process group, as a terminal does); return (exit code, stderr)."""
     lines = []
-    with subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                          text=True, start_new_session=True) as proc:
+    with subprocess.Popen(
+        command,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    ) as proc:
         try:
             for line in proc.stderr:
                 lines.append(line)
@@ -385,8 +423,10 @@ def test_ctrl_c_during_run_keeps_earlier_results_and_leaves_no_partial_file(tmp_
     earlier = out / "slow-hose" / "results.json"
     earlier.parent.mkdir(parents=True)
     earlier.write_text('{"earlier": "results of an earlier run"}\n')
-    code, err = _interrupt_when([str(SCRIPT), "run", str(taut), str(slow), "--out", str(out),
-                                 "-v"], "slow-hose: transient ...")
+    code, err = _interrupt_when(
+        [str(SCRIPT), "run", str(taut), str(slow), "--out", str(out), "-v"],
+        "slow-hose: transient ...",
+    )
     assert code == 130, err
     assert "interrupted (Ctrl-C)" in err and "Traceback" not in err
     assert earlier.read_text() == '{"earlier": "results of an earlier run"}\n'
@@ -394,8 +434,9 @@ def test_ctrl_c_during_run_keeps_earlier_results_and_leaves_no_partial_file(tmp_
     assert not _hidden(out), _hidden(out)
 
 
-def test_ctrl_c_during_report_keeps_the_earlier_report_and_leaves_no_partial_file(tmp_path,
-                                                                                  small_taut):
+def test_ctrl_c_during_report_keeps_the_earlier_report_and_leaves_no_partial_file(
+    tmp_path, small_taut
+):
     from fem_tether.report import build_report
     from fem_tether.report.build import MARKER
 
@@ -405,8 +446,9 @@ def test_ctrl_c_during_report_keeps_the_earlier_report_and_leaves_no_partial_fil
     build_report([taut], out, progress=False, sections=(), jobs=1)
     before = _snapshot(out)
     assert "summary.json" in before and "report.md" in before
-    code, err = _interrupt_when([str(SCRIPT), "report", str(taut), str(slow), "--out",
-                                 str(out)], "] small-taut: exit 0")
+    code, err = _interrupt_when(
+        [str(SCRIPT), "report", str(taut), str(slow), "--out", str(out)], "] small-taut: exit 0"
+    )
     assert code == 130, err
     assert _snapshot(out) == before
     assert [p.name for p in _hidden(out)] == [MARKER]
@@ -428,78 +470,182 @@ model = "rotating"
 spin_rate = 0.2
 end_mass = 50.0
 """
-PULSATING = HOSE_NO_TRANSIENT + """
+PULSATING = (
+    HOSE_NO_TRANSIENT
+    + """
 [transient]
 duration = 10.0
 initial_midspan = 0.1
 modes = 4
 """
+)
 
 WHEN_IT_FAILS = [  # (id, case text, command, exit code, message fragment)
     ("utf8", None, "check", 2, "not a UTF-8 text file"),
-    ("no-tether", TAUT[:TAUT.index("[tether]")] + TAUT[TAUT.index("[tension]"):], "check", 2,
-     "[tether]: missing required table"),
-    ("string", TAUT.replace('name = "taut"', 'name = "taut"\ndescription = 3'), "check", 2,
-     "case.description = 3: expected a string"),
-    ("choice", TAUT.replace('model = "uniform"', 'model = "uniform"\nboundary = "loose"'),
-     "check", 2, "tension.boundary = 'loose': expected one of fixed, free"),
-    ("strlist", TAUT.replace('name = "taut"', 'name = "taut"\nanalyses = "modal"'), "check",
-     2, "case.analyses = 'modal': expected a list of strings"),
-    ("twice", TAUT.replace('name = "taut"', 'name = "taut"\nanalyses = ["modal", "modal"]'),
-     "check", 2, "lists an analysis twice"),
-    ("name", TAUT.replace('name = "taut"', 'name = "Taut"'), "check", 2,
-     "case.name = 'Taut': expected lowercase letters"),
-    ("needs-transient", HOSE_NO_TRANSIENT.replace('name = "hose"', 'name = "hose"\n'
-                                                  'analyses = ["stability"]'), "check", 2,
-     "case.analyses includes 'stability': it needs a [transient] table"),
-    ("transient-unused", TAUT + PULSATING[PULSATING.index("[transient]"):], "check", 2,
-     "[transient]: the [transient] table is used only by a fluid line"),
-    ("exudyn-unused", TAUT + "\n[exudyn]\nelements = 16\n", "check", 2,
-     "[exudyn]: the [exudyn] table needs 'exudyn' in case.analyses"),
-    ("pulsation", HOSE_NO_TRANSIENT.replace("velocity = 2.0", "velocity = 2.0\n"
-                                            "pulsation_amplitude = 0.3"), "check", 2,
-     "fluid.pulsation_frequency = 0.0: expected > 0 [rad/s] when fluid.pulsation_amplitude"),
-    ("free-needs-mass", TAUT.replace('model = "uniform"', 'model = "uniform"\nboundary = "free"'),
-     "check", 2, "tension.end_mass: missing; required with tension.boundary = 'free'"),
-    ("fixed-no-mass", TAUT.replace("value = 100.0", "value = 100.0\nend_mass = 5.0"), "check",
-     2, "tension.end_mass = 5.0: applies only with tension.boundary = 'free'"),
-    ("check-name", TAUT + '\n[tolerances]\n"omega_1" = 1e-3\n', "check", 2,
-     "tolerances.'omega_1' = 0.001: expected a check name such as"),
-    ("tolerance-table", "tolerances = 3\n" + TAUT,
-     "check", 2, "[tolerances]: expected a table of check name = relative tolerance"),
-    ("mesh-modes", TAUT + "\n[solver]\nelements = 2\norder = 2\nmodes = 4\n", "check", 2,
-     "solver.modes = 4: the mesh of solver.elements = 2 of order 2 has only 3 transverse DOFs"),
-    ("slack", lambda orbit_at_rate: orbit_at_rate("taut", 0.0005), "run", 3,
-     "taut: modal: no solution: slack tether (gravity_gradient tension): tension"),
-    ("divergence-fem", HOSE_NO_TRANSIENT.replace("velocity = 2.0", "velocity = 20.0"), "run",
-     3, "hose: modal: no solution: fluid speed c0 = 20 m/s is at or beyond the divergence "
-        "speed sqrt(p/rho_F)"),
-    ("divergence-galerkin", PULSATING.replace('name = "hose"', 'name = "hose"\n'
-                                              'analyses = ["transient"]').replace(
-        "velocity = 2.0", "velocity = 12.0\npulsation_amplitude = 0.5\n"
-                          "pulsation_frequency = 0.9"), "run", 3,
-     "hose: transient: no solution: divergence: the largest fluid speed c_0 (1 + mu) = 18 "
-     "m/s reaches the divergence speed"),
-    ("unused-tolerance", ROT + '\n[tolerances]\n"modal.in_plane.fem.omega_99.vs_exact" = 1e-3\n',
-     "run", 0, "note: rot: tolerances modal.in_plane.fem.omega_99.vs_exact match no check"),
-    ("capped", ROT + '\n[tolerances]\n"modal.in_plane.fem.omega_1.vs_continuum" = 0.5\n',
-     "run", 0, "is more than 10x the default 1e-07; capped at 1e-06 (give "
-               "case.tolerances_reason"),
+    (
+        "no-tether",
+        TAUT[: TAUT.index("[tether]")] + TAUT[TAUT.index("[tension]") :],
+        "check",
+        2,
+        "[tether]: missing required table",
+    ),
+    (
+        "string",
+        TAUT.replace('name = "taut"', 'name = "taut"\ndescription = 3'),
+        "check",
+        2,
+        "case.description = 3: expected a string",
+    ),
+    (
+        "choice",
+        TAUT.replace('model = "uniform"', 'model = "uniform"\nboundary = "loose"'),
+        "check",
+        2,
+        "tension.boundary = 'loose': expected one of fixed, free",
+    ),
+    (
+        "strlist",
+        TAUT.replace('name = "taut"', 'name = "taut"\nanalyses = "modal"'),
+        "check",
+        2,
+        "case.analyses = 'modal': expected a list of strings",
+    ),
+    (
+        "twice",
+        TAUT.replace('name = "taut"', 'name = "taut"\nanalyses = ["modal", "modal"]'),
+        "check",
+        2,
+        "lists an analysis twice",
+    ),
+    (
+        "name",
+        TAUT.replace('name = "taut"', 'name = "Taut"'),
+        "check",
+        2,
+        "case.name = 'Taut': expected lowercase letters",
+    ),
+    (
+        "needs-transient",
+        HOSE_NO_TRANSIENT.replace('name = "hose"', 'name = "hose"\nanalyses = ["stability"]'),
+        "check",
+        2,
+        "case.analyses includes 'stability': it needs a [transient] table",
+    ),
+    (
+        "transient-unused",
+        TAUT + PULSATING[PULSATING.index("[transient]") :],
+        "check",
+        2,
+        "[transient]: the [transient] table is used only by a fluid line",
+    ),
+    (
+        "exudyn-unused",
+        TAUT + "\n[exudyn]\nelements = 16\n",
+        "check",
+        2,
+        "[exudyn]: the [exudyn] table needs 'exudyn' in case.analyses",
+    ),
+    (
+        "pulsation",
+        HOSE_NO_TRANSIENT.replace("velocity = 2.0", "velocity = 2.0\npulsation_amplitude = 0.3"),
+        "check",
+        2,
+        "fluid.pulsation_frequency = 0.0: expected > 0 [rad/s] when fluid.pulsation_amplitude",
+    ),
+    (
+        "free-needs-mass",
+        TAUT.replace('model = "uniform"', 'model = "uniform"\nboundary = "free"'),
+        "check",
+        2,
+        "tension.end_mass: missing; required with tension.boundary = 'free'",
+    ),
+    (
+        "fixed-no-mass",
+        TAUT.replace("value = 100.0", "value = 100.0\nend_mass = 5.0"),
+        "check",
+        2,
+        "tension.end_mass = 5.0: applies only with tension.boundary = 'free'",
+    ),
+    (
+        "check-name",
+        TAUT + '\n[tolerances]\n"omega_1" = 1e-3\n',
+        "check",
+        2,
+        "tolerances.'omega_1' = 0.001: expected a check name such as",
+    ),
+    (
+        "tolerance-table",
+        "tolerances = 3\n" + TAUT,
+        "check",
+        2,
+        "[tolerances]: expected a table of check name = relative tolerance",
+    ),
+    (
+        "mesh-modes",
+        TAUT + "\n[solver]\nelements = 2\norder = 2\nmodes = 4\n",
+        "check",
+        2,
+        "solver.modes = 4: the mesh of solver.elements = 2 of order 2 has only 3 transverse DOFs",
+    ),
+    (
+        "slack",
+        lambda orbit_at_rate: orbit_at_rate("taut", 0.0005),
+        "run",
+        3,
+        "taut: modal: no solution: slack tether (gravity_gradient tension): tension",
+    ),
+    (
+        "divergence-fem",
+        HOSE_NO_TRANSIENT.replace("velocity = 2.0", "velocity = 20.0"),
+        "run",
+        3,
+        "hose: modal: no solution: fluid speed c0 = 20 m/s is at or beyond the divergence "
+        "speed sqrt(p/rho_F)",
+    ),
+    (
+        "divergence-galerkin",
+        PULSATING.replace('name = "hose"', 'name = "hose"\nanalyses = ["transient"]').replace(
+            "velocity = 2.0",
+            "velocity = 12.0\npulsation_amplitude = 0.5\npulsation_frequency = 0.9",
+        ),
+        "run",
+        3,
+        "hose: transient: no solution: divergence: the largest fluid speed c_0 (1 + mu) = 18 "
+        "m/s reaches the divergence speed",
+    ),
+    (
+        "unused-tolerance",
+        ROT + '\n[tolerances]\n"modal.in_plane.fem.omega_99.vs_exact" = 1e-3\n',
+        "run",
+        0,
+        "note: rot: tolerances modal.in_plane.fem.omega_99.vs_exact match no check",
+    ),
+    (
+        "capped",
+        ROT + '\n[tolerances]\n"modal.in_plane.fem.omega_1.vs_continuum" = 0.5\n',
+        "run",
+        0,
+        "is more than 10x the default 1e-07; capped at 1e-06 (give case.tolerances_reason",
+    ),
 ]
 
 
-@pytest.mark.parametrize(("text", "command", "code", "fragment"),
-                         [w[1:] for w in WHEN_IT_FAILS], ids=[w[0] for w in WHEN_IT_FAILS])
+@pytest.mark.parametrize(
+    ("text", "command", "code", "fragment"),
+    [w[1:] for w in WHEN_IT_FAILS],
+    ids=[w[0] for w in WHEN_IT_FAILS],
+)
 def test_when_it_fails_messages(tmp_path, capsys, orbit_at_rate, text, command, code, fragment):
     path = tmp_path / "case.toml"
     if callable(text):  # a text made by a fixture
         text = text(orbit_at_rate)
     if text is None:
-        path.write_bytes(b"[case]\nname = \"\xff\"\n")
+        path.write_bytes(b'[case]\nname = "\xff"\n')
     else:
         path.write_text(text, encoding="utf-8")
-    args = [command, str(path)] + (["--out", str(tmp_path / "out"), "--no-figures"]
-                                   if command == "run" else [])
+    args = [command, str(path)] + (
+        ["--out", str(tmp_path / "out"), "--no-figures"] if command == "run" else []
+    )
     assert main(args) == code
     captured = capsys.readouterr()
     assert fragment in captured.err, captured.err
@@ -509,8 +655,10 @@ def test_two_cases_with_one_name_and_a_file_in_the_way_are_bad_input(tmp_path, c
     one, two = _case(tmp_path, TAUT, "one"), _case(tmp_path, TAUT, "two")
     out = tmp_path / "out"
     assert main(["run", str(one), str(two), "--out", str(out)]) == 2
-    assert "two case files have case.name = 'taut'; their outputs would overwrite" \
+    assert (
+        "two case files have case.name = 'taut'; their outputs would overwrite"
         in capsys.readouterr().err
+    )
     out.mkdir()
     (out / "taut").write_text("a user's file\n")
     assert main(["run", str(one), "--out", str(out), "--no-figures"]) == 2
@@ -528,8 +676,9 @@ def _register(monkeypatch, name: str, **functions) -> None:
     monkeypatch.setitem(REGISTRY, name, dataclasses.replace(REGISTRY[name], **functions))
 
 
-def test_a_figure_that_raises_is_exit_4_while_writing_and_nothing_is_left(tmp_path, capsys,
-                                                                          monkeypatch):
+def test_a_figure_that_raises_is_exit_4_while_writing_and_nothing_is_left(
+    tmp_path, capsys, monkeypatch
+):
     def write_figures(case, output, directory):
         (Path(directory) / "half.png").write_bytes(b"\x89PNG")
         raise RuntimeError("deliberate bug in a test figure")
@@ -543,8 +692,7 @@ def test_a_figure_that_raises_is_exit_4_while_writing_and_nothing_is_left(tmp_pa
     assert not (out / "taut").exists() and not _hidden(out)
 
 
-def test_duplicate_check_names_are_a_bug_and_no_verification_is_said(tmp_path, capsys,
-                                                                     monkeypatch):
+def test_duplicate_check_names_are_a_bug_and_no_verification_is_said(tmp_path, capsys, monkeypatch):
     from fem_tether.analysis import AnalysisOutput
     from fem_tether.checks import make_check
 
@@ -557,10 +705,11 @@ def test_duplicate_check_names_are_a_bug_and_no_verification_is_said(tmp_path, c
     out = tmp_path / "out"
     assert main(["run", str(_case(tmp_path, TAUT)), "--out", str(out), "--no-figures"]) == 0
     captured = capsys.readouterr()
-    assert "note: taut: no verification check ran for this case: none of its numbers is " \
+    assert (
+        "note: taut: no verification check ran for this case: none of its numbers is "
         "verified here" in captured.err
-    assert "taut: ok: 0/0 verification checks passed, 1/1 comparison checks within" \
-        in captured.out
+    )
+    assert "taut: ok: 0/0 verification checks passed, 1/1 comparison checks within" in captured.out
     twice = TAUT.replace('name = "taut"', 'name = "taut"\ndescription = "twice"')
     assert main(["run", str(_case(tmp_path, twice)), "--out", str(out), "--no-figures"]) == 4
     assert "duplicate check names ['modal.x']" in capsys.readouterr().err

@@ -51,7 +51,7 @@ def test_rotating_free_tip_legendre(plane):
     reference = rotating_free_tip_omega(10, 0.2, plane)
     assert np.all(_relative(modes.omega, reference) < 1e-12), _relative(modes.omega, reference)
     if plane == "in_plane":
-        assert modes.omega[0] == 0.0            # rigid swing, exactly 0 by the contract rule
+        assert modes.omega[0] == 0.0  # rigid swing, exactly 0 by the contract rule
     # shapes: Legendre P_k, k = 2n - 1, normalised with w'(0) > 0
     xi = modes.s / 100.0
     for n in range(1, 6):
@@ -79,7 +79,7 @@ def test_uniform_free_end_masses(end_mass, plane):
     tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=2.0e4)
     modes = continuum_modes(tether, UniformTension(80.0, "free", end_mass), plane, 10)
     reference = end_mass_string_omega(10, 100.0, 80.0, 0.5, end_mass, 2.0e4)
-    assert modes.omega[0] == 0.0                 # the rigid translation
+    assert modes.omega[0] == 0.0  # the rigid translation
     assert_allclose(modes.shapes[0], 1.0, rtol=1e-10)
     assert np.all(_relative(modes.omega, reference) < 1e-12), _relative(modes.omega, reference)
     # shapes: cos / sin(beta (s - L/2)), beta = omega sqrt(rho/p), alternating families
@@ -102,14 +102,16 @@ def test_rotating_free_tip_rigid_modes_with_stretch(end_mass, axial_stiffness):
     out_of_plane = continuum_modes(tether, model, "out_of_plane", 3)
     assert in_plane.omega[0] == 0.0
     assert_allclose(out_of_plane.omega[0], 0.2, rtol=1e-12)
-    x = rotating_stretched_equilibrium(out_of_plane.s, 100.0, 0.5, axial_stiffness, 0.2,
-                                       end_mass).position
+    x = rotating_stretched_equilibrium(
+        out_of_plane.s, 100.0, 0.5, axial_stiffness, 0.2, end_mass
+    ).position
     assert_allclose(out_of_plane.shapes[0], x / x[-1], atol=1e-11)
 
 
 # --------------------------------------------------------------------------- shooting references
-def _shooting_omegas(tension, q, rho, length, count, omega_max, tip_mass=0.0, tip_q=0.0,
-                     axial_stiffness=np.inf):
+def _shooting_omegas(
+    tension, q, rho, length, count, omega_max, tip_mass=0.0, tip_q=0.0, axial_stiffness=np.inf
+):
     """Independent: DOP853 shooting w' = y/p, y' = -rho (omega^2 - q) w from w(0)=0, y(0)=1;
     roots of the tip residual found by a scan and brentq."""
 
@@ -119,17 +121,20 @@ def _shooting_omegas(tension, q, rho, length, count, omega_max, tip_mass=0.0, ti
             p = t / (1.0 + t / axial_stiffness)
             return [z[1] / p, -rho * (omega**2 - q(s)) * z[0]]
 
-        w, y = solve_ivp(rhs, (0.0, length), [0.0, 1.0], method="DOP853", rtol=1e-13,
-                         atol=1e-13 * length).y[:, -1]
+        w, y = solve_ivp(
+            rhs, (0.0, length), [0.0, 1.0], method="DOP853", rtol=1e-13, atol=1e-13 * length
+        ).y[:, -1]
         if tip_mass == 0.0 and tip_q == 0.0:
-            return w                             # fixed tip
+            return w  # fixed tip
         return y - tip_mass * (omega**2 - tip_q) * w
 
     grid = np.linspace(1e-3 * omega_max, omega_max, 60)
     values = [residual(omega) for omega in grid]
-    roots = [brentq(residual, a, b, xtol=1e-14 * omega_max, rtol=1e-14)
-             for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:], strict=True)
-             if fa * fb < 0.0]
+    roots = [
+        brentq(residual, a, b, xtol=1e-14 * omega_max, rtol=1e-14)
+        for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:], strict=True)
+        if fa * fb < 0.0
+    ]
     return np.array(roots[:count])
 
 
@@ -142,7 +147,13 @@ def test_rotating_end_mass_fixed_tip_vs_shooting(plane):
     q_value = -(spin**2) if plane == "in_plane" else 0.0
     reference = _shooting_omegas(
         lambda s: rotating_stretched_equilibrium(s, length, rho, ea, spin, m_e).tension,
-        lambda s: q_value, rho, length, 4, 3.2, axial_stiffness=ea)
+        lambda s: q_value,
+        rho,
+        length,
+        4,
+        3.2,
+        axial_stiffness=ea,
+    )
     assert len(reference) == 4
     assert_allclose(modes.omega, reference, rtol=1e-9)
 
@@ -156,8 +167,15 @@ def test_rotating_end_mass_free_tip_vs_shooting(plane):
     q_value = -(spin**2) if plane == "in_plane" else 0.0
     reference = _shooting_omegas(
         lambda s: rotating_stretched_equilibrium(s, length, rho, ea, spin, m_e).tension,
-        lambda s: q_value, rho, length, 4, 1.8, tip_mass=m_e, tip_q=q_value,
-        axial_stiffness=ea)
+        lambda s: q_value,
+        rho,
+        length,
+        4,
+        1.8,
+        tip_mass=m_e,
+        tip_q=q_value,
+        axial_stiffness=ea,
+    )
     flexible = modes.omega[1:] if plane == "in_plane" else modes.omega
     assert_allclose(flexible, reference[: len(flexible)], rtol=1e-9)
 
@@ -172,8 +190,9 @@ def test_gravity_gradient_vs_shooting(plane):
     def q(s):
         return float(transverse_stiffness(model, eq.rate, eq.position_at(s)).for_plane(plane))
 
-    reference = _shooting_omegas(lambda s: float(eq.tension_at(s)), q, 0.02, 20000.0, 3,
-                                 0.025, axial_stiffness=2.0e5)
+    reference = _shooting_omegas(
+        lambda s: float(eq.tension_at(s)), q, 0.02, 20000.0, 3, 0.025, axial_stiffness=2.0e5
+    )
     assert len(reference) == 3
     assert_allclose(modes.omega, reference, rtol=1e-9)
     # gravity stiffens both planes; the orbit's centrifugal term softens the in-plane one
@@ -182,10 +201,15 @@ def test_gravity_gradient_vs_shooting(plane):
 
 
 # --------------------------------------------------------------------------- convergence
-@pytest.mark.parametrize("model", [RotatingTension(0.2, 0.0, "free"),
-                                   RotatingTension(0.2, 50.0, "fixed"),
-                                   RotatingTension(0.2, 5.0, "free")],
-                         ids=["free-tip-no-mass", "fixed-tip", "free-tip-mass"])
+@pytest.mark.parametrize(
+    "model",
+    [
+        RotatingTension(0.2, 0.0, "free"),
+        RotatingTension(0.2, 50.0, "fixed"),
+        RotatingTension(0.2, 5.0, "free"),
+    ],
+    ids=["free-tip-no-mass", "fixed-tip", "free-tip-mass"],
+)
 def test_spectral_convergence(model):
     """Error of omega_1..omega_10 falls exponentially with the degree N (log err linear in N).
 
@@ -194,9 +218,16 @@ def test_spectral_convergence(model):
     tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=1.0e3)
     converged = continuum_modes(tether, model, "out_of_plane", 10, degree=64).omega
     degrees = np.arange(12, 32, 2)
-    errors = np.array([np.max(_relative(continuum_modes(tether, model, "out_of_plane", 10,
-                                                        degree=n).omega, converged))
-                       for n in degrees])
+    errors = np.array(
+        [
+            np.max(
+                _relative(
+                    continuum_modes(tether, model, "out_of_plane", 10, degree=n).omega, converged
+                )
+            )
+            for n in degrees
+        ]
+    )
     above_floor = errors > 1e-12
     assert np.count_nonzero(above_floor) >= 3, errors
     rate = -np.polyfit(degrees[above_floor], np.log10(errors[above_floor]), 1)[0]
@@ -238,6 +269,7 @@ def _coriolis_shooting(length, rho, ea, spin, m_e, omega_guesses, width=0.02):
     u(0) = v(0) = 0; fixed tip: v(L) = 0, EA u'(L) = m_e (omega^2 + Omega^2) u(L).
     State (u, N = EA u', v, P = p v'), two shots from (N, P)(0) = (1, 0), (0, 1); the
     frequency makes the 2 x 2 determinant of the tip residuals vanish."""
+
     def equilibrium_at(s):
         eq = rotating_stretched_equilibrium(s, length, rho, ea, spin, m_e)
         return eq.tension
@@ -247,13 +279,18 @@ def _coriolis_shooting(length, rho, ea, spin, m_e, omega_guesses, width=0.02):
             u, n, v, p_v = z
             t = equilibrium_at(s)
             p = t / (1.0 + t / ea)
-            return [n / ea, -rho * (spin**2 + omega**2) * u + 2 * rho * omega * spin * v,
-                    p_v / p, -rho * (omega**2 + spin**2) * v + 2 * rho * omega * spin * u]
+            return [
+                n / ea,
+                -rho * (spin**2 + omega**2) * u + 2 * rho * omega * spin * v,
+                p_v / p,
+                -rho * (omega**2 + spin**2) * v + 2 * rho * omega * spin * u,
+            ]
 
         rows = []
         for start in ([0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]):
-            u, n, v, _ = solve_ivp(rhs, (0.0, length), start, method="DOP853", rtol=1e-13,
-                                   atol=1e-16).y[:, -1]
+            u, n, v, _ = solve_ivp(
+                rhs, (0.0, length), start, method="DOP853", rtol=1e-13, atol=1e-16
+            ).y[:, -1]
             rows.append([v, n - m_e * (omega**2 + spin**2) * u])
         return np.linalg.det(np.array(rows).T)
 
@@ -261,8 +298,11 @@ def _coriolis_shooting(length, rho, ea, spin, m_e, omega_guesses, width=0.02):
     for guess in omega_guesses:
         grid = np.linspace(guess * (1 - width), guess * (1 + width), 9)
         values = [residuals(w) for w in grid]
-        brackets = [(a, b) for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1],
-                                                   values[1:], strict=True) if fa * fb < 0]
+        brackets = [
+            (a, b)
+            for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:], strict=True)
+            if fa * fb < 0
+        ]
         assert len(brackets) == 1, (guess, values)
         roots.append(brentq(residuals, *brackets[0], xtol=1e-15 * guess, rtol=1e-14))
     return np.array(roots)
@@ -278,7 +318,7 @@ def test_coriolis_against_shooting_of_the_coupled_equations():
     model = RotatingTension(spin, m_e, "fixed")
     coupled = continuum_coriolis_modes(tether, model, 3).omega
     plain = continuum_modes(tether, model, "in_plane", 3).omega
-    assert abs(coupled[0] / plain[0] - 1.0) > 1e-2            # the coupling really acts
+    assert abs(coupled[0] / plain[0] - 1.0) > 1e-2  # the coupling really acts
     reference = _coriolis_shooting(length, rho, ea, spin, m_e, coupled)
     assert_allclose(coupled, reference, rtol=1e-9)
 
@@ -296,8 +336,12 @@ def _condensed_shift(tether, model, n_modes):
     for w in modes.shapes:
         running = cumulative_trapezoid(rho * w, s, initial=0.0)
         force = running[-1] - running
-        shifts.append(-4.0 * model.spin_rate**2 * trapezoid(force**2, s)
-                      / (tether.axial_stiffness * trapezoid(rho * w**2, s)))
+        shifts.append(
+            -4.0
+            * model.spin_rate**2
+            * trapezoid(force**2, s)
+            / (tether.axial_stiffness * trapezoid(rho * w**2, s))
+        )
     return np.array(shifts)
 
 
@@ -316,7 +360,7 @@ def test_coriolis_condensed_limit_for_stiff_tethers():
         plain = continuum_modes(tether, model, "in_plane", 3).omega
         shift = coupled**2 / plain**2 - 1.0
         predicted = _condensed_shift(tether, model, 3)
-        assert np.all(shift < 0.0)                 # Coriolis coupling lowers omega
+        assert np.all(shift < 0.0)  # Coriolis coupling lowers omega
         errors.append(np.max(np.abs(shift / predicted - 1.0)))
     errors = np.array(errors)
     assert errors[-1] < 1e-3
@@ -373,7 +417,13 @@ def test_light_end_mass_boundary_layer_converges():
     assert modes.degree <= 300 and modes.change < 1e-11
     reference = _shooting_omegas(
         lambda s: rotating_stretched_equilibrium(s, 100.0, 0.5, 1.0e6, 0.2, end_mass).tension,
-        lambda s: -0.04, 0.5, 100.0, 3, 1.0, axial_stiffness=1.0e6)
+        lambda s: -0.04,
+        0.5,
+        100.0,
+        3,
+        1.0,
+        axial_stiffness=1.0e6,
+    )
     assert_allclose(modes.omega, reference, rtol=1e-9)
 
 

@@ -52,18 +52,18 @@ CASES = case_files()
 #: time) and Exudyn fluid-line transients. hydrazine-pulsed-valve stopped early (exit 3)
 #: when measured; its full run includes a 32-mode Galerkin reference.
 SLOW_CASES = {
-    "esail-20km-remote-unit",          # 14.0 s
-    "spin-habitat-100m-1g",            # 13.2 s
-    "spin-habitat-895m-1g-1rpm",       # 11.4 s
-    "gemini11-tether-gemini-side",     # 10.7 s
-    "esail-20km-free-remote-unit",     # 8.5 s
-    "water-line-0p95-cdiv",            # 8.1 s
-    "mxer-100km-loaded",               # 8.0 s
+    "esail-20km-remote-unit",  # 14.0 s
+    "spin-habitat-100m-1g",  # 13.2 s
+    "spin-habitat-895m-1g-1rpm",  # 11.4 s
+    "gemini11-tether-gemini-side",  # 10.7 s
+    "esail-20km-free-remote-unit",  # 8.5 s
+    "water-line-0p95-cdiv",  # 8.1 s
+    "mxer-100km-loaded",  # 8.0 s
     "armoured-hose-ea-t-1e8-released",  # 7.6 s
     "armoured-hose-ea-t-1e8-small-release",  # 6.5 s
-    "water-line-0p9-cdiv",             # 5.8 s
-    "water-line-0p8-cdiv",             # 4.9 s
-    "hydrazine-pulsed-valve",          # 2.9 s until it stopped (see above)
+    "water-line-0p9-cdiv",  # 5.8 s
+    "water-line-0p8-cdiv",  # 4.9 s
+    "hydrazine-pulsed-valve",  # 2.9 s until it stopped (see above)
 }
 
 
@@ -91,7 +91,8 @@ def test_every_case_has_an_expected_outcome():
     names = {p.stem for p in CASES}
     assert names == set(EXPECTED), (
         f"case files without an entry in expected.toml: {sorted(names - set(EXPECTED))}; "
-        f"entries without a case file: {sorted(set(EXPECTED) - names)}")
+        f"entries without a case file: {sorted(set(EXPECTED) - names)}"
+    )
     for name, entry in EXPECTED.items():
         assert set(entry) <= {"exit", "reason"}, f"{name}: unknown keys {sorted(entry)}"
         assert entry["exit"] in (EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SOLUTION), name
@@ -123,14 +124,14 @@ def test_envelope_case(path: Path, tmp_path: Path):
     expect = EXPECTED[path.stem]
     outcome = run_file(path, tmp_path)
     problems = judge(outcome, expect["exit"], expect.get("reason", ""))
-    assert not problems, (f"{path.name} ({outcome.wall:.1f} s):\n  "
-                          + "\n  ".join(problems))
+    assert not problems, f"{path.name} ({outcome.wall:.1f} s):\n  " + "\n  ".join(problems)
 
 
 # --------------------------------------------------------------------------- the console script
 def _cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([_console_script(), *args], capture_output=True, text=True,
-                          timeout=300, check=False)
+    return subprocess.run(
+        [_console_script(), *args], capture_output=True, text=True, timeout=300, check=False
+    )
 
 
 def test_console_script_exit_0_writes_valid_results(tmp_path: Path):

@@ -40,12 +40,22 @@ from hypothesis import strategies as st
 GM = 3.986004418e14
 
 settings.register_profile(
-    "ci", max_examples=6, derandomize=True, deadline=None, database=None,
-    phases=(Phase.explicit, Phase.generate), print_blob=True,
-    suppress_health_check=(HealthCheck.too_slow,))
+    "ci",
+    max_examples=6,
+    derandomize=True,
+    deadline=None,
+    database=None,
+    phases=(Phase.explicit, Phase.generate),
+    print_blob=True,
+    suppress_health_check=(HealthCheck.too_slow,),
+)
 settings.register_profile(
-    "large", max_examples=200, deadline=None, print_blob=True,
-    suppress_health_check=(HealthCheck.too_slow,))
+    "large",
+    max_examples=200,
+    deadline=None,
+    print_blob=True,
+    suppress_health_check=(HealthCheck.too_slow,),
+)
 PROFILE = settings.get_profile(os.environ.get("FEM_TETHER_HYPOTHESIS", "ci"))
 
 
@@ -88,32 +98,53 @@ def assert_outcome(tables: dict, expect: int = EXIT_OK, reason: str = "") -> Non
 @given(ea_over_t=decades(2, 9), length=decades(0, 5), modes=st.integers(1, 12))
 def test_uniform_fixed(ea_over_t, length, modes):
     tension = 100.0
-    assert_outcome({
-        "case": {"name": "prop-uniform-fixed", "analyses": ["modal"]},
-        "tether": {"length": length, "mass_per_length": 0.1,
-                   "axial_stiffness": ea_over_t * tension},
-        "tension": {"model": "uniform", "value": tension},
-        "solver": {"modes": modes}})
+    assert_outcome(
+        {
+            "case": {"name": "prop-uniform-fixed", "analyses": ["modal"]},
+            "tether": {
+                "length": length,
+                "mass_per_length": 0.1,
+                "axial_stiffness": ea_over_t * tension,
+            },
+            "tension": {"model": "uniform", "value": tension},
+            "solver": {"modes": modes},
+        }
+    )
 
 
 @settings(PROFILE)
-@given(ea_over_t=decades(2, 9), length=decades(0, 5), mass_ratio=decades(-5, 4),
-       modes=st.integers(1, 12))
+@given(
+    ea_over_t=decades(2, 9),
+    length=decades(0, 5),
+    mass_ratio=decades(-5, 4),
+    modes=st.integers(1, 12),
+)
 def test_uniform_free_end_masses(ea_over_t, length, mass_ratio, modes):
     tension, rho = 100.0, 0.1
-    assert_outcome({
-        "case": {"name": "prop-uniform-free", "analyses": ["modal"]},
-        "tether": {"length": length, "mass_per_length": rho,
-                   "axial_stiffness": ea_over_t * tension},
-        "tension": {"model": "uniform", "boundary": "free", "value": tension,
-                    "end_mass": rho * length / mass_ratio},
-        "solver": {"modes": modes}})
+    assert_outcome(
+        {
+            "case": {"name": "prop-uniform-free", "analyses": ["modal"]},
+            "tether": {
+                "length": length,
+                "mass_per_length": rho,
+                "axial_stiffness": ea_over_t * tension,
+            },
+            "tension": {
+                "model": "uniform",
+                "boundary": "free",
+                "value": tension,
+                "end_mass": rho * length / mass_ratio,
+            },
+            "solver": {"modes": modes},
+        }
+    )
 
 
 # --------------------------------------------------------------------------- rotating
 @settings(PROFILE)
-@given(ea_over_t=decades(2, 9), mass_ratio=decades(-5, 4), free=st.booleans(),
-       modes=st.integers(1, 12))
+@given(
+    ea_over_t=decades(2, 9), mass_ratio=decades(-5, 4), free=st.booleans(), modes=st.integers(1, 12)
+)
 def test_rotating(ea_over_t, mass_ratio, free, modes):
     length, rho, spin = 100.0, 0.5, 0.3
     tip = rho * length / mass_ratio
@@ -121,19 +152,32 @@ def test_rotating(ea_over_t, mass_ratio, free, modes):
     tension = {"model": "rotating", "spin_rate": spin, "end_mass": tip}
     if free:
         tension["boundary"] = "free"
-    assert_outcome({
-        "case": {"name": "prop-rotating",
-                 "analyses": ["modal"] if free else ["modal", "perturbation"]},
-        "tether": {"length": length, "mass_per_length": rho,
-                   "axial_stiffness": ea_over_t * t_max},
-        "tension": tension,
-        "solver": {"modes": modes}})
+    assert_outcome(
+        {
+            "case": {
+                "name": "prop-rotating",
+                "analyses": ["modal"] if free else ["modal", "perturbation"],
+            },
+            "tether": {
+                "length": length,
+                "mass_per_length": rho,
+                "axial_stiffness": ea_over_t * t_max,
+            },
+            "tension": tension,
+            "solver": {"modes": modes},
+        }
+    )
 
 
 # --------------------------------------------------------------------------- gravity gradient
 @settings(PROFILE)
-@given(ea_over_t=decades(2, 9), l_over_r=decades(-6, -2), mass_ratio=decades(-5, 2),
-       upper_ratio=decades(-2, 2), modes=st.integers(1, 12))
+@given(
+    ea_over_t=decades(2, 9),
+    l_over_r=decades(-6, -2),
+    mass_ratio=decades(-5, 2),
+    upper_ratio=decades(-2, 2),
+    modes=st.integers(1, 12),
+)
 def test_gravity_gradient(ea_over_t, l_over_r, mass_ratio, upper_ratio, modes):
     r1, rho = 6.778e6, 1.0e-3
     length = l_over_r * r1
@@ -141,20 +185,36 @@ def test_gravity_gradient(ea_over_t, l_over_r, mass_ratio, upper_ratio, modes):
     upper = upper_ratio * lower
     rate = math.sqrt(GM / r1**3)
     t_est = 3.0 * rate**2 * length * (upper + rho * length / 2.0)  # eq. (16)-size tension
-    assert_outcome({
-        "case": {"name": "prop-gravity-gradient", "analyses": ["modal", "perturbation"]},
-        "tether": {"length": length, "mass_per_length": rho,
-                   "axial_stiffness": ea_over_t * t_est},
-        "tension": {"model": "gravity_gradient", "lower_mass": lower, "upper_mass": upper,
-                    "lower_radius": r1},
-        "solver": {"modes": modes}})
+    assert_outcome(
+        {
+            "case": {"name": "prop-gravity-gradient", "analyses": ["modal", "perturbation"]},
+            "tether": {
+                "length": length,
+                "mass_per_length": rho,
+                "axial_stiffness": ea_over_t * t_est,
+            },
+            "tension": {
+                "model": "gravity_gradient",
+                "lower_mass": lower,
+                "upper_mass": upper,
+                "lower_radius": r1,
+            },
+            "solver": {"modes": modes},
+        }
+    )
 
 
 # --------------------------------------------------------------------------- fluid line
 @settings(PROFILE)
-@given(ea_over_t=decades(2, 8), speed=st.floats(0.0, 0.95), release=decades(-6, -2),
-       galerkin_modes=st.integers(2, 8), mu=st.floats(0.0, 0.5),
-       diverge=st.booleans(), modes=st.integers(1, 12))
+@given(
+    ea_over_t=decades(2, 8),
+    speed=st.floats(0.0, 0.95),
+    release=decades(-6, -2),
+    galerkin_modes=st.integers(2, 8),
+    mu=st.floats(0.0, 0.5),
+    diverge=st.booleans(),
+    modes=st.integers(1, 12),
+)
 def test_fluid_line(ea_over_t, speed, release, galerkin_modes, mu, diverge, modes):
     length, rho_t, rho_f, tension = 30.0, 0.45, 0.5, 200.0
     c_div = math.sqrt(tension / rho_f)
@@ -170,12 +230,24 @@ def test_fluid_line(ea_over_t, speed, release, galerkin_modes, mu, diverge, mode
     if mu > 0.0:
         fluid |= {"pulsation_amplitude": mu, "pulsation_frequency": 2.0 * omega1}
         analyses.append("stability")
-    assert_outcome({
-        "case": {"name": "prop-fluid-line", "analyses": analyses},
-        "tether": {"length": length, "mass_per_length": rho_t,
-                   "axial_stiffness": ea_over_t * tension, "damping_ratio": 0.01},
-        "tension": {"model": "uniform", "value": tension},
-        "fluid": fluid,
-        "transient": {"duration": 10.0 * 2.0 * math.pi / omega1,
-                      "initial_midspan": release * length, "modes": galerkin_modes},
-        "solver": {"modes": modes}}, expect, reason)
+    assert_outcome(
+        {
+            "case": {"name": "prop-fluid-line", "analyses": analyses},
+            "tether": {
+                "length": length,
+                "mass_per_length": rho_t,
+                "axial_stiffness": ea_over_t * tension,
+                "damping_ratio": 0.01,
+            },
+            "tension": {"model": "uniform", "value": tension},
+            "fluid": fluid,
+            "transient": {
+                "duration": 10.0 * 2.0 * math.pi / omega1,
+                "initial_midspan": release * length,
+                "modes": galerkin_modes,
+            },
+            "solver": {"modes": modes},
+        },
+        expect,
+        reason,
+    )

@@ -16,7 +16,7 @@ from fem_tether.exact import (
 from fem_tether.model import RotatingTension, Tether
 from fem_tether.tension import inextensible_tension
 
-H = 1e-30     # complex-step: f'(s) = Im f(s + iH) / H to round-off
+H = 1e-30  # complex-step: f'(s) = Im f(s + iH) / H to round-off
 
 
 def _complex_step(function, s):
@@ -35,8 +35,14 @@ class _ComplexRotating:
         k = spin * np.sqrt(rho / ea)
         beta = m_e * spin**2 / (ea * k)
         d = np.cos(k * length) - beta * np.sin(k * length)
-        return ea * (2 * np.sin(0.5 * k * (length + s)) * np.sin(0.5 * k * (length - s))
-                     + beta * np.sin(k * length)) / d
+        return (
+            ea
+            * (
+                2 * np.sin(0.5 * k * (length + s)) * np.sin(0.5 * k * (length - s))
+                + beta * np.sin(k * length)
+            )
+            / d
+        )
 
     def position(self, s):
         length, rho, ea, spin, m_e = self.args
@@ -55,8 +61,9 @@ def test_rotating_stretched_equilibrium_solves_its_problem(m_e, ea):
     assert_allclose(same.tension(s).real, ref.tension, rtol=1e-14, atol=1e-12)
     # x' = 1 + T/EA and T' = -rho Omega^2 x (complex-step derivatives)
     assert_allclose(_complex_step(same.position, s), 1.0 + ref.tension / ea, rtol=1e-14)
-    assert_allclose(_complex_step(same.tension, s), -rho * spin**2 * ref.position, rtol=1e-12,
-                    atol=1e-14)
+    assert_allclose(
+        _complex_step(same.tension, s), -rho * spin**2 * ref.position, rtol=1e-12, atol=1e-14
+    )
     # x(0) = 0 and T(L) = M_E Omega^2 x(L)
     assert ref.position[0] == 0.0
     assert_allclose(ref.tension[-1], m_e * spin**2 * ref.position[-1], rtol=1e-14, atol=1e-14)
@@ -87,11 +94,12 @@ def test_legendre_frequencies_solve_the_free_tip_problem(plane, q_factor):
     xi = np.linspace(-1.0, 1.0, 41)
     for n, w_n in enumerate(omega, start=1):
         mode = Legendre.basis(2 * n - 1)
-        residual = ((tension * mode.deriv()).deriv() / length**2
-                    + rho * (w_n**2 - q_factor * spin**2) * mode)
+        residual = (tension * mode.deriv()).deriv() / length**2 + rho * (
+            w_n**2 - q_factor * spin**2
+        ) * mode
         scale = rho * spin**2 * (2 * n) ** 2
         assert_allclose(residual(xi), 0.0, atol=1e-12 * scale)
-        assert mode(0.0) == 0.0                     # pinned at the spin centre (odd k)
+        assert mode(0.0) == 0.0  # pinned at the spin centre (odd k)
     expected_first = 0.0 if plane == "in_plane" else spin
     assert_allclose(omega[0], expected_first, atol=1e-15)
     assert_allclose(omega[1], spin * np.sqrt(6.0 + q_factor), rtol=1e-15)
@@ -120,9 +128,9 @@ def test_end_mass_parameter_satisfies_end_conditions(ratio):
 def test_end_mass_parameter_limits():
     n = np.arange(2, 9)
     light = [end_mass_string_parameter(k, 1e-12) for k in n]
-    assert_allclose(light, (n - 1) * np.pi / 2, rtol=1e-10)        # free-free string
+    assert_allclose(light, (n - 1) * np.pi / 2, rtol=1e-10)  # free-free string
     heavy = [end_mass_string_parameter(k, 1e12) for k in n[1:]]
-    assert_allclose(heavy, (n[1:] - 2) * np.pi / 2, rtol=1e-10)     # fixed-fixed string
+    assert_allclose(heavy, (n[1:] - 2) * np.pi / 2, rtol=1e-10)  # fixed-fixed string
 
 
 MASS_RATIOS = [1e-5, 1e-3, 0.05, 1.0, 400.0, 8.0e3, 1.0e4, 1.0e6]
@@ -160,8 +168,9 @@ def test_end_mass_omega_against_the_continuum_solver(ratio):
     length, rho, tension, ea = 20.0, 0.01, 100.0, 1.0e9
     mass = ratio * rho * length
     omega = end_mass_string_omega(6, length, tension, rho, mass, ea)
-    reference = continuum_modes(Tether(length, rho, ea), UniformTension(tension, "free", mass),
-                                "in_plane", 6).omega
+    reference = continuum_modes(
+        Tether(length, rho, ea), UniformTension(tension, "free", mass), "in_plane", 6
+    ).omega
     assert reference[0] == 0.0 and omega[0] == 0.0
     assert_allclose(omega[1:], reference[1:], rtol=1e-9, atol=0.0)
 
@@ -188,12 +197,13 @@ def test_end_mass_shapes_against_the_continuum_solver(ratio):
 
     length, rho = 20.0, 0.01
     mass = ratio * rho * length
-    modes = continuum_modes(Tether(length, rho, 1e9), UniformTension(100.0, "free", mass),
-                            "in_plane", 6, n_points=101)
-    assert_allclose(end_mass_string_shapes(6, modes.s, length, rho, mass), modes.shapes,
-                    atol=1e-8)
-    taut = continuum_modes(Tether(length, rho, 1e9), UniformTension(100.0), "in_plane", 6,
-                           n_points=101)
+    modes = continuum_modes(
+        Tether(length, rho, 1e9), UniformTension(100.0, "free", mass), "in_plane", 6, n_points=101
+    )
+    assert_allclose(end_mass_string_shapes(6, modes.s, length, rho, mass), modes.shapes, atol=1e-8)
+    taut = continuum_modes(
+        Tether(length, rho, 1e9), UniformTension(100.0), "in_plane", 6, n_points=101
+    )
     assert_allclose(sine_shapes(6, taut.s, length), taut.shapes, atol=1e-10)
 
 
@@ -209,15 +219,18 @@ def test_uniform_case_omega_picks_the_closed_form_of_each_uniform_case():
 
     def case(ei=0.0, fluid=None, boundary="fixed", model=None):
         tension = model or UniformTension(t, boundary, 2.0 if boundary == "free" else 0.0)
-        return Case("c", Tether(length, rho, ea, bending_stiffness=ei), tension, ("modal",),
-                    fluid=fluid)
+        return Case(
+            "c", Tether(length, rho, ea, bending_stiffness=ei), tension, ("modal",), fluid=fluid
+        )
 
-    assert_allclose(uniform_case_omega(case(), 4), n * np.pi / length * np.sqrt(p / rho),
-                    rtol=1e-14)
+    assert_allclose(
+        uniform_case_omega(case(), 4), n * np.pi / length * np.sqrt(p / rho), rtol=1e-14
+    )
     ei = 30.0
     k = n * np.pi / length
-    assert_allclose(uniform_case_omega(case(ei=ei), 4), np.sqrt((p * k**2 + ei * k**4) / rho),
-                    rtol=1e-12)
+    assert_allclose(
+        uniform_case_omega(case(ei=ei), 4), np.sqrt((p * k**2 + ei * k**4) / rho), rtol=1e-12
+    )
     # with flow: the gyroscopic string at rest is the string of mass rho + rho_F
     at_rest = uniform_case_omega(case(fluid=Fluid(0.1, 0.0)), 4)
     assert_allclose(at_rest, n * np.pi / length * np.sqrt(p / (rho + 0.1)), rtol=1e-12)

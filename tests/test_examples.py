@@ -32,8 +32,9 @@ FEM_ACCURACY = 1e-7  # relative: the tolerance the default mesh is built to meet
 
 
 def _import(name: str):
-    spec = importlib.util.spec_from_file_location(f"fem_tether_example_{name}",
-                                                  EXAMPLES / f"{name}.py")
+    spec = importlib.util.spec_from_file_location(
+        f"fem_tether_example_{name}", EXAMPLES / f"{name}.py"
+    )
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)  # computes, plots nothing (that is under __main__)
     return module
@@ -94,8 +95,9 @@ def _rotating_reference(length, rho, ea, spin_rate, end_mass, n_modes):
         return [1.0 + t / ea, -rho * w2 * x]
 
     def tip_balance(t0):
-        y = solve_ivp(statics, (0.0, length), [0.0, t0], method="DOP853", rtol=1e-13,
-                      atol=1e-12).y[:, -1]
+        y = solve_ivp(statics, (0.0, length), [0.0, t0], method="DOP853", rtol=1e-13, atol=1e-12).y[
+            :, -1
+        ]
         return y[1] - end_mass * w2 * y[0]
 
     guess = end_mass * w2 * length + 0.5 * rho * w2 * length**2  # inextensible root tension
@@ -106,17 +108,25 @@ def _rotating_reference(length, rho, ea, spin_rate, end_mass, n_modes):
             x, t, w, pw = y
             return [1.0 + t / ea, -rho * w2 * x, pw * (1.0 + t / ea) / t, -rho * lam * w]
 
-        y = solve_ivp(rhs, (0.0, length), [0.0, root_tension, 0.0, 1.0], method="DOP853",
-                      rtol=1e-12, atol=1e-14).y[:, -1]
+        y = solve_ivp(
+            rhs,
+            (0.0, length),
+            [0.0, root_tension, 0.0, 1.0],
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-14,
+        ).y[:, -1]
         return y[2]
 
     # w(L; lambda) changes sign once per mode: bracket on a grid fine against the spacing
     mean_speed = math.sqrt(root_tension / rho)  # upper bound of the wave speed
     grid = np.linspace(1e-6, ((n_modes + 1) * math.pi * mean_speed / length) ** 2, 40 * n_modes)
     values = [tip_deflection(lam) for lam in grid]
-    roots = [brentq(tip_deflection, a, b, xtol=1e-14, rtol=1e-14)
-             for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:], strict=True)
-             if fa * fb < 0.0]
+    roots = [
+        brentq(tip_deflection, a, b, xtol=1e-14, rtol=1e-14)
+        for a, b, fa, fb in zip(grid[:-1], grid[1:], values[:-1], values[1:], strict=True)
+        if fa * fb < 0.0
+    ]
     assert len(roots) >= n_modes
     return np.array(roots[:n_modes])
 
@@ -124,17 +134,21 @@ def _rotating_reference(length, rho, ea, spin_rate, end_mass, n_modes):
 def test_rotating_tether_spectra_match_an_independent_shooting_solution(rotating_tether):
     ex = rotating_tether
     tether, tension = ex.case.tether, ex.case.tension
-    lam = _rotating_reference(tether.length, tether.mass_per_length, tether.axial_stiffness,
-                              tension.spin_rate, tension.end_mass, ex.out_of_plane.size)
+    lam = _rotating_reference(
+        tether.length,
+        tether.mass_per_length,
+        tether.axial_stiffness,
+        tension.spin_rate,
+        tension.end_mass,
+        ex.out_of_plane.size,
+    )
     # out of plane q = 0: omega^2 = lambda; in plane q = -Omega^2: omega^2 = lambda - Omega^2
     assert_allclose(ex.out_of_plane, np.sqrt(lam), rtol=FEM_ACCURACY, atol=0.0)
-    assert_allclose(ex.in_plane, np.sqrt(lam - tension.spin_rate**2), rtol=FEM_ACCURACY,
-                    atol=0.0)
+    assert_allclose(ex.in_plane, np.sqrt(lam - tension.spin_rate**2), rtol=FEM_ACCURACY, atol=0.0)
     # what the example prints beside them is what results.json holds
     assert ex.coriolis.size == ex.in_plane.size and ex.result.passed
     for plane in ("in_plane", "out_of_plane"):
-        assert ex.perturbation[plane] == ex.result.results["modal"][plane]["perturbation"][
-            "omega"]
+        assert ex.perturbation[plane] == ex.result.results["modal"][plane]["perturbation"]["omega"]
 
 
 # --------------------------------------------------------------------------- (c) flow
@@ -148,8 +162,9 @@ def test_steady_flow_hose_matches_the_exact_string_with_flow(steady_flow_hose):
     n = np.arange(1, ex.omega.shape[1] + 1)
     for c, omega in zip(ex.SPEEDS, ex.omega, strict=True):
         rf, rt = ex.RHO_F, ex.RHO_T
-        reference = n * math.pi * (p - rf * c**2) / (ex.LENGTH * math.sqrt(
-            (rf + rt) * p - rf * rt * c**2))
+        reference = (
+            n * math.pi * (p - rf * c**2) / (ex.LENGTH * math.sqrt((rf + rt) * p - rf * rt * c**2))
+        )
         assert_allclose(omega, reference, rtol=FEM_ACCURACY, atol=0.0, err_msg=f"c = {c}")
     assert ex.divergence_speed == pytest.approx(math.sqrt(p / ex.RHO_F), rel=1e-15)
     assert ex.SPEEDS[-1] < ex.divergence_speed < ex.TOO_FAST
@@ -159,8 +174,8 @@ def test_steady_flow_hose_matches_the_exact_string_with_flow(steady_flow_hose):
 # --------------------------------------------------------------------------- the README
 def _readme_python_blocks() -> list[str]:
     text = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
-    section = text[text.index("\n## Python\n"):]
-    section = section[:section.index("\n## ", 1)]
+    section = text[text.index("\n## Python\n") :]
+    section = section[: section.index("\n## ", 1)]
     return re.findall(r"```python\n(.*?)```", section, flags=re.S)
 
 
@@ -184,12 +199,18 @@ def test_the_readme_python_section_runs(tmp_path, monkeypatch):
     namespace: dict = {}
     exec(compile(body, "README taut string", "exec"), namespace)  # noqa: S102
     p = 100.0 / (1.0 + 100.0 / 1.0e6)
-    assert_allclose(namespace["omega"], np.arange(1, 9) * math.pi / 100.0 * math.sqrt(p / 0.5),
-                    rtol=FEM_ACCURACY, atol=0.0)
+    assert_allclose(
+        namespace["omega"],
+        np.arange(1, 9) * math.pi / 100.0 * math.sqrt(p / 0.5),
+        rtol=FEM_ACCURACY,
+        atol=0.0,
+    )
     message = re.search(r"# CaseError: (.*)", raising).group(1)
     with pytest.raises(ft.CaseError) as info:
-        exec(compile("ft.solve_case(ft.Case(" + raising, "README raising", "exec"),  # noqa: S102
-             namespace)
+        exec(
+            compile("ft.solve_case(ft.Case(" + raising, "README raising", "exec"),  # noqa: S102
+            namespace,
+        )
     assert info.value.problems == (message,)
 
 

@@ -23,8 +23,7 @@ def taut_case(**kw) -> Case:
 
 
 def end_mass_case(mass: float, **kw) -> Case:
-    return Case(name="m", tether=Tether(L, RHO, EA), tension=UniformTension(T, "free", mass),
-                **kw)
+    return Case(name="m", tether=Tether(L, RHO, EA), tension=UniformTension(T, "free", mass), **kw)
 
 
 def end_mass_roots(mass: float, n: int) -> np.ndarray:
@@ -54,8 +53,9 @@ def test_taut_cable_vs_exact_stretched_string(plane):
     ref = exact.taut_string_omega(np.arange(1, 7), L, T, RHO, EA)
     assert_allclose(modes.omega, ref, rtol=1e-6, atol=0)
     # the stretch is resolved: the inextensible formula is 5e-5 away
-    assert np.all(np.abs(modes.omega / exact.taut_string_omega(np.arange(1, 7), L, T, RHO)
-                         - 1) > 4e-5)
+    assert np.all(
+        np.abs(modes.omega / exact.taut_string_omega(np.arange(1, 7), L, T, RHO) - 1) > 4e-5
+    )
 
 
 @pytest.mark.exudyn
@@ -63,8 +63,9 @@ def test_tensioned_beam_vs_exact_pinned_beam():
     # EI comparable to the tension term on the higher modes (26 % of omega_6^2): the
     # stretched mapping must carry EI (1 + T/EA)^3, or the error is ~3e-5 (measured)
     bending = 1000.0
-    case = Case(name="b", tether=Tether(L, RHO, EA, bending_stiffness=bending),
-                tension=UniformTension(T))
+    case = Case(
+        name="b", tether=Tether(L, RHO, EA, bending_stiffness=bending), tension=UniformTension(T)
+    )
     modes = exudyn_models.linearized_modes(case, "in_plane", elements=96, n_modes=6)
     ref = exact.pinned_beam_string_omega(np.arange(1, 7), L, T, RHO, bending, EA)
     assert np.all(modes.omega > 0.0)
@@ -78,8 +79,7 @@ def test_tensioned_beam_vs_exact_pinned_beam():
 @pytest.mark.exudyn
 def test_taut_cable_3d_in_plane_equals_2d():
     two = exudyn_models.linearized_modes(taut_case(), "in_plane", elements=16, n_modes=6)
-    three = exudyn_models.linearized_modes(taut_case(), "in_plane", elements=16, n_modes=6,
-                                           dim=3)
+    three = exudyn_models.linearized_modes(taut_case(), "in_plane", elements=16, n_modes=6, dim=3)
     assert_allclose(three.omega, two.omega, rtol=1e-12)
 
 
@@ -87,9 +87,15 @@ def test_taut_cable_3d_in_plane_equals_2d():
 def test_eigenvalue_convergence_rate():
     ref = exact.taut_string_omega(2, L, T, RHO, EA)
     counts = np.array([8, 16, 32])
-    err = np.array([np.abs(exudyn_models.linearized_modes(taut_case(), elements=n,
-                                                          n_modes=2).omega[1] / ref - 1)
-                    for n in counts])
+    err = np.array(
+        [
+            np.abs(
+                exudyn_models.linearized_modes(taut_case(), elements=n, n_modes=2).omega[1] / ref
+                - 1
+            )
+            for n in counts
+        ]
+    )
     rate = -np.polyfit(np.log(counts), np.log(err), 1)[0]
     assert abs(rate - 6.0) < 0.3, f"observed order {rate:.2f}, expected 6 (cubic Hermite)"
 
@@ -103,8 +109,7 @@ def test_end_mass_tether_vs_transcendental_equation(mass):
         modes = exudyn_models.linearized_modes(case, plane, elements=36, n_modes=6)
         assert modes.omega[0] == 0.0  # rigid translation, listed as exactly 0
         assert_allclose(modes.omega[1:], ref[1:], rtol=1e-6)
-    assert_allclose(exact.end_mass_string_omega(6, L, T, RHO, mass, EA)[1:], ref[1:],
-                    rtol=1e-10)
+    assert_allclose(exact.end_mass_string_omega(6, L, T, RHO, mass, EA)[1:], ref[1:], rtol=1e-10)
 
 
 @pytest.mark.exudyn
@@ -121,18 +126,21 @@ def test_fluid_line_gyroscopic_vs_exact():
 
 @pytest.mark.exudyn
 def test_galerkin_convention_is_the_unstretched_line():
-    modes = exudyn_models.linearized_modes(taut_case(), elements=36, n_modes=6,
-                                           convention="galerkin")
-    assert_allclose(modes.omega, exact.taut_string_omega(np.arange(1, 7), L, T, RHO),
-                    rtol=1e-6)
+    modes = exudyn_models.linearized_modes(
+        taut_case(), elements=36, n_modes=6, convention="galerkin"
+    )
+    assert_allclose(modes.omega, exact.taut_string_omega(np.arange(1, 7), L, T, RHO), rtol=1e-6)
 
 
 @pytest.mark.exudyn
 def test_short_transient_vs_galerkin_steady_flow_damped():
-    case = Case(name="f", tether=Tether(L, RHO, EA, damping_ratio=0.01),
-                tension=UniformTension(T), fluid=Fluid(0.25, 5.0),
-                transient=Transient(duration=100.0, initial_midspan=0.01, modes=8,
-                                    samples=1001))
+    case = Case(
+        name="f",
+        tether=Tether(L, RHO, EA, damping_ratio=0.01),
+        tension=UniformTension(T),
+        fluid=Fluid(0.25, 5.0),
+        transient=Transient(duration=100.0, initial_midspan=0.01, modes=8, samples=1001),
+    )
     gal = galerkin.simulate_case(case)
     exu = exudyn_models.simulate_uniform(case)
     assert_allclose(exu.t, gal.t, rtol=0, atol=1e-12)
@@ -154,8 +162,9 @@ def test_heavy_end_masses_approach_pinned_ends():
     pinned = float(exact.taut_string_omega(1, L, T, RHO))
     shifts = []
     for mass in (5000.0, 500.0):
-        case = end_mass_case(mass, transient=Transient(duration=300.0, initial_midspan=0.001,
-                                                       modes=1, samples=2001))
+        case = end_mass_case(
+            mass, transient=Transient(duration=300.0, initial_midspan=0.001, modes=1, samples=2001)
+        )
         exu = exudyn_models.simulate_uniform(case, convention="contract")
         spectrum = exact.end_mass_string_omega(4, L, T, RHO, mass, EA)
         target = spectrum[2]  # first symmetric flexible mode (0, antisym., sym., ...)
@@ -169,9 +178,10 @@ def test_heavy_end_masses_approach_pinned_ends():
 @pytest.mark.exudyn
 def test_no_files_in_working_directory(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    case = taut_case(fluid=Fluid(0.25, 5.0),
-                     transient=Transient(duration=20.0, initial_midspan=0.01, modes=4,
-                                         samples=501))
+    case = taut_case(
+        fluid=Fluid(0.25, 5.0),
+        transient=Transient(duration=20.0, initial_midspan=0.01, modes=4, samples=501),
+    )
     exudyn_models.simulate_uniform(case)
     exudyn_models.linearized_modes(case, elements=8, n_modes=2)
     assert list(tmp_path.iterdir()) == []
@@ -192,8 +202,9 @@ def test_cable_map_contract_is_the_stretched_line():
 def test_plugin_checks_pass_on_taut_case():
     from fem_tether.analyses import exudyn as plugin
 
-    case = taut_case(analyses=("exudyn",), solver=Solver(modes=4),
-                     exudyn=ExudynSettings(elements=16))
+    case = taut_case(
+        analyses=("exudyn",), solver=Solver(modes=4), exudyn=ExudynSettings(elements=16)
+    )
     out = plugin.run(case, {})
     names = [c.name for c in out.checks]
     assert "modal.out_of_plane.exudyn.omega_4.vs_exact" in names
@@ -209,8 +220,12 @@ def test_gravity_gradient_orbit_frame_vs_fem():
     from fem_tether.fem import solve_modal
     from fem_tether.model import GravityGradientTension
 
-    case = Case(name="g", tether=Tether(20000.0, 0.02, 2e6),
-                tension=GravityGradientTension(1000.0, 1000.0, 6.778e6), solver=Solver(modes=4))
+    case = Case(
+        name="g",
+        tether=Tether(20000.0, 0.02, 2e6),
+        tension=GravityGradientTension(1000.0, 1000.0, 6.778e6),
+        solver=Solver(modes=4),
+    )
     fem = solve_modal(case)
     modes = exudyn_models.orbit_frame_modes(case)
     assert_allclose(modes.in_plane, fem.in_plane.omega[:4], rtol=1e-6)
@@ -229,9 +244,12 @@ def test_rotating_tether_inertial_frame_vs_fem():
     from fem_tether.fem import solve_modal
     from fem_tether.model import RotatingTension
 
-    case = Case(name="r", tether=Tether(L, RHO, EA),
-                tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"),
-                solver=Solver(modes=3))
+    case = Case(
+        name="r",
+        tether=Tether(L, RHO, EA),
+        tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"),
+        solver=Solver(modes=3),
+    )
     fem = solve_modal(case)
     omegas, run, checks = plugin.rotating_cross_check(case)
     # the record covers ROTATING_MIN_PERIODS periods of the lowest mode
@@ -241,8 +259,9 @@ def test_rotating_tether_inertial_frame_vs_fem():
     for check in checks:
         assert check.passed, check
     # Coriolis is in the transient: in plane it sits nearer fem_coriolis than fem
-    assert abs(omegas["in_plane"][0] / fem.in_plane_coriolis[0] - 1) < \
-        abs(omegas["in_plane"][0] / fem.in_plane.omega[0] - 1)
+    assert abs(omegas["in_plane"][0] / fem.in_plane_coriolis[0] - 1) < abs(
+        omegas["in_plane"][0] / fem.in_plane.omega[0] - 1
+    )
 
 
 @pytest.mark.exudyn
@@ -254,10 +273,14 @@ def test_rotating_transient_tolerances_override_by_their_reported_names():
 
     own = "modal.out_of_plane.exudyn_transient.omega_1.vs_fem"
     frame = "modal.out_of_plane.exudyn.omega_2.vs_fem"
-    case = Case(name="r", tether=Tether(L, RHO, EA),
-                tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"), solver=Solver(modes=3),
-                exudyn=ExudynSettings(elements=8, step_size=0.05),
-                tolerances={own: 1e-300, frame: 1e-300})
+    case = Case(
+        name="r",
+        tether=Tether(L, RHO, EA),
+        tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"),
+        solver=Solver(modes=3),
+        exudyn=ExudynSettings(elements=8, step_size=0.05),
+        tolerances={own: 1e-300, frame: 1e-300},
+    )
     by_name = {check.name: check for check in plugin.run(case, {}).checks}
     assert by_name[own].tolerance == 1e-300 and not by_name[own].passed
     assert by_name[frame].tolerance == 1e-300
@@ -272,15 +295,20 @@ def test_pulsating_flow_growth_rate_vs_galerkin():
     pulsating flow: Exudyn's ALE cable with c(t) prescribed vs the Galerkin model."""
     rates = {}
     for lam in (0.7, 0.3):
-        case = Case(name="p", tether=Tether(L, RHO, EA), tension=UniformTension(T),
-                    fluid=Fluid(0.5, 8.0, 0.4, lam),
-                    transient=Transient(duration=240.0, initial_midspan=0.001, modes=32,
-                                        samples=2001))
+        case = Case(
+            name="p",
+            tether=Tether(L, RHO, EA),
+            tension=UniformTension(T),
+            fluid=Fluid(0.5, 8.0, 0.4, lam),
+            transient=Transient(duration=240.0, initial_midspan=0.001, modes=32, samples=2001),
+        )
         gal = galerkin.simulate_case(case)
         exu = exudyn_models.simulate_uniform(case, elements=32)
         window = 4.0 * math.pi / lam
-        rates[lam] = (signals.windowed_growth_rate(exu.t, exu.midspan, window),
-                      signals.windowed_growth_rate(gal.t, gal.midspan, window))
+        rates[lam] = (
+            signals.windowed_growth_rate(exu.t, exu.midspan, window),
+            signals.windowed_growth_rate(gal.t, gal.midspan, window),
+        )
         if lam == 0.3:
             assert signals.normalised_rms_difference(exu.midspan, gal.midspan) < 2e-2
     exu_rate, gal_rate = rates[0.7]
@@ -296,8 +324,12 @@ def test_rotating_frame_free_tip_vs_legendre():
     from fem_tether.model import RotatingTension
 
     spin = 0.2
-    case = Case(name="r", tether=Tether(L, RHO, 1e9),  # stretch T/EA <= 1e-7
-                tension=RotatingTension(spin, 0.0, "free"), solver=Solver(modes=4))
+    case = Case(
+        name="r",
+        tether=Tether(L, RHO, 1e9),  # stretch T/EA <= 1e-7
+        tension=RotatingTension(spin, 0.0, "free"),
+        solver=Solver(modes=4),
+    )
     modes = exudyn_models.rotating_frame_modes(case, elements=48)
     for plane, omega in (("in_plane", modes.in_plane), ("out_of_plane", modes.out_of_plane)):
         ref = exact.rotating_free_tip_omega(4, spin, plane)
@@ -312,8 +344,12 @@ def test_rotating_frame_coriolis_vs_fem():
     from fem_tether.fem import solve_modal
     from fem_tether.model import RotatingTension
 
-    case = Case(name="r", tether=Tether(L, RHO, EA),
-                tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"), solver=Solver(modes=4))
+    case = Case(
+        name="r",
+        tether=Tether(L, RHO, EA),
+        tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"),
+        solver=Solver(modes=4),
+    )
     fem = solve_modal(case)
     modes = exudyn_models.rotating_frame_modes(case)
     assert_allclose(modes.in_plane_coriolis, fem.in_plane_coriolis[:4], rtol=1e-6)
@@ -327,8 +363,12 @@ def heavy_tip_case() -> Case:
     lies among the transverse modes (omega_1 ~ 4.4 rad/s)."""
     from fem_tether.model import RotatingTension
 
-    return Case(name="r", tether=Tether(L, RHO, 6.4e6),
-                tension=RotatingTension(math.sqrt(0.1), 1000.0, "fixed"), solver=Solver(modes=4))
+    return Case(
+        name="r",
+        tether=Tether(L, RHO, 6.4e6),
+        tension=RotatingTension(math.sqrt(0.1), 1000.0, "fixed"),
+        solver=Solver(modes=4),
+    )
 
 
 def rotating_axial_roots(case: Case, n: int) -> np.ndarray:
@@ -338,8 +378,10 @@ def rotating_axial_roots(case: Case, n: int) -> np.ndarray:
     beta = t.mass_per_length * t.length / m.end_mass
     x = np.linspace(1e-12, (n + 1) * np.pi, 200001)
     g = x * np.sin(x) - beta * np.cos(x)
-    roots = [brentq(lambda y: y * np.sin(y) - beta * np.cos(y), x[i], x[i + 1], xtol=1e-15)
-             for i in np.nonzero(g[:-1] * g[1:] < 0)[0]]
+    roots = [
+        brentq(lambda y: y * np.sin(y) - beta * np.cos(y), x[i], x[i + 1], xtol=1e-15)
+        for i in np.nonzero(g[:-1] * g[1:] < 0)[0]
+    ]
     k = np.array(roots[:n]) / t.length
     return np.sqrt(t.axial_stiffness * k**2 / t.mass_per_length - m.spin_rate**2)
 
@@ -368,8 +410,9 @@ def test_rigid_threshold_is_relative_to_the_reported_modes():
     EI (pi N/L)^4, so a threshold relative to the whole spectrum called modes 1-2 rigid.
     The contract's threshold is relative to the largest reported omega^2."""
     bending = 1e5
-    case = Case(name="b", tether=Tether(L, RHO, EA, bending_stiffness=bending),
-                tension=UniformTension(T))
+    case = Case(
+        name="b", tether=Tether(L, RHO, EA, bending_stiffness=bending), tension=UniformTension(T)
+    )
     modes = exudyn_models.linearized_modes(case, "in_plane", elements=96, n_modes=6)
     ref = exact.pinned_beam_string_omega(np.arange(1, 7), L, T, RHO, bending, EA)
     assert np.all(modes.omega > 0.0)

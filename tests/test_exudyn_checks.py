@@ -51,11 +51,14 @@ def test_stiff_hose_release_integrates_and_matches_the_galerkin_model(axial_stif
     increment test integrates it, and the nonlinear (stretching) frequency matches the
     Galerkin model's within the error model."""
     amplitude = 0.005 if axial_stiffness < 1e10 else 0.0005
-    case = Case(name="h", tether=Tether(16.0, 2.0, axial_stiffness),
-                tension=UniformTension(143.0), fluid=Fluid(3.0, 2.3),
-                transient=Transient(duration=30.0, initial_midspan=amplitude, modes=8,
-                                    samples=1001),
-                analyses=("modal", "exudyn"))
+    case = Case(
+        name="h",
+        tether=Tether(16.0, 2.0, axial_stiffness),
+        tension=UniformTension(143.0),
+        fluid=Fluid(3.0, 2.3),
+        transient=Transient(duration=30.0, initial_midspan=amplitude, modes=8, samples=1001),
+        analyses=("modal", "exudyn"),
+    )
     exu, gal, _, checks, _ = plugin.transient_cross_check(case)
     shift = exudyn_models.stretching_shift(axial_stiffness, 143.0, 16.0, amplitude)
     assert shift > 0.02  # strongly nonlinear: a linear reference would be far off
@@ -67,11 +70,11 @@ def test_stiff_hose_release_integrates_and_matches_the_galerkin_model(axial_stif
 @pytest.mark.exudyn
 def test_stiff_tether_eigenvalues_within_their_error_model():
     """EA/T = 1e8: the round-off of EA in the transverse block is in the tolerance."""
-    case = Case(name="s", tether=Tether(L, RHO, 1e8 * T), tension=UniformTension(T),
-                analyses=("exudyn",))
+    case = Case(
+        name="s", tether=Tether(L, RHO, 1e8 * T), tension=UniformTension(T), analyses=("exudyn",)
+    )
     out = plugin.run(case, {})
-    assert out.checks and all(c.passed for c in out.checks), \
-        [c for c in out.checks if not c.passed]
+    assert out.checks and all(c.passed for c in out.checks), [c for c in out.checks if not c.passed]
     assert all(c.tolerance < 1e-5 for c in out.checks)
 
 
@@ -81,8 +84,12 @@ def test_stiff_spinning_tether_integrates():
     after some seconds (energy into the undamped axial modes of the turning cable);
     generalized-alpha (rho = 0.9, index 3) integrates it, and the out-of-plane motion
     stays bounded by its release."""
-    case = Case(name="r", tether=Tether(L, RHO, 1e10),
-                tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"), solver=Solver(modes=3))
+    case = Case(
+        name="r",
+        tether=Tether(L, RHO, 1e10),
+        tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"),
+        solver=Solver(modes=3),
+    )
     run = exudyn_models.simulate_rotating(case, elements=8, step_size=0.04, duration=40.0)
     assert run.t[-1] == pytest.approx(40.0)
     assert np.max(np.abs(run.out_of_plane)) < 1.5 * run.amplitude
@@ -94,8 +101,12 @@ def test_stiff_spinning_tether_frequencies_vs_fem():
     """EA/T up to 1e8 with a linear release (a/L ~ 1e-7): the force-residual Newton test
     passed unconverged transverse motion (mode 3 off by 1.5e-3); the increment test
     verifies every fitted frequency against the FEM."""
-    case = Case(name="r", tether=Tether(L, RHO, 2.25e10),
-                tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"), solver=Solver(modes=3))
+    case = Case(
+        name="r",
+        tether=Tether(L, RHO, 2.25e10),
+        tension=RotatingTension(math.sqrt(0.1), 10.0, "fixed"),
+        solver=Solver(modes=3),
+    )
     _, _, checks = plugin.rotating_cross_check(case)
     assert len(checks) == 6 and all(isinstance(c, Check) and c.passed for c in checks), checks
 
@@ -105,10 +116,18 @@ def test_stiff_spinning_tether_frequencies_vs_fem():
 # ---------------------------------------------------------------------------
 
 
-ESAIL = Case(name="esail", tether=Tether(20000.0, 1.1e-5, 300.0),
-             tension=RotatingTension(0.0016, 1.0, "fixed"), solver=Solver(modes=3))
-HABITAT = Case(name="habitat", tether=Tether(100.0, 5.0, 5e8),
-               tension=RotatingTension(0.313, 5e4, "fixed"), solver=Solver(modes=3))
+ESAIL = Case(
+    name="esail",
+    tether=Tether(20000.0, 1.1e-5, 300.0),
+    tension=RotatingTension(0.0016, 1.0, "fixed"),
+    solver=Solver(modes=3),
+)
+HABITAT = Case(
+    name="habitat",
+    tether=Tether(100.0, 5.0, 5e8),
+    tension=RotatingTension(0.313, 5e4, "fixed"),
+    solver=Solver(modes=3),
+)
 
 
 @pytest.mark.parametrize("case", [ESAIL, HABITAT], ids=["e-sail", "habitat"])
@@ -123,8 +142,12 @@ def test_rotating_schedule_follows_the_case_frequencies(case):
     lowest = min(fem.out_of_plane.omega[0], fem.in_plane_coriolis[0])
     assert plan.duration >= plugin.ROTATING_MIN_PERIODS * 2 * math.pi / lowest
     assert plan.duration / plan.step_size <= plugin.ROTATING_MAX_STEPS
-    step = plugin._inplane_step_error(plan.reported["in_plane"], case.tension.spin_rate,
-                                      plan.step_size, plugin.ROTATING_SPECTRAL_RADIUS)
+    step = plugin._inplane_step_error(
+        plan.reported["in_plane"],
+        case.tension.spin_rate,
+        plan.step_size,
+        plugin.ROTATING_SPECTRAL_RADIUS,
+    )
     assert np.all(step <= plugin.ROTATING_STEP_TARGET)
     # the habitat's axial bounce (sqrt(EA/(L M_E) - Omega^2) = 9.98 rad/s) is fitted
     # with the in-plane modes, never reported as one
@@ -140,7 +163,8 @@ def test_rotating_transient_verifies_e_sail_and_habitat(case):
     """The fitted frequencies are positive, distinct and within their a-priori
     tolerances (which stay below the ceiling) for both tethers."""
     omegas, _, checks = plugin.rotating_cross_check(
-        case, exudyn_models.rotating_frame_modes(case).coriolis_axial)
+        case, exudyn_models.rotating_frame_modes(case).coriolis_axial
+    )
     assert len(checks) == 6
     for check in checks:
         assert isinstance(check, Check) and check.passed, check
@@ -149,32 +173,43 @@ def test_rotating_transient_verifies_e_sail_and_habitat(case):
         assert np.all(omega > 0) and np.all(np.diff(omega) > 0)
 
 
-@pytest.mark.parametrize("omega, reason", [
-    ([0.6, -0.2, 2.0], "not all positive"),
-    ([0.6, 1.35, 1.35], "not distinct"),
-    ([1.35, 0.6, 2.0], "not distinct and ascending"),
-])
+@pytest.mark.parametrize(
+    "omega, reason",
+    [
+        ([0.6, -0.2, 2.0], "not all positive"),
+        ([0.6, 1.35, 1.35], "not distinct"),
+        ([1.35, 0.6, 2.0], "not distinct and ascending"),
+    ],
+)
 def test_fitted_frequencies_are_validated(omega, reason):
-    assert reason in plugin._fit_problem(np.array(omega), np.array([0.6, 1.35, 2.0]), 1e-3,
-                                         400.0)
-    assert plugin._fit_problem(np.array([0.6, 1.35, 2.0]), np.array([0.6, 1.35, 2.0]),
-                               1e-3, 400.0) == ""
-    assert "unexplained" in plugin._fit_problem(np.array([0.6, 1.35, 2.0]),
-                                                np.array([0.6, 1.35, 2.0]), 0.2, 400.0)
+    assert reason in plugin._fit_problem(np.array(omega), np.array([0.6, 1.35, 2.0]), 1e-3, 400.0)
+    assert (
+        plugin._fit_problem(np.array([0.6, 1.35, 2.0]), np.array([0.6, 1.35, 2.0]), 1e-3, 400.0)
+        == ""
+    )
+    assert "unexplained" in plugin._fit_problem(
+        np.array([0.6, 1.35, 2.0]), np.array([0.6, 1.35, 2.0]), 0.2, 400.0
+    )
 
 
 def test_rotating_axial_reference_limits():
     """kL tan(kL) = rho L/M_E: a heavy tip gives the spring-mass bounce
     sqrt(EA/(L M_E) - Omega^2); no tip mass gives the free-free-rod quarter waves."""
-    heavy = Case(name="r", tether=Tether(L, RHO, 6.4e6),
-                 tension=RotatingTension(math.sqrt(0.1), 1e5, "fixed"))
-    assert_allclose(plugin.rotating_axial_omega(heavy, 1)[0],
-                    math.sqrt(6.4e6 / (L * 1e5) - 0.1), rtol=2e-4)  # M_T/M_E = 5e-4
-    bare = Case(name="r", tether=Tether(L, RHO, 6.4e6),
-                tension=RotatingTension(math.sqrt(0.1), 0.0, "free"))
+    heavy = Case(
+        name="r",
+        tether=Tether(L, RHO, 6.4e6),
+        tension=RotatingTension(math.sqrt(0.1), 1e5, "fixed"),
+    )
+    assert_allclose(
+        plugin.rotating_axial_omega(heavy, 1)[0], math.sqrt(6.4e6 / (L * 1e5) - 0.1), rtol=2e-4
+    )  # M_T/M_E = 5e-4
+    bare = Case(
+        name="r", tether=Tether(L, RHO, 6.4e6), tension=RotatingTension(math.sqrt(0.1), 0.0, "free")
+    )
     k = (np.arange(1, 4) - 0.5) * math.pi / L
-    assert_allclose(plugin.rotating_axial_omega(bare, 3), np.sqrt(6.4e6 / RHO * k**2 - 0.1),
-                    rtol=1e-14)
+    assert_allclose(
+        plugin.rotating_axial_omega(bare, 3), np.sqrt(6.4e6 / RHO * k**2 - 0.1), rtol=1e-14
+    )
 
 
 # ---------------------------------------------------------------------------
@@ -183,10 +218,13 @@ def test_rotating_axial_reference_limits():
 
 
 def _dyneema(amplitude: float) -> Case:
-    return Case(name="d", tether=Tether(20.0, 0.07, 3.0e6), tension=UniformTension(1000.0),
-                transient=Transient(duration=6.0, initial_midspan=amplitude, modes=1,
-                                    samples=1001),
-                analyses=("modal", "exudyn"))
+    return Case(
+        name="d",
+        tether=Tether(20.0, 0.07, 3.0e6),
+        tension=UniformTension(1000.0),
+        transient=Transient(duration=6.0, initial_midspan=amplitude, modes=1, samples=1001),
+        analyses=("modal", "exudyn"),
+    )
 
 
 @pytest.mark.exudyn
@@ -219,11 +257,14 @@ def test_rms_check_window_and_tolerance_come_from_the_resolution_studies():
     check covers only the window where it stays below RMS_TARGET. The old fixed 2 %
     could not fail; the windowed tolerance is below the ceiling and is not made of the
     difference it judges (the same on a history shifted in phase)."""
-    case = Case(name="p", tether=Tether(L, RHO, EA), tension=UniformTension(T),
-                fluid=Fluid(0.5, 8.0, 0.4, 0.3),
-                transient=Transient(duration=160.0, initial_midspan=0.001, modes=8,
-                                    samples=801),
-                analyses=("modal", "exudyn"))
+    case = Case(
+        name="p",
+        tether=Tether(L, RHO, EA),
+        tension=UniformTension(T),
+        fluid=Fluid(0.5, 8.0, 0.4, 0.3),
+        transient=Transient(duration=160.0, initial_midspan=0.001, modes=8, samples=801),
+        analyses=("modal", "exudyn"),
+    )
     exu, gal, n_gal, checks, window = plugin.transient_cross_check(case)
     rms = _by_name(checks)["transient.exudyn.midspan.rms_vs_galerkin"]
     assert n_gal == plugin.GALERKIN_MODES_PULSATING
@@ -239,11 +280,14 @@ def test_galerkin_truncation_enters_the_frequency_tolerance():
     larger than with 8, and so is the tolerance of the same Exudyn history."""
     tolerances = []
     for modes in (8, 16):
-        case = Case(name="f", tether=Tether(L, RHO, EA), tension=UniformTension(T),
-                    fluid=Fluid(0.25, 5.0),
-                    transient=Transient(duration=100.0, initial_midspan=0.01, modes=modes,
-                                        samples=1001),
-                    analyses=("modal", "exudyn"))
+        case = Case(
+            name="f",
+            tether=Tether(L, RHO, EA),
+            tension=UniformTension(T),
+            fluid=Fluid(0.25, 5.0),
+            transient=Transient(duration=100.0, initial_midspan=0.01, modes=modes, samples=1001),
+            analyses=("modal", "exudyn"),
+        )
         _, _, _, checks, _ = plugin.transient_cross_check(case)
         freq = _by_name(checks)["transient.exudyn.omega.vs_galerkin"]
         assert freq.passed, freq
@@ -258,9 +302,13 @@ def test_galerkin_truncation_enters_the_frequency_tolerance():
 
 @pytest.mark.exudyn
 def test_gravity_gradient_frame_model_is_a_consistency_check():
-    case = Case(name="g", tether=Tether(20000.0, 0.02, 2e6),
-                tension=GravityGradientTension(1000.0, 1000.0, 6.778e6),
-                solver=Solver(modes=3), analyses=("modal", "exudyn"))
+    case = Case(
+        name="g",
+        tether=Tether(20000.0, 0.02, 2e6),
+        tension=GravityGradientTension(1000.0, 1000.0, 6.778e6),
+        solver=Solver(modes=3),
+        analyses=("modal", "exudyn"),
+    )
     out = plugin.run(case, {})
     assert out.checks and {c.kind for c in out.checks} == {"consistency"}
     assert all(c.passed for c in out.checks)
@@ -272,9 +320,13 @@ def test_end_mass_release_has_no_check_built_from_its_own_difference():
     """The comparison with pinned ends had tolerance 1.1 x |exact/pinned - 1| + 1e-4:
     error/tolerance was 0.91 whatever Exudyn did. It is gone; the release is verified
     against the exact end-mass mode with an a-priori tolerance."""
-    case = Case(name="m", tether=Tether(L, RHO, EA), tension=UniformTension(T, "free", 50.0),
-                transient=Transient(duration=200.0, initial_midspan=0.001, modes=1),
-                analyses=("modal", "exudyn"))
+    case = Case(
+        name="m",
+        tether=Tether(L, RHO, EA),
+        tension=UniformTension(T, "free", 50.0),
+        transient=Transient(duration=200.0, initial_midspan=0.001, modes=1),
+        analyses=("modal", "exudyn"),
+    )
     out = plugin.run(case, {})
     names = {c.name for c in out.checks}
     assert "transient.exudyn.omega.vs_pinned_ends" not in names
@@ -300,10 +352,14 @@ def test_report_section_convergence_checks_are_consistency():
 
 @pytest.mark.exudyn
 def test_free_ends_with_bending_and_a_release_are_verified_against_the_fem():
-    case = Case(name="b", tether=Tether(L, RHO, EA, bending_stiffness=100.0),
-                tension=UniformTension(T, "free", 50.0),
-                transient=Transient(duration=200.0, initial_midspan=0.001, modes=1),
-                solver=Solver(modes=4), analyses=("modal", "exudyn"))
+    case = Case(
+        name="b",
+        tether=Tether(L, RHO, EA, bending_stiffness=100.0),
+        tension=UniformTension(T, "free", 50.0),
+        transient=Transient(duration=200.0, initial_midspan=0.001, modes=1),
+        solver=Solver(modes=4),
+        analyses=("modal", "exudyn"),
+    )
     out = plugin.run(case, {})
     by = _by_name(out.checks)
     assert by["modal.in_plane.exudyn.omega_4.vs_fem"].kind == "verification"
@@ -313,10 +369,14 @@ def test_free_ends_with_bending_and_a_release_are_verified_against_the_fem():
 
 @pytest.mark.exudyn
 def test_fluid_line_released_from_zero_is_not_verified_with_a_reason():
-    case = Case(name="z", tether=Tether(L, RHO, EA), tension=UniformTension(T),
-                fluid=Fluid(0.25, 5.0),
-                transient=Transient(duration=50.0, initial_midspan=0.0, modes=4),
-                analyses=("modal", "exudyn"))
+    case = Case(
+        name="z",
+        tether=Tether(L, RHO, EA),
+        tension=UniformTension(T),
+        fluid=Fluid(0.25, 5.0),
+        transient=Transient(duration=50.0, initial_midspan=0.0, modes=4),
+        analyses=("modal", "exudyn"),
+    )
     out = plugin.run(case, {})
     assert "transient" not in out.results
     assert any("initial_midspan = 0" in n.reason for n in out.not_verified)
@@ -335,7 +395,9 @@ def test_odd_exudyn_elements_are_bad_input_at_check_time(tmp_path):
         "[tether]\nlength = 100.0\nmass_per_length = 0.5\naxial_stiffness = 1.0e6\n"
         '[tension]\nmodel = "uniform"\nvalue = 100.0\n'
         "[transient]\nduration = 20.0\ninitial_midspan = 0.001\nmodes = 1\n"
-        "[exudyn]\nelements = 15\n", encoding="utf-8")
+        "[exudyn]\nelements = 15\n",
+        encoding="utf-8",
+    )
     result = _console("check", str(path))
     assert result.returncode == 2, result
     assert "exudyn.elements = 15" in result.stderr and "even" in result.stderr

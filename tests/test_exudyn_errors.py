@@ -38,18 +38,22 @@ def _exudyn_oscillator(omega: float, step: float, spectral_radius: float) -> flo
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     ground = mbs.AddNode(NodePointGround())
-    node = mbs.AddNode(NodePoint(referenceCoordinates=[0.0, 0.0, 0.0],
-                                 initialCoordinates=[1.0, 0.0, 0.0]))
+    node = mbs.AddNode(
+        NodePoint(referenceCoordinates=[0.0, 0.0, 0.0], initialCoordinates=[1.0, 0.0, 0.0])
+    )
     mbs.AddObject(ObjectMassPoint(mass=1.0, nodeNumber=node))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
-    markers = [mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=c))
-               for c in range(3)]
-    mbs.AddObject(CoordinateSpringDamper(markerNumbers=[m_ground, markers[0]],
-                                         stiffness=omega**2))
+    markers = [mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=c)) for c in range(3)]
+    mbs.AddObject(CoordinateSpringDamper(markerNumbers=[m_ground, markers[0]], stiffness=omega**2))
     for m in markers[1:]:
         mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, m]))
-    sensor = mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True,
-                                      outputVariableType=exu.OutputVariableType.Displacement))
+    sensor = mbs.AddSensor(
+        SensorNode(
+            nodeNumber=node,
+            storeInternal=True,
+            outputVariableType=exu.OutputVariableType.Displacement,
+        )
+    )
     mbs.Assemble()
     ss = engine.settings()
     n = int(round(60.0 * 2 * math.pi / omega / step))
@@ -74,14 +78,16 @@ def test_generalized_alpha_period_error_matches_exudyn(spectral_radius):
     predicted = signals.generalized_alpha_frequency(omega, h, spectral_radius)
     assert abs(numerical / omega - 1) > 5e-3  # the error being corrected is real
     assert_allclose(numerical, predicted, rtol=5e-8)
-    assert_allclose(signals.generalized_alpha_correction(numerical, h, spectral_radius),
-                    omega, rtol=5e-8)
+    assert_allclose(
+        signals.generalized_alpha_correction(numerical, h, spectral_radius), omega, rtol=5e-8
+    )
 
 
 def test_trapezoidal_limit_of_the_generalized_alpha_frequency():
     w, h = np.array([0.5, 2.0, 7.0]), 0.1
-    assert_allclose(signals.generalized_alpha_frequency(w, h, 1.0),
-                    2.0 * np.arctan(0.5 * w * h) / h, rtol=1e-13)
+    assert_allclose(
+        signals.generalized_alpha_frequency(w, h, 1.0), 2.0 * np.arctan(0.5 * w * h) / h, rtol=1e-13
+    )
 
 
 @pytest.mark.parametrize("shift", [3e-3, 1e-2, 3e-2])
@@ -97,8 +103,9 @@ def test_duffing_series_against_a_numerical_integration(shift):
         return y[1]
 
     crossing.direction = 1.0
-    sol = solve_ivp(rhs, (0.0, 40.0), [1.0, 0.0], events=crossing, rtol=1e-12, atol=1e-14,
-                    method="DOP853")
+    sol = solve_ivp(
+        rhs, (0.0, 40.0), [1.0, 0.0], events=crossing, rtol=1e-12, atol=1e-14, method="DOP853"
+    )
     period = np.mean(np.diff(sol.t_events[0]))
     measured = 2.0 * math.pi / period - 1.0
     assert abs(measured - exudyn_models.duffing_shift(shift)) <= shift**3
@@ -117,14 +124,15 @@ def test_fit_bias_bound_holds_on_synthetic_signals():
             w = np.array([0.6, 1.35])
             for _ in range(4):
                 phase = rng.uniform(0.0, 2 * math.pi, 3)
-                x = (np.cos(w[0] * t + phase[0]) + np.cos(w[1] * t + phase[1])
-                     + np.cos((w[1] + gap) * t + phase[2]))
+                x = (
+                    np.cos(w[0] * t + phase[0])
+                    + np.cos(w[1] * t + phase[1])
+                    + np.cos((w[1] + gap) * t + phase[2])
+                )
                 fitted = signals.fit_frequencies(t, x, w * (1 + 1e-4))
                 bound = err.fit_bias(w, gap, record)
                 worst = max(worst, float(np.max(np.abs(fitted / w - 1) / bound)))
     assert 0.05 < worst < 1.0  # the bound holds, and is not vacuous
-
-
 
 
 @pytest.mark.exudyn
@@ -140,8 +148,12 @@ def test_eigen_error_model_bounds_the_measured_error(kind):
         bending = 1e3
     if kind == "fluid-near-divergence":
         fluid = Fluid(0.5, 13.0)  # c/c_div = 0.92
-    case = Case(name="e", tether=Tether(L, RHO, ea, bending_stiffness=bending),
-                tension=UniformTension(T), fluid=fluid)
+    case = Case(
+        name="e",
+        tether=Tether(L, RHO, ea, bending_stiffness=bending),
+        tension=UniformTension(T),
+        fluid=fluid,
+    )
     elements = 36 if fluid is None else 48
     if kind == "beam":
         elements = 96
@@ -153,10 +165,16 @@ def test_eigen_error_model_bounds_the_measured_error(kind):
         ref = exact.taut_string_omega(n, L, T, RHO, ea)
     modes = exudyn_models.linearized_modes(case, elements=elements, n_modes=6)
     measured = np.abs(modes.omega / ref - 1)
-    model = err.eigen_error(n, elements, length=L, tension=T, axial_stiffness=ea,
-                            bending_stiffness=bending,
-                            flow=err.flow_factor(T, 0.5, 13.0) if fluid else 1.0,
-                            conditioning=(modes.spectrum_top / ref) ** 2)
+    model = err.eigen_error(
+        n,
+        elements,
+        length=L,
+        tension=T,
+        axial_stiffness=ea,
+        bending_stiffness=bending,
+        flow=err.flow_factor(T, 0.5, 13.0) if fluid else 1.0,
+        conditioning=(modes.spectrum_top / ref) ** 2,
+    )
     assert np.all(measured <= model), (measured, model)
     assert model[-1] < 30 * measured[-1]
 
@@ -179,9 +197,11 @@ def test_release_shares_rebuild_the_initial_shape():
     assert_allclose(c @ phi, w0, atol=1e-3)
     shares = []
     for mass in (500.0, 5000.0):  # 10 and 100 M_T: the ends approach held ones
-        heavy = Case(name="h", tether=Tether(L, RHO, EA),
-                     tension=UniformTension(T, "free", mass))
-        shares.append(plugin._release_ratios(
-            heavy, exact.end_mass_string_omega(9, L, T, RHO, mass, EA)[2::2])[1])
+        heavy = Case(name="h", tether=Tether(L, RHO, EA), tension=UniformTension(T, "free", mass))
+        shares.append(
+            plugin._release_ratios(
+                heavy, exact.end_mass_string_omega(9, L, T, RHO, mass, EA)[2::2]
+            )[1]
+        )
     assert shares[1] < 1e-3
     assert_allclose(shares[0] / shares[1], 10.0, rtol=0.1)  # ~ M_T / M

@@ -18,6 +18,7 @@ from fem_tether.profile import sections_of
 
 pytestmark = pytest.mark.exudyn
 
+
 def _case(name, tmp_path):
     """A bundled case with the exudyn analysis asked for (opt-in)."""
     path = Path(__file__).resolve().parents[1] / "cases" / f"{name}.toml"
@@ -42,8 +43,9 @@ def test_exudyn_matches_the_exact_sectioned_string_within_its_error_model(name, 
     out = exudyn_analysis.run(case, {})
     checks = [c for c in out.checks if c.name.endswith(".vs_exact")]
     assert len(checks) == 2 * case.solver.modes
-    assert all(c.passed for c in checks), [(c.name, c.rel_error, c.tolerance)
-                                           for c in checks if not c.passed]
+    assert all(c.passed for c in checks), [
+        (c.name, c.rel_error, c.tolerance) for c in checks if not c.passed
+    ]
     reference = _exact(case, case.solver.modes)
     for plane in ("in_plane", "out_of_plane"):
         omega = out.data.modes[plane].omega
@@ -55,8 +57,12 @@ def test_exudyn_matches_the_exact_sectioned_string_within_its_error_model(name, 
 def test_a_doubled_point_mass_fails_the_check(tmp_path):
     case = _case("two-section-taut-string", tmp_path)
     reference = _exact(case, case.solver.modes)
-    tether = dataclasses.replace(case.tether, point_masses=tuple(
-        dataclasses.replace(pm, mass=2.0 * pm.mass) for pm in case.tether.point_masses))
+    tether = dataclasses.replace(
+        case.tether,
+        point_masses=tuple(
+            dataclasses.replace(pm, mass=2.0 * pm.mass) for pm in case.tether.point_masses
+        ),
+    )
     wrong = dataclasses.replace(case, tether=tether)
     elements = exudyn_analysis.modal_elements(wrong)
     modes = exudyn_analysis.linearized_modes(wrong, "in_plane", elements=elements)

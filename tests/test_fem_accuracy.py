@@ -33,14 +33,18 @@ value = 100.0
 
 
 def _with_tolerance(case, tolerance):
-    return dataclasses.replace(case, solver=dataclasses.replace(case.solver,
-                                                                tolerance=tolerance))
+    return dataclasses.replace(case, solver=dataclasses.replace(case.solver, tolerance=tolerance))
 
 
 def _string_error(solution, case) -> float:
     n = np.arange(1, solution.in_plane.omega.size + 1)
-    exact = taut_string_omega(n, case.tether.length, case.tension.value,
-                              case.tether.mass_per_length, case.tether.axial_stiffness)
+    exact = taut_string_omega(
+        n,
+        case.tether.length,
+        case.tension.value,
+        case.tether.mass_per_length,
+        case.tether.axial_stiffness,
+    )
     return float(np.max(np.abs(solution.in_plane.omega / exact - 1.0)))
 
 
@@ -64,8 +68,7 @@ def test_looser_tolerance_takes_a_smaller_mesh(tmp_path):
     path.write_text(STRING)
     case = load_case(path)
     assert case.solver.tolerance == DEFAULT_TOLERANCE
-    meshes = [solve_to_tolerance(_with_tolerance(case, t)).elements
-              for t in (1e-6, 1e-8, 1e-10)]
+    meshes = [solve_to_tolerance(_with_tolerance(case, t)).elements for t in (1e-6, 1e-8, 1e-10)]
     assert meshes[0] < meshes[1] < meshes[2]
 
 
@@ -90,8 +93,12 @@ def test_bad_tolerance_exits_2(tmp_path):
     path = tmp_path / "s.toml"
     path.write_text(STRING + "\n[solver]\ntolerance = 0.1\n")
     command = "import sys; from fem_tether.cli import main; sys.exit(main())"
-    result = subprocess.run([sys.executable, "-c", command, "check", str(path)],
-                            capture_output=True, text=True, timeout=120)
+    result = subprocess.run(
+        [sys.executable, "-c", command, "check", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert result.returncode == 2, result.stdout + result.stderr
 
 
@@ -106,8 +113,9 @@ def test_newton_starts_at_the_stretched_equilibrium():
     other = solve_statics(problem.setup.model, plain)
     assert other.iterations >= 1
     scale = np.max(np.abs(other.local_displacement[:, 0]))
-    assert_allclose(statics.local_displacement, other.local_displacement,
-                    rtol=0, atol=1e-11 * scale)
+    assert_allclose(
+        statics.local_displacement, other.local_displacement, rtol=0, atol=1e-11 * scale
+    )
 
 
 def test_default_tolerance_keeps_the_default_mesh():

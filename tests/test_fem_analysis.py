@@ -42,8 +42,9 @@ def test_bundled_case_verification_checks_pass(path):
         assert_allclose(np.max(np.abs(modes), axis=1), 1.0, rtol=1e-12)
     # a rotating frame has a Coriolis problem, except free orbiting bodies (the FEM holds
     # the root axially: the centre of mass's coupling is not modelled; left out)
-    has_rotation = case.tension.model in ("rotating", "gravity_gradient") \
-        and not loads.free_bodies(case.tension)
+    has_rotation = case.tension.model in ("rotating", "gravity_gradient") and not loads.free_bodies(
+        case.tension
+    )
     assert ("fem_coriolis" in fragment["in_plane"]) == has_rotation
     assert out.timing > 0.0
 
@@ -69,8 +70,12 @@ def test_tolerance_override_is_used():
 
 
 def test_fluid_case_checks_against_stretched_exact():
-    case = Case(name="hose", tether=Tether(100.0, 0.5, 2.0e5), tension=UniformTension(80.0),
-                fluid=Fluid(0.3, 2.0))
+    case = Case(
+        name="hose",
+        tether=Tether(100.0, 0.5, 2.0e5),
+        tension=UniformTension(80.0),
+        fluid=Fluid(0.3, 2.0),
+    )
     out = modal.run(case, {})
     names = [c.name for c in out.checks]
     assert "modal.in_plane.fem.omega_1.vs_exact" in names
@@ -79,8 +84,12 @@ def test_fluid_case_checks_against_stretched_exact():
 
 
 def test_divergent_fluid_case_raises_solve_error():
-    case = Case(name="hose", tether=Tether(100.0, 0.5, 2.0e5), tension=UniformTension(80.0),
-                fluid=Fluid(0.3, 20.0))
+    case = Case(
+        name="hose",
+        tether=Tether(100.0, 0.5, 2.0e5),
+        tension=UniformTension(80.0),
+        fluid=Fluid(0.3, 20.0),
+    )
     with pytest.raises(SolveError, match="divergence"):
         modal.run(case, {})
 
@@ -88,21 +97,30 @@ def test_divergent_fluid_case_raises_solve_error():
 def test_figures_written(tmp_path):
     case = load_case([p for p in MODAL_CASES if p.stem == "rotating-mass-ratio-1p0"][0])
     paths = write_figures(case, modal.run(case, {}), tmp_path)
-    assert [p.name for p in paths] == ["tension.png", "modes_in_plane.png",
-                                       "modes_out_of_plane.png"]
+    assert [p.name for p in paths] == [
+        "tension.png",
+        "modes_in_plane.png",
+        "modes_out_of_plane.png",
+    ]
     for p in paths:
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_bending_cases_verified_where_a_closed_form_exists():
-    beam = Case(name="beam", tether=Tether(100.0, 0.5, 1e6, bending_stiffness=50.0),
-                tension=UniformTension(100.0))
+    beam = Case(
+        name="beam",
+        tether=Tether(100.0, 0.5, 1e6, bending_stiffness=50.0),
+        tension=UniformTension(100.0),
+    )
     out = modal.run(beam, {})
     names = [c.name for c in out.checks]
     assert "modal.out_of_plane.fem.omega_6.vs_exact" in names
     assert all(c.passed for c in out.checks)
-    rotating = Case(name="stiff", tether=Tether(100.0, 0.5, 1e6, bending_stiffness=50.0),
-                    tension=RotatingTension(0.2, 50.0))
+    rotating = Case(
+        name="stiff",
+        tether=Tether(100.0, 0.5, 1e6, bending_stiffness=50.0),
+        tension=RotatingTension(0.2, 50.0),
+    )
     out = modal.run(rotating, {})
     # no closed form: the continuum solver with bending is the reference, every number
     names = {c.name for c in out.checks}
@@ -121,8 +139,9 @@ def test_every_reported_number_is_verified_or_says_why_not(path):
     case = load_case(path)
     out = modal.run(case, {})
     covered = {c.name.rsplit(".", 1)[0] for c in out.checks}
-    covered |= {n.name.rsplit(".", 1)[0] if n.name.count(".") > 3 else n.name
-                for n in out.not_verified}
+    covered |= {
+        n.name.rsplit(".", 1)[0] if n.name.count(".") > 3 else n.name for n in out.not_verified
+    }
     fragment = out.results["modal"]
     for plane, methods in fragment.items():
         for method, data in methods.items():
@@ -132,8 +151,9 @@ def test_every_reported_number_is_verified_or_says_why_not(path):
                     assert f"modal.{plane}.fem.shape_{n}" in covered, (plane, n)
 
 
-@pytest.mark.parametrize("name", ["rotating-mass-ratio-1p0", "gravity-gradient-l10-m0p8",
-                                  "rotating-mass-ratio-5p0"])
+@pytest.mark.parametrize(
+    "name", ["rotating-mass-ratio-1p0", "gravity-gradient-l10-m0p8", "rotating-mass-ratio-5p0"]
+)
 def test_a_doubled_coriolis_matrix_fails_the_coriolis_checks(monkeypatch, name):
     """The mutant of issue 15 (passed every bundled case before): fem_coriolis is verified
     against the continuum's Coriolis problem, so doubling the matrix is a FAIL."""

@@ -19,8 +19,9 @@ def test_gll_nodes_are_roots_of_legendre_derivative(order):
         coefficients = np.zeros(order + 1)
         coefficients[-1] = 1.0
         derivative = np.polynomial.legendre.legder(coefficients)
-        assert_allclose(np.polynomial.legendre.legval(nodes[1:-1], derivative), 0.0,
-                        atol=1e-12 * order**2)
+        assert_allclose(
+            np.polynomial.legendre.legval(nodes[1:-1], derivative), 0.0, atol=1e-12 * order**2
+        )
     # symmetric about 0
     assert_allclose(nodes, -nodes[::-1], atol=1e-15)
 
@@ -73,5 +74,6 @@ def test_graded_boundaries_refine_towards_the_end():
     s = np.linspace(0.0, 100.0, 57)
     f = (mesh.nodes / 100.0) ** 4
     assert_allclose(mesh.interpolation(s) @ f, (s / 100.0) ** 4, atol=1e-13)
-    assert_allclose(mesh.interpolation(s, derivative=True) @ f, 4 * s**3 / 100.0**4,
-                    rtol=1e-10, atol=1e-15)
+    assert_allclose(
+        mesh.interpolation(s, derivative=True) @ f, 4 * s**3 / 100.0**4, rtol=1e-10, atol=1e-15
+    )

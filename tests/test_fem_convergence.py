@@ -14,15 +14,21 @@ from fem_tether.continuum import continuum_modes
 from fem_tether.fem import solve_modal
 from fem_tether.model import Case, RotatingTension, Solver, Tether
 
-CASE = Case(name="convergence", tether=Tether(100.0, 0.5, 1.0e6),
-            tension=RotatingTension(spin_rate=0.2, end_mass=50.0), solver=Solver(modes=3))
+CASE = Case(
+    name="convergence",
+    tether=Tether(100.0, 0.5, 1.0e6),
+    tension=RotatingTension(spin_rate=0.2, end_mass=50.0),
+    solver=Solver(modes=3),
+)
 MESHES = {1: (16, 32, 64), 2: (12, 16, 24, 32), 3: (8, 12, 16, 24), 4: (6, 8, 12, 16)}
 
 
 @pytest.fixture(scope="module")
 def reference():
-    return {plane: continuum_modes(CASE.tether, CASE.tension, plane, 3).omega
-            for plane in ("in_plane", "out_of_plane")}
+    return {
+        plane: continuum_modes(CASE.tether, CASE.tension, plane, 3).omega
+        for plane in ("in_plane", "out_of_plane")
+    }
 
 
 @pytest.mark.parametrize("order", sorted(MESHES))

@@ -22,8 +22,7 @@ def _system(n=30, seed=3):
 def _companion_omega(m, g, k):
     """Reference: eig of [[0, I], [-M^-1 K, -M^-1 G]], positive imaginary parts."""
     n = m.shape[0]
-    a = np.block([[np.zeros((n, n)), np.eye(n)],
-                  [-np.linalg.solve(m, k), -np.linalg.solve(m, g)]])
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, g)]])
     lam = scipy.linalg.eigvals(a)
     assert np.max(np.abs(lam.real)) < 1e-8 * np.max(np.abs(lam))  # gyroscopically stable
     return np.sort(lam.imag[lam.imag > 0])
@@ -57,8 +56,7 @@ def test_gyroscopic_solvers_with_a_rigid_mode():
 
 def _companion_omega_all(m, g, k):
     n = m.shape[0]
-    a = np.block([[np.zeros((n, n)), np.eye(n)],
-                  [-np.linalg.solve(m, k), -np.linalg.solve(m, g)]])
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, g)]])
     return scipy.linalg.eigvals(a)
 
 
@@ -66,7 +64,7 @@ def test_gyroscopic_mode_vectors_satisfy_the_quadratic_problem():
     m, g, k = _system(12)
     eig = gyroscopic_modes(m, g, k)
     for omega, x in zip(eig.omega, eig.vectors.T, strict=True):
-        residual = (-omega**2 * m + 1j * omega * g + k) @ x
+        residual = (-(omega**2) * m + 1j * omega * g + k) @ x
         assert np.linalg.norm(residual) < 1e-9 * np.linalg.norm(k) * np.linalg.norm(x)
 
 

@@ -17,8 +17,9 @@ from fem_tether.resources import cases_dir
 PLANES = ("in_plane", "out_of_plane")
 
 
-@pytest.mark.parametrize("name", ["rotating-free-tip", "gravity-gradient-l10-m0p8",
-                                  "end-mass-tether"])
+@pytest.mark.parametrize(
+    "name", ["rotating-free-tip", "gravity-gradient-l10-m0p8", "end-mass-tether"]
+)
 def test_sparse_path_matches_the_dense_path_on_the_same_mesh(name):
     """Both solve the same discrete problem: equal to the solvers' round-off estimates
     (eps lambda_max / (2 omega^2) symmetric, eps omega_max / omega gyroscopic; x 8 for
@@ -32,8 +33,7 @@ def test_sparse_path_matches_the_dense_path_on_the_same_mesh(name):
         assert_allclose(b.omega[rigid], 0.0, rtol=0, atol=0)
         tol = 8.0 * np.maximum(a.round_off, b.round_off)[~rigid]
         assert np.all(np.abs(b.omega[~rigid] / a.omega[~rigid] - 1.0) <= tol), plane
-        assert_allclose(b.shapes[~rigid], a.shapes[~rigid], rtol=0,
-                        atol=1e3 * float(np.max(tol)))
+        assert_allclose(b.shapes[~rigid], a.shapes[~rigid], rtol=0, atol=1e3 * float(np.max(tol)))
     if dense.in_plane_coriolis is not None:
         a, b = np.asarray(dense.in_plane_coriolis), np.asarray(sparse.in_plane_coriolis)
         rigid = a == 0.0
@@ -42,8 +42,9 @@ def test_sparse_path_matches_the_dense_path_on_the_same_mesh(name):
         assert np.all(np.abs(b[~rigid] / a[~rigid] - 1.0) <= tol)
     # Newton's tolerance: 1e-12 of the axial displacement (fem_tether.fem.statics)
     scale = float(np.max(dense.equilibrium.tension))
-    assert_allclose(sparse.equilibrium.tension, dense.equilibrium.tension, rtol=0,
-                    atol=1e-10 * scale)
+    assert_allclose(
+        sparse.equilibrium.tension, dense.equilibrium.tension, rtol=0, atol=1e-10 * scale
+    )
 
 
 def test_a_20k_dof_taut_string_matches_its_exact_frequencies():
@@ -55,8 +56,12 @@ def test_a_20k_dof_taut_string_matches_its_exact_frequencies():
     elements = 20_000
     solution = solve_modal(case, elements=elements, order=1, n_modes=5)
     assert solution.dofs == elements - 1 > MAX_DENSE_NODES
-    t, rho, ea, length = (case.tension.value, case.tether.mass_per_length,
-                          case.tether.axial_stiffness, case.tether.length)
+    t, rho, ea, length = (
+        case.tension.value,
+        case.tether.mass_per_length,
+        case.tether.axial_stiffness,
+        case.tether.length,
+    )
     n = np.arange(1, 6)
     c2 = t / (rho * (1.0 + t / ea))
     h = length / elements
@@ -76,8 +81,9 @@ def test_beams_and_fluid_lines_above_the_dense_limit_are_refused(tmp_path):
     text = (cases_dir() / "taut-string.toml").read_text(encoding="utf-8")
     text = text.replace("[tether]\n", "[tether]\nbending_stiffness = 1.0\n")
     path = tmp_path / "beam.toml"
-    path.write_text(text + f"\n[solver]\nelements = {MAX_DENSE_NODES}\norder = 1\n",
-                    encoding="utf-8")
+    path.write_text(
+        text + f"\n[solver]\nelements = {MAX_DENSE_NODES}\norder = 1\n", encoding="utf-8"
+    )
     with pytest.raises(CaseError, match="for a beam .* at most 2049"):
         load_case(path)
 

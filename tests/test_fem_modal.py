@@ -40,9 +40,10 @@ def _rel(value, reference):
 
 TAUT = _case(Tether(100.0, 0.5, 1.0e6), UniformTension(100.0))
 ROTATING = _case(Tether(100.0, 0.5, 1.0e6), RotatingTension(spin_rate=0.2, end_mass=50.0))
-ORBIT = _case(Tether(67780.0, 0.011802891708468575, 1.0e7),
-              GravityGradientTension(lower_mass=1000.0, upper_mass=1000.0,
-                                     lower_radius=6.778e6))
+ORBIT = _case(
+    Tether(67780.0, 0.011802891708468575, 1.0e7),
+    GravityGradientTension(lower_mass=1000.0, upper_mass=1000.0, lower_radius=6.778e6),
+)
 
 
 def test_taut_string_five_frequencies_default_settings():
@@ -76,8 +77,9 @@ def test_end_mass_string_transcendental_and_rigid_translation():
 
 def test_rotating_free_tip_legendre_inextensible_limit():
     spin = 0.2
-    case = _case(Tether(100.0, 0.5, 1.0e15), RotatingTension(spin, 0.0, "free"),
-                 solver=Solver(modes=6))
+    case = _case(
+        Tether(100.0, 0.5, 1.0e15), RotatingTension(spin, 0.0, "free"), solver=Solver(modes=6)
+    )
     solution = solve_modal(case)
     for plane in PLANES:
         omega = getattr(solution, plane).omega
@@ -102,11 +104,15 @@ def test_rotating_free_tip_stretch_effect_is_order_t_over_ea():
     stiffness = np.array([1e5, 1e6, 1e7])
     changes = []
     for ea in stiffness:
-        case = _case(Tether(100.0, 0.5, float(ea)), RotatingTension(spin, 0.0, "free"),
-                     solver=Solver(modes=3))
+        case = _case(
+            Tether(100.0, 0.5, float(ea)),
+            RotatingTension(spin, 0.0, "free"),
+            solver=Solver(modes=3),
+        )
         omega = solve_modal(case).out_of_plane.omega
-        changes.append(np.abs(omega[1] / exact.rotating_free_tip_omega(3, spin,
-                                                                       "out_of_plane")[1] - 1))
+        changes.append(
+            np.abs(omega[1] / exact.rotating_free_tip_omega(3, spin, "out_of_plane")[1] - 1)
+        )
     t_max = 0.5 * spin**2 * 100.0**2 / 2
     slope = np.polyfit(np.log(t_max / stiffness), np.log(changes), 1)[0]
     assert abs(slope - 1.0) < 0.05, f"stretch effect ~ (T/EA)^{slope:.3f}, expected 1"
@@ -177,8 +183,9 @@ def test_coriolis_effect_vanishes_like_one_over_ea():
     stiffness = np.array([1e5, 1e6, 1e7])
     differences = []
     for ea in stiffness:
-        case = _case(Tether(100.0, 0.5, float(ea)), RotatingTension(0.2, 50.0),
-                     solver=Solver(modes=3))
+        case = _case(
+            Tether(100.0, 0.5, float(ea)), RotatingTension(0.2, 50.0), solver=Solver(modes=3)
+        )
         solution = solve_modal(case)
         differences.append(abs(solution.in_plane_coriolis[0] / solution.in_plane.omega[0] - 1))
     assert min(differences) > 1e-9  # the coupling is really there
@@ -187,8 +194,9 @@ def test_coriolis_effect_vanishes_like_one_over_ea():
 
 
 def test_coriolis_free_tip_keeps_rigid_swing_and_legendre_limit():
-    case = _case(Tether(100.0, 0.5, 1.0e12), RotatingTension(0.2, 0.0, "free"),
-                 solver=Solver(modes=4))
+    case = _case(
+        Tether(100.0, 0.5, 1.0e12), RotatingTension(0.2, 0.0, "free"), solver=Solver(modes=4)
+    )
     solution = solve_modal(case)
     reference = exact.rotating_free_tip_omega(4, 0.2, "in_plane")
     assert solution.in_plane_coriolis[0] == 0.0
@@ -210,8 +218,11 @@ def test_fluid_string_against_exact_stretched():
 
 
 def test_fluid_string_inextensible_limit_matches_paper_form():
-    case = _case(Tether(100.0, 0.5, 1.0e16), UniformTension(80.0),
-                 fluid=Fluid(mass_per_length=0.3, velocity=10.0))
+    case = _case(
+        Tether(100.0, 0.5, 1.0e16),
+        UniformTension(80.0),
+        fluid=Fluid(mass_per_length=0.3, velocity=10.0),
+    )
     solution = solve_modal(case)
     reference = exact.fluid_string_omega(np.arange(1, 7), 100.0, 80.0, 0.5, 0.3, 10.0)
     assert_allclose(solution.out_of_plane.omega, reference, rtol=1e-8)
@@ -219,8 +230,11 @@ def test_fluid_string_inextensible_limit_matches_paper_form():
 
 def test_fluid_beyond_divergence_speed_is_a_solve_error():
     # p = 80 / (1 + 80/2e5) -> c_div = sqrt(p / 0.3) = 16.33 m/s
-    case = _case(Tether(100.0, 0.5, 2.0e5), UniformTension(80.0),
-                 fluid=Fluid(mass_per_length=0.3, velocity=16.4))
+    case = _case(
+        Tether(100.0, 0.5, 2.0e5),
+        UniformTension(80.0),
+        fluid=Fluid(mass_per_length=0.3, velocity=16.4),
+    )
     with pytest.raises(SolveError, match="divergence speed"):
         solve_modal(case)
 
@@ -229,8 +243,7 @@ def test_fluid_beyond_divergence_speed_is_a_solve_error():
 def test_bending_pinned_beam_string_exact(bending):
     case = _case(Tether(100.0, 0.5, 1e6, bending_stiffness=bending), UniformTension(100.0))
     solution = solve_modal(case)
-    reference = exact.pinned_beam_string_omega(np.arange(1, 7), 100.0, 100.0, 0.5, bending,
-                                               1e6)
+    reference = exact.pinned_beam_string_omega(np.arange(1, 7), 100.0, 100.0, 0.5, bending, 1e6)
     for plane in PLANES:
         assert_allclose(getattr(solution, plane).omega, reference, rtol=1e-8, atol=0)
     # bending really enters (at EI = 1e4 N m^2 the first mode is ~6 % stiffer)
@@ -243,12 +256,17 @@ def test_bending_pinned_beam_string_exact(bending):
 def test_bending_convergence_order(order):
     """Bending-dominated (EI k^2 >> T): C1 elements of degree q = p + 1 have eigenvalue
     errors ~ h^(2 (q - 1)) = h^(2p) for the fourth-order problem."""
-    case = _case(Tether(100.0, 0.5, 1e6, bending_stiffness=1e6), UniformTension(100.0),
-                 solver=Solver(modes=3))
+    case = _case(
+        Tether(100.0, 0.5, 1e6, bending_stiffness=1e6),
+        UniformTension(100.0),
+        solver=Solver(modes=3),
+    )
     reference = exact.pinned_beam_string_omega(3, 100.0, 100.0, 0.5, 1e6, 1e6)
     elements = np.array([4, 6, 8, 12])
-    errors = [abs(solve_modal(case, elements=int(n), order=order).in_plane.omega[2]
-                  / reference - 1) for n in elements]
+    errors = [
+        abs(solve_modal(case, elements=int(n), order=order).in_plane.omega[2] / reference - 1)
+        for n in elements
+    ]
     assert min(errors) > 1e-11
     rate = np.polyfit(np.log(100.0 / elements), np.log(errors), 1)[0]
     assert abs(rate - 2 * order) < 0.3, f"observed order {rate:.3f}, expected {2 * order}"
@@ -264,8 +282,7 @@ def test_small_bending_approaches_the_cable_continuum():
         shift = getattr(solution, plane).omega / cable - 1
         assert np.all(shift > 0.0)  # bending stiffens
         assert np.all(shift < 1e-7)
-    assert_allclose(solution.in_plane_coriolis, solve_modal(ROTATING).in_plane_coriolis,
-                    rtol=1e-6)
+    assert_allclose(solution.in_plane_coriolis, solve_modal(ROTATING).in_plane_coriolis, rtol=1e-6)
 
 
 def test_shapes_normalisation_convention():
@@ -287,18 +304,24 @@ def test_fluid_near_divergence_default_mesh_meets_its_target(fraction, rho_f, rh
     tension, ea, length = 100.0, 1.0e6, 100.0
     p = tension / (1.0 + tension / ea)
     c = fraction * np.sqrt(p / rho_f)
-    case = _case(Tether(length, rho_t, ea), UniformTension(tension),
-                 fluid=Fluid(mass_per_length=rho_f, velocity=c))
+    case = _case(
+        Tether(length, rho_t, ea),
+        UniformTension(tension),
+        fluid=Fluid(mass_per_length=rho_f, velocity=c),
+    )
     solution = solve_modal(case)
-    reference = exact.fluid_string_omega(np.arange(1, 7), length, tension, rho_t, rho_f, c,
-                                         axial_stiffness=ea)
+    reference = exact.fluid_string_omega(
+        np.arange(1, 7), length, tension, rho_t, rho_f, c, axial_stiffness=ea
+    )
     for plane in PLANES:
         assert_allclose(getattr(solution, plane).omega, reference, rtol=1e-8, atol=0)
 
 
 # --------------------------------------------------------------------------- envelope findings
-SKYHOOK = _case(Tether(65000.0, 0.004, 1.5e5),
-                GravityGradientTension(lower_mass=20.0, upper_mass=4.2e5, lower_radius=6.716e6))
+SKYHOOK = _case(
+    Tether(65000.0, 0.004, 1.5e5),
+    GravityGradientTension(lower_mass=20.0, upper_mass=4.2e5, lower_radius=6.716e6),
+)
 
 
 def test_heavy_upper_body_equilibrium_is_found_not_refused():
@@ -309,8 +332,9 @@ def test_heavy_upper_body_equilibrium_is_found_not_refused():
     reference = equilibrium(SKYHOOK.tether, SKYHOOK.tension)
     assert reference.tip_tension < 1e-4 * SKYHOOK.tension.upper_mass * 9.0
     fem = solution.equilibrium
-    assert_allclose(fem.tension, reference.tension_at(fem.s), rtol=0,
-                    atol=1e-7 * np.max(reference.tension))
+    assert_allclose(
+        fem.tension, reference.tension_at(fem.s), rtol=0, atol=1e-7 * np.max(reference.tension)
+    )
     for plane in PLANES:
         continuum = continuum_modes(SKYHOOK.tether, SKYHOOK.tension, plane, 6).omega
         assert_allclose(getattr(solution, plane).omega, continuum, rtol=1e-7)
@@ -330,16 +354,19 @@ def test_slack_below_the_station_says_slack():
     failure)."""
     from fem_tether.errors import SlackTetherError
 
-    case = _case(Tether(65000.0, 0.004, 1.5e5),
-                 GravityGradientTension(200.0, 4.2e5, 6.716e6,
-                                        orbit_rate=0.0011306502192774683))
+    case = _case(
+        Tether(65000.0, 0.004, 1.5e5),
+        GravityGradientTension(200.0, 4.2e5, 6.716e6, orbit_rate=0.0011306502192774683),
+    )
     with pytest.raises(SlackTetherError, match="slack"):
         solve_modal(case)
 
 
-@pytest.mark.parametrize("tension", [UniformTension(100.0, "free", 10.0),
-                                     RotatingTension(0.2, 5.0, "free")],
-                         ids=["end-masses", "free-tip"])
+@pytest.mark.parametrize(
+    "tension",
+    [UniformTension(100.0, "free", 10.0), RotatingTension(0.2, 5.0, "free")],
+    ids=["end-masses", "free-tip"],
+)
 def test_one_mode_of_a_free_tether_is_its_rigid_mode(tension):
     """solver.modes = 1 with free ends: the single reported mode is rigid (0), judged
     against the next eigenvalue, not its own round-off (it was 'unstable, omega^2 =
@@ -355,8 +382,9 @@ def test_free_tip_with_a_light_end_mass_is_graded_by_default():
     """M_T/M_E = 915 on a free tip (EA/T ~ 4e8): the tension falls to M_E Omega^2 x at the
     tip as at a held one; the default mesh grades that layer and keeps 1e-8 (1.3e-7 on
     mode 5 before)."""
-    case = _case(Tether(100.0, 0.5, 4.0e8), RotatingTension(0.2, 50.0 / 915, "free"),
-                 solver=Solver(modes=5))
+    case = _case(
+        Tether(100.0, 0.5, 4.0e8), RotatingTension(0.2, 50.0 / 915, "free"), solver=Solver(modes=5)
+    )
     solution = solve_modal(case)
     for plane in PLANES:
         reference = continuum_modes(case.tether, case.tension, plane, 5).omega

@@ -54,9 +54,17 @@ def test_point_load_two_straight_segments(dim, angle):
     held[[0, -1], :] = True
     prescribed = np.zeros((mesh.n_nodes, dim))
     prescribed[-1, 0] = SPAN - LENGTH
-    model = CableModel(mesh=mesh, frame=frame, origin=np.zeros(dim), axial_stiffness=EA,
-                       mass_per_length=1.0, field=NoBodyForce(), held=held,
-                       prescribed=prescribed, dead_loads=((node, LOAD * frame[:, 1]),))
+    model = CableModel(
+        mesh=mesh,
+        frame=frame,
+        origin=np.zeros(dim),
+        axial_stiffness=EA,
+        mass_per_length=1.0,
+        field=NoBodyForce(),
+        held=held,
+        prescribed=prescribed,
+        dead_loads=((node, LOAD * frame[:, 1]),),
+    )
     start = np.zeros((mesh.n_nodes, dim))
     start[:, 0] = mesh.nodes * PRETENSION / EA  # pretensioned straight start
     solution = solve_statics(model, start)
@@ -79,10 +87,17 @@ def _tangent_model(field, origin_radius=0.0):
     mesh = uniform_mesh(50.0, 2, 3)
     frame = _frame(3, 0.4)
     n = mesh.n_nodes
-    return CableModel(mesh=mesh, frame=frame, origin=origin_radius * frame[:, 0],
-                      axial_stiffness=1e5, mass_per_length=0.7, field=field,
-                      held=np.zeros((n, 3), dtype=bool), prescribed=np.zeros((n, 3)),
-                      point_masses=((n - 1, 3.0),))
+    return CableModel(
+        mesh=mesh,
+        frame=frame,
+        origin=origin_radius * frame[:, 0],
+        axial_stiffness=1e5,
+        mass_per_length=0.7,
+        field=field,
+        held=np.zeros((n, 3), dtype=bool),
+        prescribed=np.zeros((n, 3)),
+        point_masses=((n - 1, 3.0),),
+    )
 
 
 def _numeric_tangent(model, u, h, part=None):
@@ -101,7 +116,7 @@ def _numeric_tangent(model, u, h, part=None):
     for j in range(3 * n):
         du = np.zeros(3 * n)
         du[j] = h
-        step = du.reshape(n, 3) @ frame.T   # local direction j in global components
+        step = du.reshape(n, 3) @ frame.T  # local direction j in global components
         numeric[:, j] = (f(u + step) - f(u - step)).ravel() / (2 * h)
     return numeric
 
@@ -112,9 +127,11 @@ def _blocks(matrix, n):
     return {(a, b): m[:, a, :, b] for a in range(3) for b in range(3)}
 
 
-@pytest.mark.parametrize("field,radius", [(CentrifugalField(0.3), 0.0),
-                                          (OrbitalField(3.986e14, 1.1e-3), 6.8e6)],
-                         ids=["centrifugal", "orbital"])
+@pytest.mark.parametrize(
+    "field,radius",
+    [(CentrifugalField(0.3), 0.0), (OrbitalField(3.986e14, 1.1e-3), 6.8e6)],
+    ids=["centrifugal", "orbital"],
+)
 def test_tangent_is_the_derivative_of_the_residual(field, radius):
     """Material + geometric + load stiffness = d(residual)/du (central differences), each
     part and each local block relative to its own size: the load stiffness of an orbit
@@ -134,8 +151,12 @@ def test_tangent_is_the_derivative_of_the_residual(field, radius):
     numeric_load = _numeric_tangent(model, u, 1.0 if radius else 1e-3, part=elastic)
     for (a, b), block in _blocks(elastic_tangent.reshape(3 * n, 3 * n), n).items():
         ref = _blocks(numeric_elastic, n)[(a, b)]
-        assert_allclose(block, ref, rtol=0, atol=1e-6 * max(np.max(np.abs(ref)), 1e-300)
-                        + 1e-9 * np.max(np.abs(numeric_elastic)))
+        assert_allclose(
+            block,
+            ref,
+            rtol=0,
+            atol=1e-6 * max(np.max(np.abs(ref)), 1e-300) + 1e-9 * np.max(np.abs(numeric_elastic)),
+        )
     load_blocks, numeric_blocks = _blocks(load, n), _blocks(numeric_load, n)
     size = np.max(np.abs(numeric_load))
     assert size > 0.0

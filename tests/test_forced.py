@@ -30,20 +30,40 @@ OMEGA_1 = np.pi / LENGTH * np.sqrt(P / RHO)
 POSITIONS = [10.0, 30.0, 50.0, 85.0]
 
 
-def taut(excitation="point_force", *, zeta=0.0, modes=6, frequency_max=5.0, points=300,
-         tension=None, extra=None):
-    forced_table = {"excitation": excitation, "response_positions": POSITIONS,
-                    "frequency_min": 0.02, "frequency_max": frequency_max, "points": points}
+def taut(
+    excitation="point_force",
+    *,
+    zeta=0.0,
+    modes=6,
+    frequency_max=5.0,
+    points=300,
+    tension=None,
+    extra=None,
+):
+    forced_table = {
+        "excitation": excitation,
+        "response_positions": POSITIONS,
+        "frequency_min": 0.02,
+        "frequency_max": frequency_max,
+        "points": points,
+    }
     if excitation == "point_force":
         forced_table["force_position"] = 30.0
     forced_table.update(extra or {})
-    return ft.load_case({
-        "case": {"name": "forced-test"},
-        "tether": {"length": LENGTH, "mass_per_length": RHO, "axial_stiffness": EA,
-                   "damping_ratio": zeta},
-        "tension": tension or {"model": "uniform", "value": TENSION},
-        "solver": {"modes": modes},
-        "forced": forced_table})
+    return ft.load_case(
+        {
+            "case": {"name": "forced-test"},
+            "tether": {
+                "length": LENGTH,
+                "mass_per_length": RHO,
+                "axial_stiffness": EA,
+                "damping_ratio": zeta,
+            },
+            "tension": tension or {"model": "uniform", "value": TENSION},
+            "solver": {"modes": modes},
+            "forced": forced_table,
+        }
+    )
 
 
 def away_from_resonances(omega, window=0.02):
@@ -128,9 +148,11 @@ def test_all_modes_superposed_equal_the_damped_direct_solve():
     excitation = forced._excitation(case, model, "in_plane")
     omega = forced.frequency_grid(case.forced)
     direct = harmonic.direct_response(
-        forced._direct_plain(system, excitation, harmonic.modal_damping(m, basis, 0.05)), omega)
-    every = harmonic.modal_response(k, m, basis, k.shape[0], 0.05, excitation.load,
-                                    excitation.rows, excitation.offset, omega)
+        forced._direct_plain(system, excitation, harmonic.modal_damping(m, basis, 0.05)), omega
+    )
+    every = harmonic.modal_response(
+        k, m, basis, k.shape[0], 0.05, excitation.load, excitation.rows, excitation.offset, omega
+    )
     assert_allclose(every.response, direct, rtol=0, atol=1e-10 * np.max(np.abs(direct)))
 
 
@@ -143,7 +165,7 @@ def test_support_effective_masses_are_exact_and_sum_to_r_m_r():
     k, m = system.stiffness[free][:, free], system.mass[free][:, free]
     basis = harmonic.modal_basis(k, m, 6)
     excitation = forced._excitation(case, model, "out_of_plane")
-    gamma = basis.vectors.T @ excitation.load          # every mode
+    gamma = basis.vectors.T @ excitation.load  # every mode
     # r extended by the support's 1: r^T M r, less the support node's own consistent mass
     full = np.zeros(system.mass.shape[0])
     full[free], full[system.support_dof] = excitation.influence, 1.0
@@ -156,23 +178,31 @@ def test_support_effective_masses_are_exact_and_sum_to_r_m_r():
     assert_allclose(full @ system.mass @ full, RHO * LENGTH / 3.0, rtol=1e-12)
     # first modes against 2 rho L / (n pi)^2 (a functional of the mode: h^(p+1) accurate)
     n = np.arange(1, 7)
-    assert_allclose(gamma[:6] ** 2, exact_forced.string_support_effective_mass(n, LENGTH, RHO),
-                    rtol=1e-8)
+    assert_allclose(
+        gamma[:6] ** 2, exact_forced.string_support_effective_mass(n, LENGTH, RHO), rtol=1e-8
+    )
     out = forced.run(case, {})
     check = next(c for c in out.checks if c.name == "forced.in_plane.modal.effective_mass_sum")
     assert check.passed
     fragment = out.results["forced"]["out_of_plane"]["modal"]["participation"]
-    assert_allclose(fragment["effective_mass"],  # the analysis's own (refined) mesh
-                    exact_forced.string_support_effective_mass(n, LENGTH, RHO), rtol=1e-8)
+    assert_allclose(
+        fragment["effective_mass"],  # the analysis's own (refined) mesh
+        exact_forced.string_support_effective_mass(n, LENGTH, RHO),
+        rtol=1e-8,
+    )
 
 
 def test_rigid_swing_of_a_free_tip_has_the_tip_body_plus_a_third_of_the_tether():
     """Point force at a free tip: modal mass of the rigid in-plane swing at the tip is
     I / x_tip^2 = M_E + rho L / 3 (inextensible; stretch T/EA ~ 2e-4 changes it by less)."""
     end_mass = 50.0
-    case = taut(tension={"model": "rotating", "spin_rate": 0.2, "end_mass": end_mass,
-                         "boundary": "free"}, modes=8, frequency_max=4.0, points=100,
-                extra={"force_position": LENGTH, "spacing": "log"})
+    case = taut(
+        tension={"model": "rotating", "spin_rate": 0.2, "end_mass": end_mass, "boundary": "free"},
+        modes=8,
+        frequency_max=4.0,
+        points=100,
+        extra={"force_position": LENGTH, "spacing": "log"},
+    )
     out = forced.run(case, {})
     plane = out.data.planes["in_plane"]
     assert plane.modal_omega[0] == 0.0
@@ -215,36 +245,67 @@ def messages(tmp_path, text):
     return info.value.problems
 
 
-@pytest.mark.parametrize("change, expected", [
-    (("frequency_max = 2.0", "frequency_max = 0.05"),
-     "forced.frequency_max = 0.05: expected > forced.frequency_min = 0.1 [rad/s]"),
-    (("frequency_min = 0.1", "frequency_min = 0.0"),
-     "forced.frequency_min = 0.0: expected > 0 [rad/s]"),
-    (("frequency_max = 2.0", "frequency_max = 2.0\npoints = 5"),
-     "forced.points = 5: expected in 10..20000"),
-    (("frequency_max = 2.0", "frequency_max = 2.0\npoints = 20.5"),
-     "forced.points = 20.5: expected an integer"),
-    (("frequency_max = 2.0", 'frequency_max = 2.0\nspacing = "cubic"'),
-     "forced.spacing = 'cubic': expected one of linear, log"),
-    (("frequency_max = 2.0", 'frequency_max = 2.0\nexcitation = "shaker"'),
-     "forced.excitation = 'shaker': expected one of point_force, support_motion"),
-    (("force_position = 30.0\n", ""),
-     "forced.force_position: missing; required with forced.excitation = 'point_force'"),
-    (("force_position = 30.0", "force_position = 120.0"),
-     "forced.force_position = 120.0: expected in [0, tether.length = 100.0] [m]"),
-    (("force_position = 30.0", "force_position = 0.0"),
-     "forced.force_position = 0.0: the end there is held transversely"),
-    (("response_positions = [50.0]", "response_positions = [50.0, 101.0]"),
-     "forced.response_positions = [50.0, 101.0]: 101.0 beyond tether.length = 100.0"),
-    (("response_positions = [50.0]", 'response_positions = ["mid"]'),
-     "forced.response_positions = ['mid']: expected a list of numbers [m]"),
-    (("response_positions = [50.0]", "response_positions = []"),
-     "forced.response_positions = []: expected a list of 1..50 positions >= 0 [m]"),
-    (("frequency_max = 2.0", "frequency_max = 2.0\nfrequency_step = 0.1"),
-     "forced.frequency_step = 0.1: unknown key"),
-    (("force_position = 30.0", 'excitation = "support_motion"\nforce_position = 30.0'),
-     "forced.force_position = 30.0: applies only with forced.excitation = 'point_force'"),
-])
+@pytest.mark.parametrize(
+    "change, expected",
+    [
+        (
+            ("frequency_max = 2.0", "frequency_max = 0.05"),
+            "forced.frequency_max = 0.05: expected > forced.frequency_min = 0.1 [rad/s]",
+        ),
+        (
+            ("frequency_min = 0.1", "frequency_min = 0.0"),
+            "forced.frequency_min = 0.0: expected > 0 [rad/s]",
+        ),
+        (
+            ("frequency_max = 2.0", "frequency_max = 2.0\npoints = 5"),
+            "forced.points = 5: expected in 10..20000",
+        ),
+        (
+            ("frequency_max = 2.0", "frequency_max = 2.0\npoints = 20.5"),
+            "forced.points = 20.5: expected an integer",
+        ),
+        (
+            ("frequency_max = 2.0", 'frequency_max = 2.0\nspacing = "cubic"'),
+            "forced.spacing = 'cubic': expected one of linear, log",
+        ),
+        (
+            ("frequency_max = 2.0", 'frequency_max = 2.0\nexcitation = "shaker"'),
+            "forced.excitation = 'shaker': expected one of point_force, support_motion",
+        ),
+        (
+            ("force_position = 30.0\n", ""),
+            "forced.force_position: missing; required with forced.excitation = 'point_force'",
+        ),
+        (
+            ("force_position = 30.0", "force_position = 120.0"),
+            "forced.force_position = 120.0: expected in [0, tether.length = 100.0] [m]",
+        ),
+        (
+            ("force_position = 30.0", "force_position = 0.0"),
+            "forced.force_position = 0.0: the end there is held transversely",
+        ),
+        (
+            ("response_positions = [50.0]", "response_positions = [50.0, 101.0]"),
+            "forced.response_positions = [50.0, 101.0]: 101.0 beyond tether.length = 100.0",
+        ),
+        (
+            ("response_positions = [50.0]", 'response_positions = ["mid"]'),
+            "forced.response_positions = ['mid']: expected a list of numbers [m]",
+        ),
+        (
+            ("response_positions = [50.0]", "response_positions = []"),
+            "forced.response_positions = []: expected a list of 1..50 positions >= 0 [m]",
+        ),
+        (
+            ("frequency_max = 2.0", "frequency_max = 2.0\nfrequency_step = 0.1"),
+            "forced.frequency_step = 0.1: unknown key",
+        ),
+        (
+            ("force_position = 30.0", 'excitation = "support_motion"\nforce_position = 30.0'),
+            "forced.force_position = 30.0: applies only with forced.excitation = 'point_force'",
+        ),
+    ],
+)
 def test_bad_forced_input_names_file_key_value_and_unit(tmp_path, change, expected):
     old, new = change
     problems = messages(tmp_path, GOOD.replace(old, new))
@@ -255,30 +316,40 @@ def test_bad_forced_input_names_file_key_value_and_unit(tmp_path, change, expect
 def test_a_mesh_beyond_the_dense_limit_is_bad_input_for_forced(tmp_path):
     text = GOOD.replace("[forced]", "[solver]\nelements = 300\n[forced]")
     problems = messages(tmp_path, text)
-    assert any("solver.elements = 300: with solver.order = 8 the mesh has 2401 nodes; the "
-               "forced analysis" in p for p in problems), problems
+    assert any(
+        "solver.elements = 300: with solver.order = 8 the mesh has 2401 nodes; the "
+        "forced analysis" in p
+        for p in problems
+    ), problems
 
 
 def test_support_motion_needs_held_ends(tmp_path):
-    text = (GOOD.replace("force_position = 30.0\n", 'excitation = "support_motion"\n')
-            .replace('value = 100.0', 'value = 100.0\nboundary = "free"\nend_mass = 5.0'))
+    text = GOOD.replace("force_position = 30.0\n", 'excitation = "support_motion"\n').replace(
+        "value = 100.0", 'value = 100.0\nboundary = "free"\nend_mass = 5.0'
+    )
     problems = messages(tmp_path, text)
-    assert any("forced.excitation = 'support_motion': needs both ends held" in p
-               for p in problems), problems
+    assert any(
+        "forced.excitation = 'support_motion': needs both ends held" in p for p in problems
+    ), problems
 
 
 def test_the_forced_table_and_the_analysis_go_together(tmp_path):
     only_table = GOOD.replace("[case]", '[case]\nanalyses = ["modal"]')
-    assert any("[forced]: the [forced] table needs 'forced' in case.analyses" in p
-               for p in messages(tmp_path, only_table))
-    only_name = GOOD[:GOOD.index("[forced]")].replace("[case]", '[case]\nanalyses = ["forced"]')
-    assert any("case.analyses includes 'forced': it needs a [forced] table" in p
-               for p in messages(tmp_path, only_name))
-    fluid = GOOD.replace("[forced]", "[fluid]\nmass_per_length = 0.1\nvelocity = 1.0\n"
-                         "[forced]").replace("[case]", '[case]\nanalyses = ["modal", "forced"]')
+    assert any(
+        "[forced]: the [forced] table needs 'forced' in case.analyses" in p
+        for p in messages(tmp_path, only_table)
+    )
+    only_name = GOOD[: GOOD.index("[forced]")].replace("[case]", '[case]\nanalyses = ["forced"]')
+    assert any(
+        "case.analyses includes 'forced': it needs a [forced] table" in p
+        for p in messages(tmp_path, only_name)
+    )
+    fluid = GOOD.replace(
+        "[forced]", "[fluid]\nmass_per_length = 0.1\nvelocity = 1.0\n[forced]"
+    ).replace("[case]", '[case]\nanalyses = ["modal", "forced"]')
     assert any("'forced' does not apply" in p for p in messages(tmp_path, fluid))
     # without a [forced] table a case's default analyses are unchanged
-    plain = GOOD[:GOOD.index("[forced]")]
+    plain = GOOD[: GOOD.index("[forced]")]
     path = tmp_path / "plain.toml"
     path.write_text(plain)
     assert ft.load_case(path).analyses == ("modal",)
@@ -299,12 +370,17 @@ def test_console_script_runs_a_forced_case_and_writes_its_results(tmp_path):
     script = shutil.which("fem-tether", path=str(Path(sys.executable).parent))
     assert script is not None, "the console script fem-tether is not installed"
     path = tmp_path / "case.toml"
-    path.write_text(GOOD.replace("frequency_max = 2.0", "frequency_max = 2.0\npoints = 40")
-                    .replace("[case]", '[case]\nanalyses = ["forced"]')
-                    .replace("response_positions = [50.0]", "response_positions = [30.0, 70.0]"))
-    done = subprocess.run([script, "run", str(path), "--out", str(tmp_path / "out"),
-                           "--no-figures"],
-                          capture_output=True, text=True, timeout=600)
+    path.write_text(
+        GOOD.replace("frequency_max = 2.0", "frequency_max = 2.0\npoints = 40")
+        .replace("[case]", '[case]\nanalyses = ["forced"]')
+        .replace("response_positions = [50.0]", "response_positions = [30.0, 70.0]")
+    )
+    done = subprocess.run(
+        [script, "run", str(path), "--out", str(tmp_path / "out"), "--no-figures"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert done.returncode == 0, done.stderr
     folder = tmp_path / "out" / "forced-input"
     results = json.loads((folder / "results.json").read_text())
@@ -328,9 +404,15 @@ ROTATING_FIXED = {"model": "rotating", "spin_rate": 0.2, "end_mass": 50.0}
 
 @pytest.mark.parametrize("excitation", ["point_force", "support_motion"])
 def test_time_integration_of_the_fem_reaches_the_direct_steady_state(excitation):
-    case = taut(excitation, zeta=0.02, tension=ROTATING_FIXED, modes=8, frequency_max=4.0,
-                points=60, extra={"force_position": 40.0} if excitation == "point_force"
-                else None)
+    case = taut(
+        excitation,
+        zeta=0.02,
+        tension=ROTATING_FIXED,
+        modes=8,
+        frequency_max=4.0,
+        points=60,
+        extra={"force_position": 40.0} if excitation == "point_force" else None,
+    )
     out = forced.run(case, {})
     check = next(c for c in out.checks if c.name == "forced.in_plane.direct.vs_time_domain")
     assert check.passed, (check.rel_error, check.tolerance)
@@ -350,8 +432,9 @@ def test_a_wrong_sign_of_the_damping_load_fails_the_time_domain_check(monkeypatc
         return load - 2j * omega * (system.damping @ system.support[3])
 
     monkeypatch.setattr(harmonic, "harmonic_load", flipped)
-    case = taut("support_motion", zeta=0.02, tension=ROTATING_FIXED, modes=8,
-                frequency_max=4.0, points=60)
+    case = taut(
+        "support_motion", zeta=0.02, tension=ROTATING_FIXED, modes=8, frequency_max=4.0, points=60
+    )
     out = forced.run(case, {})
     check = next(c for c in out.checks if c.name == "forced.in_plane.direct.vs_time_domain")
     assert not check.passed, (check.rel_error, check.tolerance)
@@ -364,8 +447,13 @@ def test_the_coriolis_direct_solve_resonates_at_the_modal_analysis_coriolis_freq
     resonance is omega_1 without Coriolis (9e-5 higher here, a shift >> 1e-6)."""
     from fem_tether.fem import solve_modal
 
-    case = taut(tension=ROTATING_FIXED, modes=6, frequency_max=1.0, points=20,
-                extra={"force_position": 40.0})
+    case = taut(
+        tension=ROTATING_FIXED,
+        modes=6,
+        frequency_max=1.0,
+        points=20,
+        extra={"force_position": 40.0},
+    )
     modal = solve_modal(case)
     w_c, w_0 = float(modal.in_plane_coriolis[0]), float(modal.in_plane.omega[0])
     assert abs(w_0 / w_c - 1.0) > 5e-5
@@ -374,9 +462,9 @@ def test_the_coriolis_direct_solve_resonates_at_the_modal_analysis_coriolis_freq
     excitation = forced._excitation(case, model, "in_plane")
     around = w_c * np.array([1.0 - 1e-6, 1.0 + 1e-6])
     coupled = harmonic.direct_response(
-        forced._direct_coriolis(system, excitation, None, 0.0, 6), around).real
-    plain = harmonic.direct_response(forced._direct_plain(system, excitation, None),
-                                     around).real
+        forced._direct_coriolis(system, excitation, None, 0.0, 6), around
+    ).real
+    plain = harmonic.direct_response(forced._direct_plain(system, excitation, None), around).real
     assert np.all(np.sign(coupled[:, 0]) == -np.sign(coupled[:, 1]))
     assert np.all(np.sign(plain[:, 0]) == np.sign(plain[:, 1]))
     # 1e-6 from its resonance against ~9e-5 from the plain one's: ~45x in the mode's term
@@ -389,6 +477,9 @@ def test_bode_and_participation_figures_are_written(tmp_path):
     case = taut(zeta=0.01, frequency_max=2.0, points=30, extra={"spacing": "log"})
     out = forced.run(case, {})
     paths = REGISTRY["forced"].write_figures(case, out, tmp_path)
-    assert [p.name for p in paths] == ["forced_in_plane.png", "forced_out_of_plane.png",
-                                       "forced_participation.png"]
+    assert [p.name for p in paths] == [
+        "forced_in_plane.png",
+        "forced_out_of_plane.png",
+        "forced_participation.png",
+    ]
     assert all(p.stat().st_size > 1000 for p in paths)

@@ -27,14 +27,22 @@ OMEGA, KAPPA = 2.1, 0.1  # rad/s between modes 4 and 5; 1/s: transients die as e
 
 
 def case():
-    return ft.load_case({
-        "case": {"name": "forced-exudyn-test"},
-        "tether": {"length": LENGTH, "mass_per_length": RHO, "axial_stiffness": EA},
-        "tension": {"model": "uniform", "value": TENSION},
-        "solver": {"modes": 8},
-        "forced": {"excitation": "point_force", "force_position": FORCE_AT,
-                   "response_positions": [RESPONSE_AT], "frequency_min": 0.5,
-                   "frequency_max": 3.0, "points": 40}})
+    return ft.load_case(
+        {
+            "case": {"name": "forced-exudyn-test"},
+            "tether": {"length": LENGTH, "mass_per_length": RHO, "axial_stiffness": EA},
+            "tension": {"model": "uniform", "value": TENSION},
+            "solver": {"modes": 8},
+            "forced": {
+                "excitation": "point_force",
+                "force_position": FORCE_AT,
+                "response_positions": [RESPONSE_AT],
+                "frequency_min": 0.5,
+                "frequency_max": 3.0,
+                "points": 40,
+            },
+        }
+    )
 
 
 def fem_direct(c):
@@ -44,16 +52,16 @@ def fem_direct(c):
     excitation = forced._excitation(c, model, "in_plane")
     f = system.free
     k, m = system.stiffness[f][:, f], system.mass[f][:, f]
-    direct = harmonic.DirectSystem(k, m, np.zeros_like(k), KAPPA * m, excitation.load, None,
-                                   excitation.rows, excitation.offset)
+    direct = harmonic.DirectSystem(
+        k, m, np.zeros_like(k), KAPPA * m, excitation.load, None, excitation.rows, excitation.offset
+    )
     return harmonic.direct_response(direct, np.array([OMEGA]))[0, 0]
 
 
 def closed_form():
     """(R1) with rho (omega^2 - i omega kappa) = p k^2 (mass-proportional damping)."""
     k = np.sqrt(RHO * (OMEGA**2 - 1j * OMEGA * KAPPA) / P)
-    return np.sin(k * FORCE_AT) * np.sin(k * (LENGTH - RESPONSE_AT)) / (
-        P * k * np.sin(k * LENGTH))
+    return np.sin(k * FORCE_AT) * np.sin(k * (LENGTH - RESPONSE_AT)) / (P * k * np.sin(k * LENGTH))
 
 
 @pytest.mark.slow
@@ -66,14 +74,22 @@ def test_exudyn_driven_cable_matches_the_direct_frf_in_amplitude_and_phase():
     assert_allclose(reference, closed_form(), rtol=1e-7)  # the FRF itself (R1, damped)
 
     def run(elements, steps):
-        return point_force_steady_state(c, OMEGA, FORCE_AT, RESPONSE_AT, damping=KAPPA,
-                                        elements=elements, steps_per_period=steps)
+        return point_force_steady_state(
+            c,
+            OMEGA,
+            FORCE_AT,
+            RESPONSE_AT,
+            damping=KAPPA,
+            elements=elements,
+            steps_per_period=steps,
+        )
 
     fine = run(20, 400)
     coarse_time = run(20, 200)
     coarse_mesh = run(40, 200)
-    estimate = 2.0 * (abs(fine.response - coarse_time.response)
-                      + abs(coarse_time.response - coarse_mesh.response))
+    estimate = 2.0 * (
+        abs(fine.response - coarse_time.response) + abs(coarse_time.response - coarse_mesh.response)
+    )
     static = FORCE_AT * (LENGTH - RESPONSE_AT) / (P * LENGTH)
     budget = estimate + fine.transient * static
     error = abs(fine.response - reference)

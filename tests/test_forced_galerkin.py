@@ -28,10 +28,10 @@ OMEGA = 2.1  # rad/s, between modes 4 (1.78) and 5 (2.22)
 
 def exact(excitation, omega):
     if excitation == "point_force":
-        return exact_forced.string_receptance([omega], FORCE_AT, POSITIONS, LENGTH, TENSION,
-                                              RHO, EA)[:, 0]
-    return exact_forced.string_transmissibility([omega], POSITIONS, LENGTH, TENSION, RHO,
-                                                EA)[:, 0]
+        return exact_forced.string_receptance(
+            [omega], FORCE_AT, POSITIONS, LENGTH, TENSION, RHO, EA
+        )[:, 0]
+    return exact_forced.string_transmissibility([omega], POSITIONS, LENGTH, TENSION, RHO, EA)[:, 0]
 
 
 @pytest.mark.parametrize("excitation", ["point_force", "support_motion"])
@@ -47,31 +47,43 @@ def test_driven_galerkin_model_matches_the_exact_string_within_its_error_model(e
         assert steady.budget <= 1e-2 * np.max(np.abs(reference))
 
 
-@pytest.mark.parametrize("excitation, factor", [("point_force", -1.0),
-                                                ("support_motion", 2.0),
-                                                ("support_motion", -1.0)])
+@pytest.mark.parametrize(
+    "excitation, factor", [("point_force", -1.0), ("support_motion", 2.0), ("support_motion", -1.0)]
+)
 def test_a_wrong_modal_load_is_outside_the_error_model(excitation, factor):
     string = galerkin_forced.StringData(LENGTH, P, RHO, 0.0)
-    right = galerkin_forced.modal_load(string, galerkin_forced.MODES, excitation, OMEGA,
-                                       FORCE_AT)
-    steady = galerkin_forced.steady_state(string, excitation, OMEGA, POSITIONS, FORCE_AT,
-                                          load=factor * right)
+    right = galerkin_forced.modal_load(string, galerkin_forced.MODES, excitation, OMEGA, FORCE_AT)
+    steady = galerkin_forced.steady_state(
+        string, excitation, OMEGA, POSITIONS, FORCE_AT, load=factor * right
+    )
     error = np.max(np.abs(steady.response - exact(excitation, OMEGA)))
     assert error > 10.0 * steady.budget
 
 
 def taut_case(excitation, zeta):
-    table = {"excitation": excitation, "response_positions": POSITIONS,
-             "frequency_min": 0.5, "frequency_max": 3.0, "points": 40}
+    table = {
+        "excitation": excitation,
+        "response_positions": POSITIONS,
+        "frequency_min": 0.5,
+        "frequency_max": 3.0,
+        "points": 40,
+    }
     if excitation == "point_force":
         table["force_position"] = FORCE_AT
-    return ft.load_case({
-        "case": {"name": "forced-galerkin-test"},
-        "tether": {"length": LENGTH, "mass_per_length": RHO, "axial_stiffness": EA,
-                   "damping_ratio": zeta},
-        "tension": {"model": "uniform", "value": TENSION},
-        "solver": {"modes": 8},
-        "forced": table})
+    return ft.load_case(
+        {
+            "case": {"name": "forced-galerkin-test"},
+            "tether": {
+                "length": LENGTH,
+                "mass_per_length": RHO,
+                "axial_stiffness": EA,
+                "damping_ratio": zeta,
+            },
+            "tension": {"model": "uniform", "value": TENSION},
+            "solver": {"modes": 8},
+            "forced": table,
+        }
+    )
 
 
 @pytest.mark.parametrize("excitation", ["point_force", "support_motion"])
@@ -88,9 +100,13 @@ def test_the_forced_analysis_verifies_direct_against_the_damped_galerkin_model(e
 def test_the_bundled_taut_string_case_has_the_galerkin_check_and_the_others_say_why_not():
     case = ft.load_case(ROOT / "cases" / "forced-taut-string.toml")
     assert forced.galerkin_applies(case) is None
-    for name in ("forced-support-rotating", "forced-thruster-tip",
-                 "forced-support-gravity-gradient", "two-section-taut-string",
-                 "climber-on-taut-string"):
+    for name in (
+        "forced-support-rotating",
+        "forced-thruster-tip",
+        "forced-support-gravity-gradient",
+        "two-section-taut-string",
+        "climber-on-taut-string",
+    ):
         reason = forced.galerkin_applies(ft.load_case(ROOT / "cases" / f"{name}.toml"))
         assert reason is not None and "held ends" in reason
 
@@ -120,6 +136,7 @@ def test_the_readme_forced_example_runs_and_its_check_passes():
     assert namespace["checks"]["forced.in_plane.direct.vs_galerkin"].passed
     # the direct receptance at the force point is the exact (R1) away from resonances
     omega = namespace["omega"]
-    exact_pf = exact_forced.string_receptance(omega[[100, 500]], 30.0, [30.0], LENGTH,
-                                              TENSION, RHO, EA)[0]
+    exact_pf = exact_forced.string_receptance(
+        omega[[100, 500]], 30.0, [30.0], LENGTH, TENSION, RHO, EA
+    )[0]
     np.testing.assert_allclose(namespace["receptance"][0, [100, 500]], exact_pf, rtol=1e-7)

@@ -26,11 +26,20 @@ R1 = 6.671e6
 
 
 def _case(length=20000.0, rho=0.0082, ea=6.1e5, **tension):
-    return ft.load_case({
-        "case": {"name": "free-bodies"},
-        "tether": {"length": length, "mass_per_length": rho, "axial_stiffness": ea},
-        "tension": {"model": "gravity_gradient", "boundary": "free", "lower_mass": 1e5,
-                    "upper_mass": 518.0, "lower_radius": R1, **tension}})
+    return ft.load_case(
+        {
+            "case": {"name": "free-bodies"},
+            "tether": {"length": length, "mass_per_length": rho, "axial_stiffness": ea},
+            "tension": {
+                "model": "gravity_gradient",
+                "boundary": "free",
+                "lower_mass": 1e5,
+                "upper_mass": 518.0,
+                "lower_radius": R1,
+                **tension,
+            },
+        }
+    )
 
 
 @pytest.mark.parametrize("ratio", [1e-3, 3e-3])
@@ -53,8 +62,8 @@ def test_fem_against_piecewise_collocation_with_end_bodies_both_planes():
     for plane in ("in_plane", "out_of_plane"):
         ref = piecewise_modes(case.tether, case.tension, eq, plane, 6)
         assert_allclose(getattr(sol, plane).omega, ref.omega, rtol=1e-8, atol=0.0)
-    assert sol.in_plane.omega[0] == 0.0          # along-track translation: rigid
-    assert_allclose(sol.out_of_plane.omega[0], eq.rate, rtol=1e-8)   # orbit-plane change
+    assert sol.in_plane.omega[0] == 0.0  # along-track translation: rigid
+    assert_allclose(sol.out_of_plane.omega[0], eq.rate, rtol=1e-8)  # orbit-plane change
 
 
 def test_fem_approaches_the_rigid_dumbbell_in_proportion_to_the_tether_mass():
@@ -68,8 +77,7 @@ def test_fem_approaches_the_rigid_dumbbell_in_proportion_to_the_tether_mass():
         sol = solve_modal(case, n_modes=3, coriolis=False)
         pitch = exact.rigid_dumbbell_omega(GM, R1, ell, 1e5, 518.0, "in_plane")[1]
         roll = exact.rigid_dumbbell_omega(GM, R1, ell, 1e5, 518.0, "out_of_plane")[1]
-        diffs.append([sol.in_plane.omega[1] / pitch - 1.0,
-                      sol.out_of_plane.omega[1] / roll - 1.0])
+        diffs.append([sol.in_plane.omega[1] / pitch - 1.0, sol.out_of_plane.omega[1] / roll - 1.0])
     ratio = np.array(diffs[0]) / np.array(diffs[1])
     assert np.all(np.abs(ratio - 10.0) < 0.5), ratio
 
@@ -78,8 +86,10 @@ def test_bundled_case_passes_with_libration_comparisons():
     result = ft.solve_case(ft.load_case("tss1r-free-bodies"))
     assert result.solved and result.passed, result.message
     names = {c.name: c for c in result.checks}
-    for name in ("modal.in_plane.fem.omega_2.pitch_libration_vs_rigid_dumbbell",
-                 "modal.out_of_plane.fem.omega_2.roll_libration_vs_rigid_dumbbell"):
+    for name in (
+        "modal.in_plane.fem.omega_2.pitch_libration_vs_rigid_dumbbell",
+        "modal.out_of_plane.fem.omega_2.roll_libration_vs_rigid_dumbbell",
+    ):
         assert names[name].kind == "comparison" and names[name].passed
     verified = [c for c in result.checks if c.name.endswith("vs_piecewise")]
     assert len(verified) == 12 and all(c.passed for c in verified)
@@ -96,15 +106,26 @@ def test_orbit_rate_with_free_bodies_is_refused_naming_the_key():
 def test_sections_and_a_sensor_between_free_bodies_against_collocation():
     from fem_tether.piecewise import piecewise_modes
 
-    case = ft.load_case({
-        "case": {"name": "free-sections"},
-        "tether": {"axial_stiffness": 1e7,
-                   "sections": [{"length": 12000.0, "mass_per_length": 0.02,
-                                 "mass_per_length_end": 0.01},
-                                {"length": 8000.0, "mass_per_length": 0.005}],
-                   "point_masses": [{"position": 5000.0, "mass": 20.0}]},
-        "tension": {"model": "gravity_gradient", "boundary": "free", "lower_mass": 1e5,
-                    "upper_mass": 518.0, "lower_radius": R1}})
+    case = ft.load_case(
+        {
+            "case": {"name": "free-sections"},
+            "tether": {
+                "axial_stiffness": 1e7,
+                "sections": [
+                    {"length": 12000.0, "mass_per_length": 0.02, "mass_per_length_end": 0.01},
+                    {"length": 8000.0, "mass_per_length": 0.005},
+                ],
+                "point_masses": [{"position": 5000.0, "mass": 20.0}],
+            },
+            "tension": {
+                "model": "gravity_gradient",
+                "boundary": "free",
+                "lower_mass": 1e5,
+                "upper_mass": 518.0,
+                "lower_radius": R1,
+            },
+        }
+    )
     eq = equilibrium(case.tether, case.tension)
     sol = solve_modal(case, n_modes=5, coriolis=False)
     for plane in ("in_plane", "out_of_plane"):
@@ -113,17 +134,28 @@ def test_sections_and_a_sensor_between_free_bodies_against_collocation():
 
 
 def test_forced_response_with_free_bodies_is_refused_with_the_reason():
-    data = {"case": {"name": "free-forced", "analyses": ["modal", "forced"]},
-            "tether": {"length": 20000.0, "mass_per_length": 0.0082,
-                       "axial_stiffness": 6.1e5},
-            "tension": {"model": "gravity_gradient", "boundary": "free", "lower_mass": 1e5,
-                        "upper_mass": 518.0, "lower_radius": R1},
-            "forced": {"force_position": 5000.0, "frequency_min": 1e-3,
-                       "frequency_max": 1e-2, "points": 10}}
+    data = {
+        "case": {"name": "free-forced", "analyses": ["modal", "forced"]},
+        "tether": {"length": 20000.0, "mass_per_length": 0.0082, "axial_stiffness": 6.1e5},
+        "tension": {
+            "model": "gravity_gradient",
+            "boundary": "free",
+            "lower_mass": 1e5,
+            "upper_mass": 518.0,
+            "lower_radius": R1,
+        },
+        "forced": {
+            "force_position": 5000.0,
+            "frequency_min": 1e-3,
+            "frequency_max": 1e-2,
+            "points": 10,
+        },
+    }
     with pytest.raises(ft.CaseError) as info:
         ft.load_case(data)
-    assert any("'forced'" in m and "centre-of-mass coupling" in m
-               for m in info.value.problems), info.value.problems
+    assert any("'forced'" in m and "centre-of-mass coupling" in m for m in info.value.problems), (
+        info.value.problems
+    )
 
 
 def test_report_section_compares_free_bodies_with_held_ends_both_ways():
@@ -136,8 +168,9 @@ def test_report_section_compares_free_bodies_with_held_ends_both_ways():
 
     free = run_case(ft.load_case("tss1r-free-bodies"), figures=False)
     held_case = ft.load_case("tss1r-free-bodies")
-    held_case = replace(held_case, name="tss1r-held",
-                        tension=replace(held_case.tension, boundary="fixed"))
+    held_case = replace(
+        held_case, name="tss1r-held", tension=replace(held_case.tension, boundary="fixed")
+    )
     held = run_case(held_case, figures=False)
     section = nonuniform.build([free, held], None)
     table = section.blocks[-1]
@@ -146,5 +179,8 @@ def test_report_section_compares_free_bodies_with_held_ends_both_ways():
         own = held.results["modal"][plane]["fem"]["omega"]
         label = plane.replace("_", "-")
         assert_allclose(float(rows[("tss1r-free-bodies", label, "1")][4]), own[0], rtol=1e-5)
-        assert_allclose(float(rows[("tss1r-held", label, "1")][3]),
-                        free.results["modal"][plane]["fem"]["omega"][2], rtol=1e-5)
+        assert_allclose(
+            float(rows[("tss1r-held", label, "1")][3]),
+            free.results["modal"][plane]["fem"]["omega"][2],
+            rtol=1e-5,
+        )

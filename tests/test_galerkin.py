@@ -54,16 +54,35 @@ def params(c0=5.0, mu=0.0, lam=0.0, zeta=0.0, ea=EA):
     return FlowParameters(L, T, RHO_T, RHO_F, ea, c0, mu, lam, zeta)
 
 
-def flow_case(c0=5.0, mu=0.0, lam=0.0, zeta=0.0, modes=4, duration=300.0, a=0.01,
-              method="DOP853", rtol=1e-10, atol=1e-13, samples=2000):
+def flow_case(
+    c0=5.0,
+    mu=0.0,
+    lam=0.0,
+    zeta=0.0,
+    modes=4,
+    duration=300.0,
+    a=0.01,
+    method="DOP853",
+    rtol=1e-10,
+    atol=1e-13,
+    samples=2000,
+):
     return Case(
         name="flow-test",
         tether=Tether(L, RHO_T, EA, damping_ratio=zeta),
         tension=UniformTension(T),
         analyses=("transient",),
         fluid=Fluid(RHO_F, c0, mu, lam),
-        transient=Transient(duration, a, modes, initial_midspan_out=0.5 * a, method=method,
-                            rtol=rtol, atol=atol, samples=samples),
+        transient=Transient(
+            duration,
+            a,
+            modes,
+            initial_midspan_out=0.5 * a,
+            method=method,
+            rtol=rtol,
+            atol=atol,
+            samples=samples,
+        ),
     )
 
 
@@ -143,28 +162,38 @@ def test_rhs_is_the_projection_of_pde_26_for_a_random_state():
     ct = c * (1 + mu * np.cos(lam * t))
     cdot = -c * mu * lam * np.sin(lam * t)
     phi, dphi, d2phi = sines(N)
-    v, w, vt, wt = (y[i * N:(i + 1) * N] @ phi for i in range(4))
-    vx, wx = y[:N] @ dphi, y[N:2 * N] @ dphi
-    vxt, wxt = y[2 * N:3 * N] @ dphi, y[3 * N:] @ dphi
-    vxx, wxx = y[:N] @ d2phi, y[N:2 * N] @ d2phi
+    v, w, vt, wt = (y[i * N : (i + 1) * N] @ phi for i in range(4))
+    vx, wx = y[:N] @ dphi, y[N : 2 * N] @ dphi
+    vxt, wxt = y[2 * N : 3 * N] @ dphi, y[3 * N :] @ dphi
+    vxx, wxx = y[:N] @ d2phi, y[N : 2 * N] @ d2phi
     stretch = np.sum((vx**2 + wx**2) * W)
     omega1_rest = np.pi / L * np.sqrt(T / M)
     kappa0 = 2.0 * zeta * omega1_rest * M / RHO_T
 
     def others(u_xt, u_t, u_xx):  # all terms of (26) except (rho_F + rho_T) u_tt
-        return (2 * RHO_F * ct * u_xt + (RHO_F * ct**2 - T) * u_xx + kappa0 * RHO_T * u_t
-                - EA / (2 * L) * u_xx * stretch + u_xx * RHO_F * cdot * (L / 2 - X))
+        return (
+            2 * RHO_F * ct * u_xt
+            + (RHO_F * ct**2 - T) * u_xx
+            + kappa0 * RHO_T * u_t
+            - EA / (2 * L) * u_xx * stretch
+            + u_xx * RHO_F * cdot * (L / 2 - X)
+        )
 
     acc_v = -project(others(vxt, vt, vxx))
     acc_w = -project(others(wxt, wt, wxx))
     out = model.rhs(t, y)
-    assert_allclose(out[:2 * N], y[2 * N:], rtol=0, atol=0)
-    assert_allclose(out[2 * N:], np.concatenate([acc_v, acc_w]), rtol=1e-9,
-                    atol=1e-12 * np.max(np.abs(acc_v)))
+    assert_allclose(out[: 2 * N], y[2 * N :], rtol=0, atol=0)
+    assert_allclose(
+        out[2 * N :], np.concatenate([acc_v, acc_w]), rtol=1e-9, atol=1e-12 * np.max(np.abs(acc_v))
+    )
     # the vectorised form gives the same columns
     ys = np.stack([y, 0.5 * y, -y], axis=1)
-    assert_allclose(model.rhs(t, ys), np.stack([model.rhs(t, col) for col in ys.T], axis=1),
-                    rtol=1e-13, atol=1e-15)
+    assert_allclose(
+        model.rhs(t, ys),
+        np.stack([model.rhs(t, col) for col in ys.T], axis=1),
+        rtol=1e-13,
+        atol=1e-15,
+    )
 
 
 def test_eq26_follows_from_23_and_24_without_longitudinal_inertia():
@@ -191,8 +220,7 @@ def test_eq26_follows_from_23_and_24_without_longitudinal_inertia():
         # x-dependent terms of (24), with u_x^2 dropped (second order in u_x):
         d_bracket = T * vxx + (ea - T) * ((uxx + qx / 2.0) * vx + (ux + q / 2.0) * vxx)
         eq24 = RHO_F * cdot * vx - d_bracket
-        eq26 = (-T * vxx - ea / (2 * L) * vxx * np.sum(q * W)
-                + vxx * RHO_F * cdot * (L / 2 - X))
+        eq26 = -T * vxx - ea / (2 * L) * vxx * np.sum(q * W) + vxx * RHO_F * cdot * (L / 2 - X)
         return eq24, eq26
 
     cdot = 0.9
@@ -209,11 +237,14 @@ def test_eq26_follows_from_23_and_24_without_longitudinal_inertia():
 
 def test_single_mode_frequency_is_eq30_and_the_gyroscopic_term_lowers_it():
     p = params(c0=5.0)
-    assert_allclose(steady_flow_omega(p, 1), fluid_string_omega_no_gyro(1, L, T, RHO_T, RHO_F,
-                                                                        5.0), rtol=1e-13)
+    assert_allclose(
+        steady_flow_omega(p, 1), fluid_string_omega_no_gyro(1, L, T, RHO_T, RHO_F, 5.0), rtol=1e-13
+    )
     exact = fluid_string_omega(np.arange(1, 4), L, T, RHO_T, RHO_F, 5.0)
-    assert np.all(steady_flow_omega(p, 32)[:3] < fluid_string_omega_no_gyro(
-        np.arange(1, 4), L, T, RHO_T, RHO_F, 5.0))
+    assert np.all(
+        steady_flow_omega(p, 32)[:3]
+        < fluid_string_omega_no_gyro(np.arange(1, 4), L, T, RHO_T, RHO_F, 5.0)
+    )
     assert_allclose(steady_flow_omega(p, 32)[:3], exact, rtol=2e-5)
 
 
@@ -263,19 +294,26 @@ def test_energy_invariant_is_conserved_without_damping_and_pulsation():
     assert np.max(np.abs(tr.coordinates[5:10])) > 0.1  # out of plane moves, coupled via EA
     assert _energy_drift(model, tr.coordinates) < 1e-9
     # the printed eq. (27) (gyroscopic sum on v_r') is not conservative
-    printed = dataclasses.replace(
-        model, gyroscopic=np.diag(model.gyroscopic.sum(axis=1)))
+    printed = dataclasses.replace(model, gyroscopic=np.diag(model.gyroscopic.sum(axis=1)))
     # (its diagonal "damping" c sum_n g_rn is negative for the low modes: the response grows)
-    sol = solve_ivp(printed.rhs, (0, 60.0), tr.coordinates[:, 0], method="DOP853",
-                    rtol=1e-10, atol=1e-13, t_eval=np.linspace(0.0, 60.0, 200))
+    sol = solve_ivp(
+        printed.rhs,
+        (0, 60.0),
+        tr.coordinates[:, 0],
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-13,
+        t_eval=np.linspace(0.0, 60.0, 200),
+    )
     assert _energy_drift(printed, sol.y) > 1e-2
 
 
 def test_rk4_with_6000_steps_per_cycle_agrees_with_dop853():
     case = flow_case(c0=5.0, mu=0.4, lam=0.565, zeta=0.01, duration=120.0, a=0.1)
     ref = simulate_case(case)
-    rk4 = simulate_case(dataclasses.replace(
-        case, transient=dataclasses.replace(case.transient, method="rk4")))
+    rk4 = simulate_case(
+        dataclasses.replace(case, transient=dataclasses.replace(case.transient, method="rk4"))
+    )
     assert rk4.steps >= 6000 * 120.0 * ref.omega1 / (2 * np.pi)
     assert_allclose(rk4.midspan, ref.midspan, rtol=0, atol=1e-9)
     assert_allclose(rk4.midspan_out, ref.midspan_out, rtol=0, atol=1e-9)
@@ -298,7 +336,7 @@ def test_steady_flow_transient_frequency_matches_the_exact_string():
     mode = vec[:, k] / vec[0, k]
     y0 = np.zeros(4 * n)
     y0[:n] = 1e-3 * mode[:n].real
-    y0[2 * n:3 * n] = 1e-3 * mode[n:].real
+    y0[2 * n : 3 * n] = 1e-3 * mode[n:].real
     tr = simulate(model, y0, np.linspace(0.0, 2000.0, 5000))
     omega = zero_crossing_frequency(tr.t, tr.midspan)
     exact = fluid_string_omega(1, L, T, RHO_T, RHO_F, c0)
@@ -315,14 +353,19 @@ def test_jacobian_matches_finite_differences_of_the_rhs():
     y = rng.normal(scale=0.3, size=20)
     jac = model.jacobian(2.1, y)
     h = 1e-6
-    fd = np.stack([(model.rhs(2.1, y + h * e) - model.rhs(2.1, y - h * e)) / (2 * h)
-                   for e in np.eye(20)], axis=1)
+    fd = np.stack(
+        [(model.rhs(2.1, y + h * e) - model.rhs(2.1, y - h * e)) / (2 * h) for e in np.eye(20)],
+        axis=1,
+    )
     assert_allclose(jac, fd, rtol=1e-7, atol=1e-9)
     # Radau (uses it) agrees with DOP853
-    radau, dop853 = (simulate_case(flow_case(c0=5.0, mu=0.4, lam=0.565, zeta=0.01, duration=30.0,
-                                             a=0.2, method=m)) for m in ("Radau", "DOP853"))
-    assert_allclose(radau.midspan, dop853.midspan,
-                    rtol=0, atol=1e-8)
+    radau, dop853 = (
+        simulate_case(
+            flow_case(c0=5.0, mu=0.4, lam=0.565, zeta=0.01, duration=30.0, a=0.2, method=m)
+        )
+        for m in ("Radau", "DOP853")
+    )
+    assert_allclose(radau.midspan, dop853.midspan, rtol=0, atol=1e-8)
 
 
 # --------------------------------------------------------------------------------------
@@ -344,8 +387,11 @@ def test_string_eigenvalue_solves_the_damped_string_with_flow():
             assert_allclose(abs(k1 - k2), 2 * n * np.pi / L, rtol=1e-12)
             assert_allclose(np.exp(1j * (k1 - k2) * L), 1.0, atol=1e-10)
         if zeta == 0.0:
-            assert_allclose(string_eigenvalue(p, 2).imag,
-                            fluid_string_omega(2, L, T, RHO_T, RHO_F, c0), rtol=1e-14)
+            assert_allclose(
+                string_eigenvalue(p, 2).imag,
+                fluid_string_omega(2, L, T, RHO_T, RHO_F, c0),
+                rtol=1e-14,
+            )
             assert string_eigenvalue(p, 2).real == 0.0
         if c0 == 0.0:  # the classic damped string: Re s = -d/2
             assert_allclose(string_eigenvalue(p, 1).real, -0.5 * d, rtol=1e-14)
@@ -366,8 +412,10 @@ def test_truncation_bound_holds_on_the_exact_string_and_its_constant_is_asymptot
     # the constant itself: mode 1, N = 128, at several speeds
     for frac in (0.1, 0.5, 0.9):
         p = params(c0=frac * np.sqrt(T / RHO_F))
-        err = steady_flow_omega(p, 128)[0] / fluid_string_omega(1, L, T, RHO_T, RHO_F,
-                                                                 p.velocity) - 1.0
+        err = (
+            steady_flow_omega(p, 128)[0] / fluid_string_omega(1, L, T, RHO_T, RHO_F, p.velocity)
+            - 1.0
+        )
         law = TRUNCATION_CONSTANT * p.gyroscopic_parameter**2 / 128**3
         assert_allclose(err / law, 1.0, atol=0.03)
     with pytest.raises(ValueError, match="N = 1"):
@@ -388,8 +436,7 @@ def test_the_steady_frequency_check_fails_without_the_gyroscopic_term(name, monk
     from fem_tether.resources import cases_dir
 
     case = load_case(cases_dir() / f"{name}.toml")
-    short = dataclasses.replace(case, transient=dataclasses.replace(case.transient,
-                                                                    duration=60.0))
+    short = dataclasses.replace(case, transient=dataclasses.replace(case.transient, duration=60.0))
 
     def verdicts():
         out = transient_analysis.run(short, {})
@@ -398,8 +445,7 @@ def test_the_steady_frequency_check_fails_without_the_gyroscopic_term(name, monk
     good = verdicts()
     assert good["transient.galerkin.steady_omega_1.vs_exact"]
     assert all(good.values())
-    monkeypatch.setattr(galerkin, "gyroscopic_shape_matrix",
-                        lambda n: np.zeros((n, n)))
+    monkeypatch.setattr(galerkin, "gyroscopic_shape_matrix", lambda n: np.zeros((n, n)))
     bad = verdicts()
     assert not bad["transient.galerkin.steady_omega_1.vs_exact"]
     if name == "flow-steady":  # the history's frequency fails too
@@ -412,9 +458,15 @@ def _one_mode_duffing_frequency(omega, beta, amplitude):
     from scipy.optimize import brentq
 
     period_guess = 2 * np.pi / omega
-    sol = solve_ivp(lambda t, y: [y[1], -omega**2 * y[0] - beta * y[0] ** 3],
-                    (0.0, 1.5 * period_guess), [amplitude, 0.0], method="DOP853",
-                    rtol=1e-13, atol=1e-15 * amplitude, dense_output=True)
+    sol = solve_ivp(
+        lambda t, y: [y[1], -(omega**2) * y[0] - beta * y[0] ** 3],
+        (0.0, 1.5 * period_guess),
+        [amplitude, 0.0],
+        method="DOP853",
+        rtol=1e-13,
+        atol=1e-15 * amplitude,
+        dense_output=True,
+    )
     # the velocity, negative from the release on, returns to 0 at the half period (q = -A)
     grid = np.linspace(0.01, 1.5, 3000) * period_guess
     velocity = sol.sol(grid)[1]
@@ -434,8 +486,12 @@ def test_backbone_without_flow_is_the_exact_one_mode_duffing_frequency():
         direct = _one_mode_duffing_frequency(omega, model.stretching[0], amplitude)
         assert_allclose(ratio * omega, direct, rtol=1e-10)
         case = flow_case(c0=0.0, a=amplitude, duration=40 * 2 * np.pi / (ratio * omega))
-        case = dataclasses.replace(case, transient=dataclasses.replace(
-            case.transient, initial_midspan_out=0.0, rtol=1e-11, atol=1e-15, samples=4000))
+        case = dataclasses.replace(
+            case,
+            transient=dataclasses.replace(
+                case.transient, initial_midspan_out=0.0, rtol=1e-11, atol=1e-15, samples=4000
+            ),
+        )
         tr = simulate_case(case)
         measured = modal_phase_frequency(model, tr.t, tr.coordinates).omega / omega - 1.0
         assert_allclose(measured, ratio - 1.0, rtol=1e-3)
@@ -455,10 +511,20 @@ def test_backbone_with_flow_within_its_error_model_and_the_issue_formula_is_off(
     for target in (1e-3, 0.05, 0.5):
         amplitude = np.sqrt(target / stretching_frequency_shift(p, 1.0))
         ratio = backbone_frequency_ratio(p, amplitude)
-        case = flow_case(c0=c0, modes=n, a=0.8 * amplitude,
-                         duration=40 * 2 * np.pi / (ratio * linear), rtol=1e-11, atol=1e-15)
-        case = dataclasses.replace(case, transient=dataclasses.replace(
-            case.transient, initial_midspan_out=0.6 * amplitude, samples=4000))
+        case = flow_case(
+            c0=c0,
+            modes=n,
+            a=0.8 * amplitude,
+            duration=40 * 2 * np.pi / (ratio * linear),
+            rtol=1e-11,
+            atol=1e-15,
+        )
+        case = dataclasses.replace(
+            case,
+            transient=dataclasses.replace(
+                case.transient, initial_midspan_out=0.6 * amplitude, samples=4000
+            ),
+        )
         tr = simulate_case(case)
         measured = modal_phase_frequency(model, tr.t, tr.coordinates).omega / linear - 1.0
         assert abs(measured / (ratio - 1.0) - 1.0) <= backbone_shift_error(p, ratio - 1.0)
@@ -523,15 +589,16 @@ def test_energy_drift_is_consistency_with_an_integrator_error_model(monkeypatch)
     steps = out.results["transient"]["galerkin"]["steps"]
     omega1 = string_eigenvalue(params(), 1).imag
     assert drift.kind == "consistency" and drift.passed
-    assert_allclose(drift.tolerance, 2 * steps * (1e-10 + 1e-13 / (omega1 * 0.01118)),
-                    rtol=1e-3)
-    coarse = transient_analysis.run(flow_case(c0=5.0, modes=4, duration=200.0, a=0.01,
-                                              rtol=1e-6), {})
+    assert_allclose(drift.tolerance, 2 * steps * (1e-10 + 1e-13 / (omega1 * 0.01118)), rtol=1e-3)
+    coarse = transient_analysis.run(
+        flow_case(c0=5.0, modes=4, duration=200.0, a=0.01, rtol=1e-6), {}
+    )
     loose = {c.name: c for c in coarse.checks}["transient.galerkin.energy.drift"]
     assert loose.tolerance < 1e-2 and loose.passed
     original = galerkin.gyroscopic_shape_matrix
-    monkeypatch.setattr(galerkin, "gyroscopic_shape_matrix",
-                        lambda n: np.diag(original(n).sum(axis=1)))  # the printed v_r'
+    monkeypatch.setattr(
+        galerkin, "gyroscopic_shape_matrix", lambda n: np.diag(original(n).sum(axis=1))
+    )  # the printed v_r'
     printed = transient_analysis.run(flow_case(c0=5.0, modes=4, duration=60.0, a=0.01), {})
     assert not {c.name: c for c in printed.checks}["transient.galerkin.energy.drift"].passed
 
@@ -544,10 +611,13 @@ def test_a_release_from_zero_is_not_verified_and_out_of_plane_alone_is_measured(
     refused = {n.name: n.reason for n in out.not_verified}
     assert "nothing moves" in refused["transient.galerkin.omega_1"]
     assert "0 by construction" in refused["transient.galerkin.energy.drift"]
-    assert not any(c.name.startswith(("transient.galerkin.omega_1.vs",
-                                      "transient.galerkin.energy")) for c in out.checks)
-    side = dataclasses.replace(still, transient=dataclasses.replace(
-        still.transient, initial_midspan_out=0.01))
+    assert not any(
+        c.name.startswith(("transient.galerkin.omega_1.vs", "transient.galerkin.energy"))
+        for c in out.checks
+    )
+    side = dataclasses.replace(
+        still, transient=dataclasses.replace(still.transient, initial_midspan_out=0.01)
+    )
     out = transient_analysis.run(side, {})
     checks = {c.name: c for c in out.checks}
     assert checks["transient.galerkin.omega_1.vs_exact"].passed
@@ -583,8 +653,9 @@ def test_bending_stiffness_left_out_is_said_and_compared():
     from fem_tether.analyses import transient as transient_analysis
 
     hose = hose_case(2e6, a=0.02, duration=20.0)
-    bent = dataclasses.replace(hose, tether=dataclasses.replace(hose.tether,
-                                                                bending_stiffness=50.0))
+    bent = dataclasses.replace(
+        hose, tether=dataclasses.replace(hose.tether, bending_stiffness=50.0)
+    )
     plain = transient_analysis.run(hose, {})
     assert not plain.notes
     out = transient_analysis.run(bent, {})
@@ -613,14 +684,16 @@ def test_bending_shift_with_flow_matches_the_fem_with_ei():
         string = fluid_string_omega(1, length, tension, rho_t, rho_f, c0)
         g2 = p.gyroscopic_parameter**2
         for ei in (20.0, 2.0):
-            case = Case(name="bent-hose", tether=Tether(length, rho_t, 1e12,
-                                                        bending_stiffness=ei),
-                        tension=UniformTension(tension), analyses=("modal",),
-                        fluid=Fluid(rho_f, c0, 0.0, 0.0))
+            case = Case(
+                name="bent-hose",
+                tether=Tether(length, rho_t, 1e12, bending_stiffness=ei),
+                tension=UniformTension(tension),
+                analyses=("modal",),
+                fluid=Fluid(rho_f, c0, 0.0, 0.0),
+            )
             fem = modal.run(case, {}).results["modal"]["in_plane"]["fem"]["omega"][0]
             shift = bending_frequency_shift(p, ei)
-            layer = 8 * g2 * np.sqrt(ei / p.effective_tension) / (
-                length * ((1 + g2) ** 2 + 4 * g2))
+            layer = 8 * g2 * np.sqrt(ei / p.effective_tension) / (length * ((1 + g2) ** 2 + 4 * g2))
             assert_allclose(fem / string - 1.0, shift, rtol=3 * layer + 2 * shift)
             if frac == 0.0:
                 beam = pinned_beam_string_omega(1, length, tension, rho_t + rho_f, ei)
@@ -661,8 +734,11 @@ def test_the_midspan_read_out_is_the_sine_series_at_half_the_length():
 # --------------------------------------------------------------------------- kernel and adapter
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
-FLOW_CASES = sorted(p.stem for p in CASES.glob("*.toml")
-                    if {"fluid", "transient"} <= set(tomllib.loads(p.read_text())))
+FLOW_CASES = sorted(
+    p.stem
+    for p in CASES.glob("*.toml")
+    if {"fluid", "transient"} <= set(tomllib.loads(p.read_text()))
+)
 
 
 def test_the_bundled_flow_cases_are_found():
@@ -681,14 +757,23 @@ def test_simulate_case_reads_the_transient_table_as_written(name):
     y0 = np.zeros(4 * model.modes)
     y0[0], y0[model.modes] = table["initial_midspan"], table.get("initial_midspan_out", 0.0)
     t_eval = np.linspace(0.0, 3.0, table.get("samples", 2000))
-    kernel = simulate(model, y0, t_eval, method=table.get("method", "DOP853"),
-                      rtol=table.get("rtol", 1e-10), atol=table.get("atol", 1e-13),
-                      steps_per_cycle=table.get("steps_per_cycle", 6000))
+    kernel = simulate(
+        model,
+        y0,
+        t_eval,
+        method=table.get("method", "DOP853"),
+        rtol=table.get("rtol", 1e-10),
+        atol=table.get("atol", 1e-13),
+        steps_per_cycle=table.get("steps_per_cycle", 6000),
+    )
     adapter = simulate_case(case)
     np.testing.assert_array_equal(adapter.coordinates, kernel.coordinates)
     np.testing.assert_array_equal(adapter.t, t_eval)
-    assert (adapter.method, adapter.steps, adapter.modes) == (kernel.method, kernel.steps,
-                                                              kernel.modes)
+    assert (adapter.method, adapter.steps, adapter.modes) == (
+        kernel.method,
+        kernel.steps,
+        kernel.modes,
+    )
     assert_allclose(adapter.midspan[0], table["initial_midspan"], rtol=1e-15)
 
 
@@ -722,6 +807,6 @@ def test_simulate_starts_at_the_first_output_time():
     a = model.first_order_matrix(0.0)
     n = model.modes
     for plane in (slice(0, n), slice(n, 2 * n)):
-        state = np.concatenate([y0[plane], y0[2 * n + plane.start:2 * n + plane.stop]])
+        state = np.concatenate([y0[plane], y0[2 * n + plane.start : 2 * n + plane.stop]])
         expected = np.stack([expm(a * (tk - t[0])) @ state for tk in t], axis=1)
         assert_allclose(tr.coordinates[plane], expected[:n], rtol=0, atol=1e-13)

@@ -75,8 +75,9 @@ def _rotating_reference(mu, plane, n_modes=10):
     def tension(x):
         return t0 + tether.mass_per_length * omega2 * (tether.length**2 - x**2) / 2.0
 
-    w2, _, _ = reference_modes(tether.length, tension, lambda x: tether.mass_per_length,
-                               lambda x: q0, n_modes)
+    w2, _, _ = reference_modes(
+        tether.length, tension, lambda x: tether.mass_per_length, lambda x: q0, n_modes
+    )
     return w2
 
 
@@ -98,8 +99,7 @@ def test_eq14_closed_form_matches_quadrature(n):
     sol = pt.solve_perturbation(pt.rotating_problem(tether, model, "in_plane"), 6)
     m = np.arange(1, sol.amplitude.shape[1] + 1)
     other = m != n
-    assert_allclose(sol.amplitude[n - 1, other], pt.rotating_a(m[other], n, mu),
-                    rtol=0, atol=1e-12)
+    assert_allclose(sol.amplitude[n - 1, other], pt.rotating_a(m[other], n, mu), rtol=0, atol=1e-12)
     assert sol.amplitude[n - 1, n - 1] == 0.0
 
 
@@ -116,8 +116,7 @@ def test_eq15_by_hand_integral():
 def test_eq20_corrected_matches_quadrature(big_l, c):
     mu = 0.8
     sol = pt.solve_perturbation(pt.gravity_gradient_cubic_problem(mu, big_l, c), 6)
-    assert_allclose(sol.beta, pt.gravity_gradient_beta(sol.modes, mu, big_l, c),
-                    rtol=1e-10, atol=0)
+    assert_allclose(sol.beta, pt.gravity_gradient_beta(sol.modes, mu, big_l, c), rtol=1e-10, atol=0)
 
 
 def test_eq20_printed_is_wrong():
@@ -140,33 +139,44 @@ def test_eq22_corrected_matches_quadrature():
     big_l = tether.length / model.lower_radius
     c = pt.gravity_gradient_rate_parameter(tether, model, rate)
     f_1 = model.lower_mass * (model.gm / model.lower_radius**2 - model.lower_radius * rate**2)
-    sol = pt.solve_perturbation(pt.gravity_gradient_cubic_problem(mu, big_l, c,
-                                                                  length=tether.length), 4)
+    sol = pt.solve_perturbation(
+        pt.gravity_gradient_cubic_problem(mu, big_l, c, length=tether.length), 4
+    )
     m = np.arange(1, sol.amplitude.shape[1] + 1)
-    kw = dict(gm=model.gm, tether_mass=tether.mass, lower_force=f_1, length=tether.length,
-              lower_radius=model.lower_radius, rate=rate)
+    kw = dict(
+        gm=model.gm,
+        tether_mass=tether.mass,
+        lower_force=f_1,
+        length=tether.length,
+        lower_radius=model.lower_radius,
+        rate=rate,
+    )
     for n in sol.modes:
         other = m != n
         integral = pt.gravity_gradient_amplitude_integral(m[other], n, **kw)
         closed = pt.gravity_gradient_a(m[other], n, integral, tether.length)
         assert_allclose(closed, sol.amplitude[n - 1, other], rtol=0, atol=1e-12)
         printed = pt.gravity_gradient_a(
-            m[other], n, pt.gravity_gradient_amplitude_integral_printed(m[other], n, **kw),
-            tether.length)
-        assert np.max(np.abs(printed - sol.amplitude[n - 1, other])) > 1e-3 * np.max(
-            np.abs(closed))
+            m[other],
+            n,
+            pt.gravity_gradient_amplitude_integral_printed(m[other], n, **kw),
+            tether.length,
+        )
+        assert np.max(np.abs(printed - sol.amplitude[n - 1, other])) > 1e-3 * np.max(np.abs(closed))
 
 
 # --------------------------------------------------------------------------- errata evidence
 def _generic_problem(eta, omega2):
     """T_0 = rho_0 = l = 1, delta = eta (1 - x^2), in plane q = -Omega^2 (Omega fixed)."""
-    return pt.PerturbationProblem(pt.ReferenceString(1.0, 1.0, 1.0, -omega2),
-                                  lambda x: eta * (1.0 - np.asarray(x) ** 2))
+    return pt.PerturbationProblem(
+        pt.ReferenceString(1.0, 1.0, 1.0, -omega2), lambda x: eta * (1.0 - np.asarray(x) ** 2)
+    )
 
 
 def _generic_exact(eta, omega2, n_modes=3):
-    w2, x, v = reference_modes(1.0, lambda x: 1.0 + eta * (1.0 - x**2), lambda x: 1.0,
-                               lambda x: -omega2, n_modes, nodes=64)
+    w2, x, v = reference_modes(
+        1.0, lambda x: 1.0 + eta * (1.0 - x**2), lambda x: 1.0, lambda x: -omega2, n_modes, nodes=64
+    )
     return w2, x, v
 
 
@@ -179,9 +189,9 @@ def test_eq5_b_is_relative_to_omega_star_not_to_string_eigenvalue():
     sol = pt.solve_perturbation(_generic_problem(eta, omega2), 3)
     up, _, _ = _generic_exact(eta, omega2)
     down, _, _ = _generic_exact(-eta, omega2)
-    slope = (up - down) / (2.0 * eta) / sol.omega_reference_squared   # d b / d eta, exact
+    slope = (up - down) / (2.0 * eta) / sol.omega_reference_squared  # d b / d eta, exact
     assert_allclose(sol.b / eta, slope, rtol=1e-6)
-    assert abs(sol.beta[0] / eta / slope[0] - 1.0) > 0.4   # the printed reading is off by 2
+    assert abs(sol.beta[0] / eta / slope[0] - 1.0) > 0.4  # the printed reading is off by 2
 
 
 def test_eq10b_printed_square_is_not_first_order():
@@ -210,7 +220,7 @@ def test_eq10a_has_no_factor_one_plus_omega_ratio():
         _, x, v = _generic_exact(sign * eta, omega2, 1)
         c = sine_coefficients(x, v[:, 0], 1.0, 6)
         coeffs.append(c / c[0])
-    exact = (coeffs[0] - coeffs[1]) / (2.0 * eta)            # d a_m / d eta
+    exact = (coeffs[0] - coeffs[1]) / (2.0 * eta)  # d a_m / d eta
     model_a = sol.amplitude[0, :6] / eta
     assert_allclose(model_a[1:], exact[1:], rtol=1e-5, atol=1e-9)
     factor = 1.0 + omega2 / sol.omega_reference_squared[0]  # = 2
@@ -223,11 +233,16 @@ def test_eq7_reference_frequency_is_dimensionally_consistent():
     tether, model = _rotating(0.5)
     omega2 = model.spin_rate**2
     t0 = model.end_mass * tether.length * omega2
-    w2, _, _ = reference_modes(tether.length, lambda x: t0 + 0 * x,
-                               lambda x: tether.mass_per_length, lambda x: -omega2, 4)
+    w2, _, _ = reference_modes(
+        tether.length, lambda x: t0 + 0 * x, lambda x: tether.mass_per_length, lambda x: -omega2, 4
+    )
     n = np.arange(1, 5)
-    eq7 = model.end_mass * (model.spin_rate * n * np.pi) ** 2 / (
-        tether.mass_per_length * tether.length) - omega2
+    eq7 = (
+        model.end_mass
+        * (model.spin_rate * n * np.pi) ** 2
+        / (tether.mass_per_length * tether.length)
+        - omega2
+    )
     assert_allclose(eq7, w2, rtol=1e-10)
     ref = pt.rotating_problem(tether, model, "in_plane").reference
     assert_allclose(ref.omega_squared(n), w2, rtol=1e-10)
@@ -238,8 +253,9 @@ def test_eq21_assumption_contradicts_equilibrium_eq16():
     r_1 = 6.778e6
     for big_l in (0.005, 0.010, 0.015):
         for mu in (0.4, 0.8, 1.2):
-            tether = Tether(length=big_l * r_1, mass_per_length=mu * 1000.0 / (big_l * r_1),
-                            axial_stiffness=1e7)
+            tether = Tether(
+                length=big_l * r_1, mass_per_length=mu * 1000.0 / (big_l * r_1), axial_stiffness=1e7
+            )
             model = GravityGradientTension(1000.0, 1000.0, r_1)
             c = pt.gravity_gradient_rate_parameter(tether, model)
             assert_allclose(1.0 - c, 1.5 * big_l, rtol=0.05)
@@ -288,9 +304,13 @@ def test_perturbed_shape_matches_reference_shape():
     sol = pt.solve_perturbation(pt.rotating_problem(tether, model, "in_plane"), 3)
     omega2 = model.spin_rate**2
     t0 = model.end_mass * tether.length * omega2
-    _, x, v = reference_modes(tether.length, lambda s: t0 + tether.mass_per_length * omega2
-                              * (tether.length**2 - s**2) / 2.0,
-                              lambda s: tether.mass_per_length, lambda s: -omega2, 3)
+    _, x, v = reference_modes(
+        tether.length,
+        lambda s: t0 + tether.mass_per_length * omega2 * (tether.length**2 - s**2) / 2.0,
+        lambda s: tether.mass_per_length,
+        lambda s: -omega2,
+        3,
+    )
     order = np.argsort(x)
     x, v = x[order], v[order]
     for n in (1, 2, 3):
@@ -327,8 +347,9 @@ def test_table1_reproduced_by_eq21_series3_with_rows_swapped():
     assert np.max(np.abs(res)) <= 0.0005 + 1e-9
 
 
-@pytest.mark.parametrize("swap,formula", [(False, "series3"), (True, "sqrt"), (True, "half"),
-                                          (False, "sqrt")])
+@pytest.mark.parametrize(
+    "swap,formula", [(False, "series3"), (True, "sqrt"), (True, "half"), (False, "sqrt")]
+)
 def test_table1_other_readings_fail(swap, formula):
     res = _table1_residuals(swap, formula, True)
     assert np.max(np.abs(res)) > 0.02
@@ -346,12 +367,13 @@ def test_gravity_tension_from_the_top_is_eq17_at_the_equilibrium_rate():
     # at another rate they differ by the force that holds M_1 at r_1
     other = 1.001 * rate
     diff = pt.gravity_gradient_tension(tether, model, s, other) - inextensible_tension(
-        tether, model, s, rate=other)
+        tether, model, s, rate=other
+    )
     assert_allclose(diff, diff[0], rtol=1e-9)
     assert abs(diff[0]) > 1e-3 * abs(eq17[0])
 
 
-@pytest.mark.parametrize("plane_q0", [-np.pi**2 / 2.0, 0.0])
+@pytest.mark.parametrize("plane_q0", [-(np.pi**2) / 2.0, 0.0])
 def test_general_tension_and_mass_gradient_orders(plane_q0):
     """Any delta(x), eps(x) (eqs. 2-3): first-order error ~ eta^2, second ~ eta^3, with
     Omega fixed (q_0 = -Omega^2 or 0); reference: Chebyshev with variable T and rho."""
@@ -361,11 +383,17 @@ def test_general_tension_and_mass_gradient_orders(plane_q0):
         problem = pt.PerturbationProblem(
             pt.ReferenceString(1.0, 1.0, 1.0, plane_q0),
             tension_gradient=lambda x, eta=eta: eta * (0.5 - np.asarray(x) ** 2),
-            mass_gradient=lambda x, eta=eta: eta * np.sin(2.0 * np.asarray(x)))
+            mass_gradient=lambda x, eta=eta: eta * np.sin(2.0 * np.asarray(x)),
+        )
         sol = pt.solve_perturbation(problem, 4)
-        w2, _, _ = reference_modes(1.0, lambda x, eta=eta: 1.0 + eta * (0.5 - x**2),
-                                   lambda x, eta=eta: 1.0 + eta * np.sin(2.0 * x),
-                                   lambda x: plane_q0, 4, nodes=64)
+        w2, _, _ = reference_modes(
+            1.0,
+            lambda x, eta=eta: 1.0 + eta * (0.5 - x**2),
+            lambda x, eta=eta: 1.0 + eta * np.sin(2.0 * x),
+            lambda x: plane_q0,
+            4,
+            nodes=64,
+        )
         e1.append(np.abs(sol.omega_squared_first / w2 - 1.0))
         e2.append(np.abs(sol.omega_squared_second / w2 - 1.0))
     e1, e2 = np.array(e1), np.array(e2)

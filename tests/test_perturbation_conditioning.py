@@ -27,9 +27,13 @@ R_1, GM = 6.778e6, 3.986004418e14
 
 
 def _case(length, rho, lower, upper, rate=None, modes=6, name="gg"):
-    return Case(name=name, tether=Tether(length, rho, 1.0e7),
-                tension=GravityGradientTension(lower, upper, R_1, orbit_rate=rate),
-                analyses=("modal", "perturbation"), solver=Solver(modes=modes))
+    return Case(
+        name=name,
+        tether=Tether(length, rho, 1.0e7),
+        tension=GravityGradientTension(lower, upper, R_1, orbit_rate=rate),
+        analyses=("modal", "perturbation"),
+        solver=Solver(modes=modes),
+    )
 
 
 #: heavy lower bodies (1 - c ~ 1e-5 .. 1e-8) and a YES2-like tether (30 km, 0.17 g/m,
@@ -53,14 +57,14 @@ def test_one_minus_c_has_full_precision(name):
     rate = orbit_rate_inextensible(case.tether, case.tension)
     par = rate_parameter(case.tension, rate)
     exact = _exact_one_minus_c(case)
-    assert abs(Fraction(par.one_minus_c) / exact - 1) <= 2 ** -52
+    assert abs(Fraction(par.one_minus_c) / exact - 1) <= 2**-52
     naive = 1.0 - rate**2 * R_1**3 / GM
     # the naive difference loses digits where 1 - c is small (the heavy orbiter)
     if float(exact) < 1e-6:
         assert abs(naive / float(exact) - 1.0) > 1e-12
     # eq. (18) from it: F_1 = M_1 GM/r_1^2 (1 - c), correctly rounded to a few eps
     f_1 = Fraction(case.tension.lower_mass) * Fraction(GM) / Fraction(R_1) ** 2 * exact
-    assert abs(Fraction(lower_force(case.tension, rate)) / f_1 - 1) < 8 * 2 ** -52
+    assert abs(Fraction(lower_force(case.tension, rate)) / f_1 - 1) < 8 * 2**-52
 
 
 @pytest.mark.parametrize("name", sorted(HEAVY))
@@ -76,10 +80,18 @@ def test_tension_from_the_top_keeps_its_digits(name):
     exact = []
     for xi in x:
         r = Fraction(model.lower_radius) + Fraction(float(xi))
-        exact.append(float(Fraction(model.upper_mass) * (w * r_2 - gm / r_2**2)
-                           + rho * (w * (r_2**2 - r**2) / 2 - gm * (1 / r - 1 / r_2))))
-    assert_allclose(pt.gravity_gradient_tension(tether, model, x, rate), exact,
-                    rtol=16 * np.finfo(float).eps, atol=0)
+        exact.append(
+            float(
+                Fraction(model.upper_mass) * (w * r_2 - gm / r_2**2)
+                + rho * (w * (r_2**2 - r**2) / 2 - gm * (1 / r - 1 / r_2))
+            )
+        )
+    assert_allclose(
+        pt.gravity_gradient_tension(tether, model, x, rate),
+        exact,
+        rtol=16 * np.finfo(float).eps,
+        atol=0,
+    )
 
 
 def _run(case):
@@ -103,8 +115,9 @@ def test_heavy_lower_body_closed_form_checks_pass_with_stated_scale(name):
 
 def test_printed_eq22_fails_the_check_on_a_heavy_orbiter(monkeypatch):
     """The check is not blind where its scale is large: eq. (22) as printed fails it."""
-    monkeypatch.setattr(pt, "gravity_gradient_amplitude_integral",
-                        pt.gravity_gradient_amplitude_integral_printed)
+    monkeypatch.setattr(
+        pt, "gravity_gradient_amplitude_integral", pt.gravity_gradient_amplitude_integral_printed
+    )
     out = _run(HEAVY["orbiter-20km"])
     check = next(c for c in out.checks if c.name == "perturbation.a_m.eq22_vs_quadrature")
     assert not check.passed and check.rel_error > 1e6 * check.tolerance
@@ -169,8 +182,12 @@ def test_tip_tension_check_is_relative_to_the_largest_tension():
     from fem_tether.analyses import modal
     from fem_tether.model import RotatingTension
 
-    case = Case(name="light-tip", tether=Tether(100.0, 0.5, 1.0e6),
-                tension=RotatingTension(0.2, 0.0005), analyses=("modal",))
+    case = Case(
+        name="light-tip",
+        tether=Tether(100.0, 0.5, 1.0e6),
+        tension=RotatingTension(0.2, 0.0005),
+        analyses=("modal",),
+    )
     out = modal.run(case, {})
     tip = next(c for c in out.checks if c.name == "modal.equilibrium.tip_tension.vs_integrated")
     root = next(c for c in out.checks if c.name == "modal.equilibrium.root_tension.vs_integrated")

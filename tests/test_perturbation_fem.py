@@ -25,8 +25,13 @@ LENGTH, RHO, SPIN = 100.0, 0.5, 0.2
 def _case(mu, ea=1e13, modes=5):
     tether = Tether(length=LENGTH, mass_per_length=RHO, axial_stiffness=ea)
     model = RotatingTension(spin_rate=SPIN, end_mass=tether.mass / mu)
-    return Case(name=f"rot-{mu}", tether=tether, tension=model,
-                analyses=("modal", "perturbation"), solver=Solver(modes=modes))
+    return Case(
+        name=f"rot-{mu}",
+        tether=tether,
+        tension=model,
+        analyses=("modal", "perturbation"),
+        solver=Solver(modes=modes),
+    )
 
 
 @pytest.mark.parametrize("plane", pt.PLANES)
@@ -142,8 +147,10 @@ def test_ritz_sine_basis_matches_continuum_solver(plane):
     model = GravityGradientTension(lower_mass=1000.0, upper_mass=1000.0, lower_radius=6.778e6)
     exact = continuum_modes(tether, model, plane, 4).omega
     problem = pt.case_problem(tether, model, plane)
-    errors = [np.max(np.abs(np.sqrt(pt.ritz_omega_squared(problem, 4, basis)) / exact - 1.0))
-              for basis in (40, 80)]
+    errors = [
+        np.max(np.abs(np.sqrt(pt.ritz_omega_squared(problem, 4, basis)) / exact - 1.0))
+        for basis in (40, 80)
+    ]
     assert errors[1] < 3e-8
     rate = np.log(errors[0] / errors[1]) / np.log(2.0)
     assert 2.5 < rate < 3.5, f"observed rate {rate:.2f}"
@@ -161,8 +168,10 @@ def test_unstable_reference_is_left_out_not_nan():
 
 def test_free_tip_is_outside_the_theory():
     tether = Tether(length=LENGTH, mass_per_length=RHO, axial_stiffness=1e9)
-    for model in (RotatingTension(SPIN, 20.0, boundary="free"),
-                  RotatingTension(SPIN, 0.0, boundary="free")):
+    for model in (
+        RotatingTension(SPIN, 20.0, boundary="free"),
+        RotatingTension(SPIN, 0.0, boundary="free"),
+    ):
         case = Case(name="free", tether=tether, tension=model, solver=Solver(modes=3))
         assert not analysis.applies(case)
         out = analysis.run(case, {})

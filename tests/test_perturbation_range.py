@@ -45,8 +45,13 @@ def _chebyshev_omega_squared(mu, plane, n_modes, nodes=96):
 
 def _rotating_case(mu, ea=1e13, modes=5, bending=0.0):
     tether = Tether(LENGTH, RHO, ea, bending_stiffness=bending)
-    return Case(name="rot", tether=tether, tension=RotatingTension(SPIN, tether.mass / mu),
-                analyses=("modal", "perturbation"), solver=Solver(modes=modes))
+    return Case(
+        name="rot",
+        tether=tether,
+        tension=RotatingTension(SPIN, tether.mass / mu),
+        analyses=("modal", "perturbation"),
+        solver=Solver(modes=modes),
+    )
 
 
 @pytest.mark.parametrize("plane", pt.PLANES)
@@ -62,8 +67,9 @@ def test_third_order_term_converges_one_order_faster(plane):
         third = sol.omega_squared_second + sol.b3 * sol.omega_reference_squared
         e2.append(np.abs(sol.omega_squared_second / exact - 1.0))
         e3.append(np.abs(third / exact - 1.0))
-        ratio.append(np.abs(sol.omega_squared_second - exact)
-                     / np.abs(sol.b3 * sol.omega_reference_squared))
+        ratio.append(
+            np.abs(sol.omega_squared_second - exact) / np.abs(sol.b3 * sol.omega_reference_squared)
+        )
     e3 = np.array(e3)
     for k in range(4):
         slope = np.polyfit(np.log(mus), np.log(e3[:, k]), 1)[0]
@@ -102,10 +108,16 @@ def test_diverging_series_is_outside_the_theory_range_not_a_loose_tolerance():
 
 
 def _boom(analyses=None, bending=100.0):
-    data = {"case": {"name": "boom"},
-            "tether": {"length": 10.0, "mass_per_length": 0.5, "axial_stiffness": 1.0e7,
-                       "bending_stiffness": bending},
-            "tension": {"model": "rotating", "spin_rate": 0.2, "end_mass": 1.0}}
+    data = {
+        "case": {"name": "boom"},
+        "tether": {
+            "length": 10.0,
+            "mass_per_length": 0.5,
+            "axial_stiffness": 1.0e7,
+            "bending_stiffness": bending,
+        },
+        "tension": {"model": "rotating", "spin_rate": 0.2, "end_mass": 1.0},
+    }
     if analyses is not None:
         data["case"]["analyses"] = analyses
     return data
@@ -136,7 +148,7 @@ def test_mild_bending_enters_the_expected_difference_and_limits_the_modes():
     tolerance); the modes where EI (n pi/l)^2 / T_min exceeds the limit are not compared."""
     mu = 0.5
     end_tension = RHO * LENGTH / mu * LENGTH * SPIN**2
-    bending = 0.03 * end_tension / (np.pi / LENGTH) ** 2     # ratio 0.03 n^2
+    bending = 0.03 * end_tension / (np.pi / LENGTH) ** 2  # ratio 0.03 n^2
     case = _rotating_case(mu, ea=1e13, modes=3, bending=bending)
     ratio = pt.bending_ratio(case.tether, case.tension, 3)
     np.testing.assert_allclose(ratio, 0.03 * np.arange(1, 4) ** 2, rtol=1e-12)
@@ -146,17 +158,23 @@ def test_mild_bending_enters_the_expected_difference_and_limits_the_modes():
     assert first.passed and "bending" in first.error_model
     assert first.tolerance >= 0.5 * ratio[0]
     refused = {n.name for n in out.not_verified}
-    for n in (2, 3):                                    # 0.12 and 0.27 > 0.1
+    for n in (2, 3):  # 0.12 and 0.27 > 0.1
         assert f"perturbation.in_plane.omega_{n}.fem_vs_first_order" in refused
     assert isinstance(checks["perturbation.in_plane.omega_1.fem_vs_first_order"], Check)
 
 
 def test_perturbation_without_modal_says_its_numbers_are_not_verified():
-    case = Case(name="alone", tether=Tether(LENGTH, RHO, 1e9),
-                tension=RotatingTension(SPIN, 50.0), analyses=("perturbation",),
-                solver=Solver(modes=3))
+    case = Case(
+        name="alone",
+        tether=Tether(LENGTH, RHO, 1e9),
+        tension=RotatingTension(SPIN, 50.0),
+        analyses=("perturbation",),
+        solver=Solver(modes=3),
+    )
     out = analysis.run(case, {})
     names = {n.name for n in out.not_verified}
-    assert {"modal.in_plane.perturbation.omega", "modal.out_of_plane.perturbation_2nd.omega"} \
-        <= names
+    assert {
+        "modal.in_plane.perturbation.omega",
+        "modal.out_of_plane.perturbation_2nd.omega",
+    } <= names
     assert all(isinstance(n, NotVerified) for n in out.not_verified)

@@ -38,18 +38,19 @@ def test_png_has_no_varying_metadata_and_a_fixed_size(tmp_path):
     path.write_bytes(data)
     with Image.open(path) as image:
         assert image.size == (6 * DPI, 4 * DPI)
-        assert image.mode == "P"                   # palette: a fraction of RGBA's bytes
+        assert image.mode == "P"  # palette: a fraction of RGBA's bytes
         pixels = np.asarray(image.convert("RGB"))
-    assert_array_equal(pixels[0, 0], [255, 255, 255])   # white background kept
-    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 10   # lines, not a blank
+    assert_array_equal(pixels[0, 0], [255, 255, 255])  # white background kept
+    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 10  # lines, not a blank
 
 
 def test_drawing_does_not_touch_pyplot_or_the_backend():
-    code = ("import sys, matplotlib\nmatplotlib.use('svg')\n"
-            "from fem_tether.plots._figure import new_figure, png_bytes\n"
-            "fig, ax = new_figure(figsize=(3, 2)); ax.plot([0, 1]); png_bytes(fig)\n"
-            "print(matplotlib.get_backend(), 'matplotlib.pyplot' in sys.modules)\n")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=120)
+    code = (
+        "import sys, matplotlib\nmatplotlib.use('svg')\n"
+        "from fem_tether.plots._figure import new_figure, png_bytes\n"
+        "fig, ax = new_figure(figsize=(3, 2)); ax.plot([0, 1]); png_bytes(fig)\n"
+        "print(matplotlib.get_backend(), 'matplotlib.pyplot' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["svg", "False"]

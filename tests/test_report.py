@@ -13,8 +13,7 @@ import pytest
 
 from fem_tether.report import build_report
 
-CONTRACT_FIELDS = {"case", "name", "kind", "value", "reference", "rel_error", "tolerance",
-                   "passed"}
+CONTRACT_FIELDS = {"case", "name", "kind", "value", "reference", "rel_error", "tolerance", "passed"}
 
 ROTATING = """
 [case]
@@ -114,8 +113,7 @@ def test_summary_json_matches_contract_and_case_results(good_report):
             assert isinstance(e[key], float) and math.isfinite(e[key]), (key, e)
     for name in ("small-taut", "small-rotating"):
         results = json.loads((out / "cases" / name / "results.json").read_text("utf-8"))
-        own = [{k: v for k, v in e.items() if k != "case"} for e in entries
-               if e["case"] == name]
+        own = [{k: v for k, v in e.items() if k != "case"} for e in entries if e["case"] == name]
         assert own == results["checks"]
         assert own, f"case {name} has no checks"
     # the verification section's own, validation-wide checks
@@ -138,7 +136,7 @@ def test_index_html_is_valid_and_self_contained(good_report):
     for src in check.images:
         assert src.startswith("data:image/png;base64,")
         assert base64.b64decode(src.split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
-    without_data = re.sub(r'data:image/png;base64,[A-Za-z0-9+/=]+', "", text)
+    without_data = re.sub(r"data:image/png;base64,[A-Za-z0-9+/=]+", "", text)
     assert "http" not in without_data.lower()
     assert "PASS" in text
 
@@ -151,27 +149,40 @@ def test_report_md_links_figures_beside_it(good_report):
     for link in links:
         assert not link.startswith(("/", "http")), link
         assert (out / link).is_file(), link
-    for title in ("## Summary", "## Verification against exact solutions", "## Errata",
-                  "## Assumptions and limits", "## Provenance"):
+    for title in (
+        "## Summary",
+        "## Verification against exact solutions",
+        "## Errata",
+        "## Assumptions and limits",
+        "## Provenance",
+    ):
         assert title in md
-    order = ["## Summary", "## Verification", "## Section II", "## Section III", "## Exudyn",
-             "## Errata", "## Assumptions", "## Provenance", "## Appendix: cases"]
+    order = [
+        "## Summary",
+        "## Verification",
+        "## Section II",
+        "## Section III",
+        "## Exudyn",
+        "## Errata",
+        "## Assumptions",
+        "## Provenance",
+        "## Appendix: cases",
+    ]
     positions = [md.index("\n" + title) for title in order]
     assert positions == sorted(positions)
 
 
-def test_impossible_tolerance_fails_the_report_and_shows_fail(good_report, tmp_path,
-                                                              small_taut):
+def test_impossible_tolerance_fails_the_report_and_shows_fail(good_report, tmp_path, small_taut):
     outcome, out = good_report
     results = json.loads((out / "cases" / "small-taut" / "results.json").read_text("utf-8"))
-    target = next(c for c in results["checks"]
-                  if c["kind"] == "verification" and c["rel_error"] > 0)
+    target = next(
+        c for c in results["checks"] if c["kind"] == "verification" and c["rel_error"] > 0
+    )
     failing = small_taut + f'\n[tolerances]\n"{target["name"]}" = 1e-300\n'
     path = _write(tmp_path / "in", "taut", failing)
     bad = build_report([path], tmp_path / "out", progress=False, sections=())
     assert bad.exit_code == 1
-    entry = next(e for e in bad.checks if e["case"] == "small-taut"
-                 and e["name"] == target["name"])
+    entry = next(e for e in bad.checks if e["case"] == "small-taut" and e["name"] == target["name"])
     assert entry["passed"] is False and entry["tolerance"] == 1e-300
     html = bad.html_path.read_text(encoding="utf-8")
     md = bad.md_path.read_text(encoding="utf-8")
@@ -179,10 +190,11 @@ def test_impossible_tolerance_fails_the_report_and_shows_fail(good_report, tmp_p
     assert "**FAIL**" in md and f"`{target['name']}`" in md
 
 
-def test_bad_case_file_wins_with_exit_2_and_progress_lines(tmp_path, capsys, small_taut,
-                                                          orbit_at_rate):
+def test_bad_case_file_wins_with_exit_2_and_progress_lines(
+    tmp_path, capsys, small_taut, orbit_at_rate
+):
     good = _write(tmp_path / "in", "taut", small_taut)
-    bad = _write(tmp_path / "in", "broken", small_taut.replace('value = 60.0', 'value = "sixty"'))
+    bad = _write(tmp_path / "in", "broken", small_taut.replace("value = 60.0", 'value = "sixty"'))
     slack = _write(tmp_path / "in", "slack", orbit_at_rate("slack-orbit", 1.0e-4))
     outcome = build_report([good, bad, slack], tmp_path / "out", progress=None, sections=())
     assert outcome.exit_code == 2
@@ -251,11 +263,14 @@ def _numbers(results_json: Path) -> str:
 
 def test_worker_processes_do_not_change_the_report(tmp_path, small_taut, orbit_at_rate):
     # every result, the perturbation analysis's too, comes back from a worker process
-    with_perturbation = ROTATING.replace('analyses = ["modal"]',
-                                         'analyses = ["modal", "perturbation"]')
-    paths = [_write(tmp_path / "in", "taut", small_taut),
-             _write(tmp_path / "in", "rotating", with_perturbation),
-             _write(tmp_path / "in", "orbit", orbit_at_rate("orbit", 1.2e-3))]
+    with_perturbation = ROTATING.replace(
+        'analyses = ["modal"]', 'analyses = ["modal", "perturbation"]'
+    )
+    paths = [
+        _write(tmp_path / "in", "taut", small_taut),
+        _write(tmp_path / "in", "rotating", with_perturbation),
+        _write(tmp_path / "in", "orbit", orbit_at_rate("orbit", 1.2e-3)),
+    ]
     serial = build_report(paths, tmp_path / "serial", progress=False, sections=(), jobs=1)
     parallel = build_report(paths, tmp_path / "parallel", progress=False, sections=(), jobs=2)
     assert serial.exit_code == parallel.exit_code == 0
@@ -263,8 +278,10 @@ def test_worker_processes_do_not_change_the_report(tmp_path, small_taut, orbit_a
     assert any(e["name"].startswith("perturbation.") for e in parallel.checks)
     # bitwise: every number of every results.json (repr round-trips a float exactly)
     for name in ("small-taut", "small-rotating", "orbit"):
-        one, two = (_numbers(tmp_path / run / "cases" / name / "results.json")
-                    for run in ("serial", "parallel"))
+        one, two = (
+            _numbers(tmp_path / run / "cases" / name / "results.json")
+            for run in ("serial", "parallel")
+        )
         assert one == two, name
     with pytest.raises(ValueError, match="jobs"):
         build_report(paths, tmp_path / "never", jobs=0)
@@ -281,48 +298,65 @@ def _registered(monkeypatch, name: str, run) -> None:
     monkeypatch.setitem(REGISTRY, "modal", dataclasses.replace(REGISTRY["modal"], run=run))
 
 
-def test_summary_counts_kinds_lists_overrides_and_not_verified(tmp_path, monkeypatch,
-                                                             small_taut):
+def test_summary_counts_kinds_lists_overrides_and_not_verified(tmp_path, monkeypatch, small_taut):
     from fem_tether.analyses import modal
     from fem_tether.analysis import AnalysisOutput
     from fem_tether.checks import NotVerified, make_check
 
     def run(case, previous):  # the real modal analysis, plus two entries of other kinds
         out = modal.run(case, previous)
-        extra = (make_check("modal.test.invariant", "consistency", 1.1, 1.0, 1e-3,
-                            error_model="test"),
-                 NotVerified("modal.test.unverified", "no independent reference (test)"))
+        extra = (
+            make_check("modal.test.invariant", "consistency", 1.1, 1.0, 1e-3, error_model="test"),
+            NotVerified("modal.test.unverified", "no independent reference (test)"),
+        )
         return AnalysisOutput("modal", out.results, out.checks + extra, out.timing, out.data)
 
     _registered(monkeypatch, "fem_tether_report_test_modal", run)
     name = "modal.in_plane.fem.omega_1.vs_exact"
-    loose = small_taut + f'\n[tolerances]\n"{name}" = 5e-7\n"modal.in_plane.fem.omega_2.vs_exact"' \
-        ' = 1.0\n'
-    reasoned = ROTATING.replace('analyses = ["modal"]', 'analyses = ["modal"]\n'
-                                'tolerances_reason = "hardware scatter (test)"') + \
-        '\n[tolerances]\n"modal.equilibrium.root_tension.vs_integrated" = 1e-3\n'
+    loose = (
+        small_taut + f'\n[tolerances]\n"{name}" = 5e-7\n"modal.in_plane.fem.omega_2.vs_exact"'
+        " = 1.0\n"
+    )
+    reasoned = (
+        ROTATING.replace(
+            'analyses = ["modal"]',
+            'analyses = ["modal"]\ntolerances_reason = "hardware scatter (test)"',
+        )
+        + '\n[tolerances]\n"modal.equilibrium.root_tension.vs_integrated" = 1e-3\n'
+    )
     paths = [_write(tmp_path / "in", "taut", loose), _write(tmp_path / "in", "rot", reasoned)]
     outcome = build_report(paths, tmp_path / "out", progress=False, sections=(), jobs=1)
     assert outcome.exit_code == 0  # a consistency failure does not decide
     summary = json.loads(outcome.summary_path.read_text(encoding="utf-8"))
     assert sorted((n["case"], n["name"]) for n in summary["not_verified"]) == [
-        ("small-rotating", "modal.test.unverified"), ("small-taut", "modal.test.unverified")]
+        ("small-rotating", "modal.test.unverified"),
+        ("small-taut", "modal.test.unverified"),
+    ]
     assert all(n["reason"] == "no independent reference (test)" for n in summary["not_verified"])
     md = outcome.md_path.read_text(encoding="utf-8")
     n_ver = sum(e["kind"] == "verification" for e in outcome.checks)
-    assert f"{n_ver} of {n_ver} verification checks passed; 0 of 2 consistency checks agree " \
+    assert (
+        f"{n_ver} of {n_ver} verification checks passed; 0 of 2 consistency checks agree "
         "(2 disagree: shown, not deciding)" in md
+    )
     assert "2 number(s) not verified; 3 tolerance override(s)" in md
-    assert "*Consistency checks that disagree (shown and counted, not deciding the exit code)*" \
-        in md
+    assert (
+        "*Consistency checks that disagree (shown and counted, not deciding the exit code)*" in md
+    )
     assert "inconsistent (shown, not deciding)" in md
     # the overrides: case, check, default, applied, reason
-    assert f"| small-taut | `{name}` | verification | 1e-07 | 5e-07 | none given (within 10x " \
+    assert (
+        f"| small-taut | `{name}` | verification | 1e-07 | 5e-07 | none given (within 10x "
         "the default) | PASS |" in md
-    assert "| small-taut | `modal.in_plane.fem.omega_2.vs_exact` | verification | 1e-07 | 1e-06 " \
+    )
+    assert (
+        "| small-taut | `modal.in_plane.fem.omega_2.vs_exact` | verification | 1e-07 | 1e-06 "
         "| none given: capped at 10x the default (case.tolerances_reason lifts the cap) |" in md
-    assert "| small-rotating | `modal.equilibrium.root_tension.vs_integrated` | verification | " \
+    )
+    assert (
+        "| small-rotating | `modal.equilibrium.root_tension.vs_integrated` | verification | "
         "1e-07 | 0.001 | hardware scatter (test) | PASS |" in md
+    )
     assert "| small-rotating | `modal.test.unverified` | no independent reference (test) |" in md
     # per case: verification, consistency, comparison, not verified
     for case in ("small-taut", "small-rotating"):
@@ -330,8 +364,7 @@ def test_summary_counts_kinds_lists_overrides_and_not_verified(tmp_path, monkeyp
         assert f"| `{case}` | PASS | {len(v)}/{len(v)} | 0/1 | 0/0 | 1 |" in md, case
 
 
-def test_a_crashing_case_is_exit_4_and_the_summary_says_so(tmp_path, monkeypatch,
-                                                           small_taut):
+def test_a_crashing_case_is_exit_4_and_the_summary_says_so(tmp_path, monkeypatch, small_taut):
     def run(case, previous):
         raise ZeroDivisionError("deliberate bug in a test analysis")
 

@@ -95,9 +95,10 @@ def allowed(check: dict) -> tuple[float, float]:
     (2.2e-9, 45x below the tightest tolerance, 1e-7), besides KAPPA_TOLERANCE eps of
     itself.
     """
-    return (SAFETY * kappa(check["name"]) * EPS * magnitude(check),
-            SAFETY * EPS * max(KAPPA_TOLERANCE * abs(check["tolerance"]),
-                               KAPPA_TOLERANCE_ABS))
+    return (
+        SAFETY * kappa(check["name"]) * EPS * magnitude(check),
+        SAFETY * EPS * max(KAPPA_TOLERANCE * abs(check["tolerance"]), KAPPA_TOLERANCE_ABS),
+    )
 
 
 def _committed() -> list[dict]:
@@ -118,21 +119,29 @@ def _compare(committed: list[dict], fresh: list[dict], label: str) -> list[str]:
     new = {c["name"]: c for c in fresh}
     problems = []
     if set(old) != set(new):
-        problems.append(f"{label}: check names differ: only committed "
-                        f"{sorted(set(old) - set(new))}, only fresh {sorted(set(new) - set(old))}")
+        problems.append(
+            f"{label}: check names differ: only committed "
+            f"{sorted(set(old) - set(new))}, only fresh {sorted(set(new) - set(old))}"
+        )
     for name in sorted(set(old) & set(new)):
         o, n = old[name], new[name]
         if o["kind"] != n["kind"] or o["passed"] != n["passed"]:
-            problems.append(f"{label}/{name}: kind/passed {o['kind']}/{o['passed']} committed, "
-                            f"{n['kind']}/{n['passed']} now")
+            problems.append(
+                f"{label}/{name}: kind/passed {o['kind']}/{o['passed']} committed, "
+                f"{n['kind']}/{n['passed']} now"
+            )
         band, tolerance_band = allowed(o)
         for key in ("value", "reference"):
             if _moved(o[key], n[key], band):
-                problems.append(f"{label}/{name}: {key} {o[key]!r} committed, {n[key]!r} now "
-                                f"(round-off band {band:.3g})")
+                problems.append(
+                    f"{label}/{name}: {key} {o[key]!r} committed, {n[key]!r} now "
+                    f"(round-off band {band:.3g})"
+                )
         if _moved(o["tolerance"], n["tolerance"], tolerance_band):
-            problems.append(f"{label}/{name}: tolerance {o['tolerance']!r} committed, "
-                            f"{n['tolerance']!r} now (round-off band {tolerance_band:.3g})")
+            problems.append(
+                f"{label}/{name}: tolerance {o['tolerance']!r} committed, "
+                f"{n['tolerance']!r} now (round-off band {tolerance_band:.3g})"
+            )
     return problems
 
 
@@ -140,8 +149,10 @@ def test_committed_report_md_shows_the_committed_summary():
     md = (REPORT / "report.md").read_text(encoding="utf-8")
     missing = []
     for c in _committed():
-        row = (f"| {c['case']} | `{c['name']}` | {c['kind']} | {fmt.number(c['value'])} | "
-               f"{fmt.number(c['reference'])} | {fmt.check_error(c)} |")
+        row = (
+            f"| {c['case']} | `{c['name']}` | {c['kind']} | {fmt.number(c['value'])} | "
+            f"{fmt.number(c['reference'])} | {fmt.check_error(c)} |"
+        )
         if row not in md:
             missing.append(row)
     assert not missing, f"{len(missing)} checks of summary.json not in report.md: {missing[:3]}"
@@ -178,8 +189,11 @@ def test_whole_committed_report_matches_a_fresh_build(tmp_path):
     committed = _committed()
     problems = []
     for label in sorted({c["case"] for c in committed} | {c["case"] for c in outcome.checks}):
-        problems += _compare([c for c in committed if c["case"] == label],
-                             [c for c in outcome.checks if c["case"] == label], label)
+        problems += _compare(
+            [c for c in committed if c["case"] == label],
+            [c for c in outcome.checks if c["case"] == label],
+            label,
+        )
     assert not problems, STALE + "\n".join(problems)
 
 
@@ -213,8 +227,15 @@ def test_compare_flags_a_real_change_of_every_committed_number():
             assert _compare([c], [moved], "c"), (c["name"], key)
         step = 1e-8 * max(c["tolerance"], 1.0)
         assert _compare([c], [dict(c, tolerance=c["tolerance"] + step)], "c"), c["name"]
-    base = {"name": "modal.x", "kind": "verification", "value": 1.0, "reference": 1.0,
-            "rel_error": 0.0, "tolerance": 1e-7, "passed": True}
+    base = {
+        "name": "modal.x",
+        "kind": "verification",
+        "value": 1.0,
+        "reference": 1.0,
+        "rel_error": 0.0,
+        "tolerance": 1e-7,
+        "passed": True,
+    }
     assert _compare([base], [dict(base, value=1.0 + 1e-8)], "c")  # 1/10 of its tolerance
     assert _compare([base], [dict(base, value=1.0 + 5e-10)], "c") == []
     assert _compare([base], [dict(base, passed=False)], "c")
@@ -230,15 +251,17 @@ def _ulp_changed(obj, rng):
     """Every non-zero float input of a dataclass moved by one unit round-off, either way."""
     if obj is None or not dataclasses.is_dataclass(obj):
         return obj
-    changes = {f.name: getattr(obj, f.name) * (1.0 + EPS * rng.choice([-1.0, 1.0]))
-               for f in dataclasses.fields(obj)
-               if isinstance(getattr(obj, f.name), float) and getattr(obj, f.name) != 0.0
-               and f.name not in ("rtol", "atol")}
+    changes = {
+        f.name: getattr(obj, f.name) * (1.0 + EPS * rng.choice([-1.0, 1.0]))
+        for f in dataclasses.fields(obj)
+        if isinstance(getattr(obj, f.name), float)
+        and getattr(obj, f.name) != 0.0
+        and f.name not in ("rtol", "atol")
+    }
     return dataclasses.replace(obj, **changes)
 
 
-def amplification(fresh: list[dict], changed: list[dict]
-                  ) -> dict[str, tuple[float, float, float]]:
+def amplification(fresh: list[dict], changed: list[dict]) -> dict[str, tuple[float, float, float]]:
     """Per check: (|value or reference change| / (eps M), |tolerance change| / (eps tol),
     |tolerance change| / eps)."""
     other = {c["name"]: c for c in changed}
@@ -258,11 +281,13 @@ def measure(case, seed: int = 1) -> dict[str, tuple[float, float, float]]:
     from fem_tether.pipeline import solve_case
 
     rng = np.random.default_rng(seed)
-    changed = dataclasses.replace(case, tether=_ulp_changed(case.tether, rng),
-                                  tension=_ulp_changed(case.tension, rng),
-                                  fluid=_ulp_changed(case.fluid, rng))
-    return amplification(solve_case(case).results["checks"],
-                         solve_case(changed).results["checks"])
+    changed = dataclasses.replace(
+        case,
+        tether=_ulp_changed(case.tether, rng),
+        tension=_ulp_changed(case.tension, rng),
+        fluid=_ulp_changed(case.fluid, rng),
+    )
+    return amplification(solve_case(case).results["checks"], solve_case(changed).results["checks"])
 
 
 def measure_verification(seed: int = 1) -> dict[str, tuple[float, float, float]]:
@@ -272,10 +297,13 @@ def measure_verification(seed: int = 1) -> dict[str, tuple[float, float, float]]
     rng = np.random.default_rng(seed)
     out = {}
     for problem in (verification.taut_string_problem(), verification.rotating_free_tip_problem()):
-        changed = dataclasses.replace(problem, case=dataclasses.replace(
-            problem.case, tether=_ulp_changed(problem.case.tether, rng)))
-        fresh, other = ([c.to_dict() for c in verification.study_problem(p).checks]
-                        for p in (problem, changed))
+        changed = dataclasses.replace(
+            problem,
+            case=dataclasses.replace(problem.case, tether=_ulp_changed(problem.case.tether, rng)),
+        )
+        fresh, other = (
+            [c.to_dict() for c in verification.study_problem(p).checks] for p in (problem, changed)
+        )
         out.update(amplification(fresh, other))
     return out
 
@@ -291,8 +319,9 @@ def test_the_band_covers_the_measured_round_off_amplification():
     assert any(_FIT.search(name) for name in measured)
     for name, (value, tol, tol_abs) in measured.items():
         assert value <= kappa(name), f"{name}: round-off amplified {value:.3g} > {kappa(name):g}"
-        assert tol <= KAPPA_TOLERANCE or tol_abs <= KAPPA_TOLERANCE_ABS, \
+        assert tol <= KAPPA_TOLERANCE or tol_abs <= KAPPA_TOLERANCE_ABS, (
             f"{name}: tolerance amplified {tol:.3g} (relative), {tol_abs:.3g} eps (absolute)"
+        )
 
 
 if __name__ == "__main__":  # the measurement behind the kappa table (about 10 minutes)

@@ -23,7 +23,8 @@ from fem_tether.studies.verification import observed_order
 PNG_1X1 = bytes.fromhex(
     "89504e470d0a1a0a0000000d4948445200000001000000010806000000"
     "1f15c4890000000d49444154789c6360f8cfc0f01f0005000201e2d5"
-    "a8c40000000049454e44ae426082")
+    "a8c40000000049454e44ae426082"
+)
 
 
 def test_worst_exit_code_ranks_bad_input_over_no_solution_over_failure():
@@ -64,10 +65,11 @@ class _Balance(HTMLParser):
 def test_html_renderer_nests_sections_and_embeds_figures(tmp_path: Path):
     png = tmp_path / "f.png"
     png.write_bytes(PNG_1X1)
-    inner = Section("Inner | part", (Table(("a", "b|c"), (("1", "PASS"), ("2", "FAIL"))),
-                                     Figure(png, "caption with <tag>")))
-    doc = render_html("Title", [Section("Outer", (Paragraph("text"), inner)),
-                                Section("Outer", ())])
+    inner = Section(
+        "Inner | part",
+        (Table(("a", "b|c"), (("1", "PASS"), ("2", "FAIL"))), Figure(png, "caption with <tag>")),
+    )
+    doc = render_html("Title", [Section("Outer", (Paragraph("text"), inner)), Section("Outer", ())])
     parser = _Balance()
     parser.feed(doc)
     assert parser.errors == [] and parser.stack == []
@@ -84,8 +86,9 @@ def test_markdown_renderer_escapes_pipes_and_links_figures_relatively(tmp_path: 
     png.write_bytes(PNG_1X1)
     report = tmp_path / "report"
     report.mkdir()
-    md = render_markdown("T", [Section("S", (Table(("x",), (("a|b",),)),
-                                             Figure(png, "cap")))], report)
+    md = render_markdown(
+        "T", [Section("S", (Table(("x",), (("a|b",),)), Figure(png, "cap")))], report
+    )
     assert r"| a\|b |" in md
     assert "](figures/g.png)" in md
     assert (report / "figures" / "g.png").read_bytes() == PNG_1X1
@@ -94,24 +97,29 @@ def test_markdown_renderer_escapes_pipes_and_links_figures_relatively(tmp_path: 
 
 def test_observed_order_recovers_the_exponent_of_a_power_law():
     dofs = np.array([10.0, 20.0, 40.0, 80.0])
-    errors = 3.0 * dofs ** -4.0
+    errors = 3.0 * dofs**-4.0
     assert_allclose(observed_order(dofs, errors), 4.0, rtol=1e-12)
     # points at the round-off floor are left out of the fit
     errors_floor = np.array([3e-4, 2e-5, 1e-13, 1e-13])
-    assert_allclose(observed_order(dofs, errors_floor, floor=1e-11),
-                    np.log(3e-4 / 2e-5) / np.log(2.0), rtol=1e-12)
+    assert_allclose(
+        observed_order(dofs, errors_floor, floor=1e-11),
+        np.log(3e-4 / 2e-5) / np.log(2.0),
+        rtol=1e-12,
+    )
     assert np.isnan(observed_order(dofs[:1], errors[:1]))
 
 
 def test_errata_are_merged_from_single_and_array_files(tmp_path: Path):
     (tmp_path / "eq15.toml").write_text(
         'equation = "(15)"\nprinted = "b_n = a"\ncorrected = "b_n = b"\nevidence = "FEM"\n',
-        encoding="utf-8")
+        encoding="utf-8",
+    )
     (tmp_path / "flow.toml").write_text(
         '[[erratum]]\nequation = "(27)"\nprinted = "p"\ncorrected = "c"\nevidence = "e"\n'
         'test = "tests/test_x.py::test_y"\n'
         '[[erratum]]\nequation = "(30)"\nprinted = "p2"\ncorrected = "c2"\nevidence = "e2"\n',
-        encoding="utf-8")
+        encoding="utf-8",
+    )
     (tmp_path / "bad.toml").write_text("equation = [", encoding="utf-8")
     errata, problems = load_errata(tmp_path)
     assert [e["equation"] for e in errata] == ["(15)", "(27)", "(30)"]
@@ -154,13 +162,21 @@ def test_summary_shows_a_nan_check_value_and_ranks_it_worst():
 
 
 def test_summary_counts_consistency_apart_and_never_as_a_failure():
-    checks = [dict(make_check("transient.rk4_vs_dop853", "consistency", 1.1, 1.0, 1e-3,
-                              error_model="m").to_dict(), case="c1"),
-              dict(make_check("modal.a", "verification", 1.0, 1.0, 1e-6).to_dict(), case="c1")]
+    checks = [
+        dict(
+            make_check(
+                "transient.rk4_vs_dop853", "consistency", 1.1, 1.0, 1e-3, error_model="m"
+            ).to_dict(),
+            case="c1",
+        ),
+        dict(make_check("modal.a", "verification", 1.0, 1.0, 1e-6).to_dict(), case="c1"),
+    ]
     section = build_summary(checks, [CaseLine("c1", 0, None, 0.5)], [], 0, 1.0)
     md = render_markdown("T", [section], Path("."))
-    assert "**PASS**: 1 of 1 verification checks passed; 0 of 1 consistency checks agree " \
+    assert (
+        "**PASS**: 1 of 1 verification checks passed; 0 of 1 consistency checks agree "
         "(1 disagree: shown, not deciding)" in md
+    )
     assert "| c1 | `transient.rk4_vs_dop853` | consistency |" in md
     assert "inconsistent (shown, not deciding) |" in md and "| FAIL |" not in md
     html = render_html("T", [section])
@@ -182,14 +198,23 @@ def test_every_erratum_names_tests_that_run_and_pass():
         for key in ("equation", "printed", "corrected", "evidence", "test"):
             assert str(e.get(key, "")).strip(), f"{e['file']} {e['equation']}: empty {key}"
         named = [t.strip() for t in e["test"].split(";") if t.strip()]
-        assert named and all("::" in t and (root / t.split("::")[0]).is_file() for t in named), \
+        assert named and all("::" in t and (root / t.split("::")[0]).is_file() for t in named), (
             f"{e['file']} {e['equation']}: {e['test']}"
+        )
         ids.update(named)
-    done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-rA", "-p", "no:cacheprovider",
-                           *sorted(ids)], cwd=root, capture_output=True, text=True,
-                          timeout=600, check=False)
+    done = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-rA", "-p", "no:cacheprovider", *sorted(ids)],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
     assert done.returncode == 0, done.stdout[-3000:]
-    passed = {line.split()[1].split("[")[0] for line in done.stdout.splitlines()
-              if line.startswith("PASSED ")}
+    passed = {
+        line.split()[1].split("[")[0]
+        for line in done.stdout.splitlines()
+        if line.startswith("PASSED ")
+    }
     assert passed == ids, f"not run or not passed: {sorted(ids - passed)}"
     assert " skipped" not in done.stdout and "xfail" not in done.stdout

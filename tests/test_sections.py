@@ -19,14 +19,15 @@ from fem_tether import exact
 from fem_tether.fem.solve import solve_modal
 
 T, EA = 100.0, 1e6
-P = T / (1.0 + T / EA)   # tension per unit unstretched slope
+P = T / (1.0 + T / EA)  # tension per unit unstretched slope
 
 
 def _mapping(sections, point_masses=(), tension=None, **tether):
-    data = {"case": {"name": "sectioned"},
-            "tether": {"axial_stiffness": EA, **tether,
-                       "sections": [dict(s) for s in sections]},
-            "tension": tension or {"model": "uniform", "value": T}}
+    data = {
+        "case": {"name": "sectioned"},
+        "tether": {"axial_stiffness": EA, **tether, "sections": [dict(s) for s in sections]},
+        "tension": tension or {"model": "uniform", "value": T},
+    }
     if point_masses:
         data["tether"]["point_masses"] = [dict(m) for m in point_masses]
     return data
@@ -53,15 +54,15 @@ def _roots(function, count, upper):
 @pytest.mark.parametrize("mass", [0.0, 3.0])
 def test_transfer_matrix_roots_are_the_two_section_equation(mass):
     reference = _roots(lambda w: _two_section_equation(w, mass), 6, 3.0)
-    got = exact.sectioned_string_omega(6, P, [(60.0, 0.5, 0.5), (40.0, 2.0, 2.0)],
-                                       [(60.0, mass)] if mass else ())
+    got = exact.sectioned_string_omega(
+        6, P, [(60.0, 0.5, 0.5), (40.0, 2.0, 2.0)], [(60.0, mass)] if mass else ()
+    )
     assert_allclose(got, reference, rtol=1e-13)
 
 
 def test_uniform_sections_give_the_taut_string():
     got = exact.sectioned_string_omega(5, P, [(30.0, 0.5, 0.5), (70.0, 0.5, 0.5)])
-    assert_allclose(got, exact.taut_string_omega(np.arange(1, 6), 100.0, T, 0.5, EA),
-                    rtol=1e-14)
+    assert_allclose(got, exact.taut_string_omega(np.arange(1, 6), 100.0, T, 0.5, EA), rtol=1e-14)
 
 
 def _shoot(omega, rho0, rho1, length):
@@ -69,8 +70,7 @@ def _shoot(omega, rho0, rho1, length):
         rho = rho0 + (rho1 - rho0) * s / length
         return [y[1] / P, -rho * omega**2 * y[0]]
 
-    sol = solve_ivp(rhs, (0.0, length), [0.0, 1.0], method="DOP853", rtol=1e-13,
-                    atol=1e-16)
+    sol = solve_ivp(rhs, (0.0, length), [0.0, 1.0], method="DOP853", rtol=1e-13, atol=1e-16)
     return sol.y[0, -1]
 
 
@@ -86,7 +86,8 @@ def test_fem_two_sections_and_masses_match_exact_in_both_planes():
     sections = [TWO[0], {**TWO[1], "mass_per_length_end": 1.0}]
     case = ft.load_case(_mapping(sections, masses))
     reference = exact.sectioned_string_omega(
-        4, P, [(60.0, 0.5, 0.5), (40.0, 2.0, 1.0)], [(25.0, 1.0), (60.0, 3.0)])
+        4, P, [(60.0, 0.5, 0.5), (40.0, 2.0, 1.0)], [(25.0, 1.0), (60.0, 3.0)]
+    )
     sol = solve_modal(case, n_modes=4)
     assert_allclose(sol.in_plane.omega, reference, rtol=1e-8)
     assert_allclose(sol.out_of_plane.omega, reference, rtol=1e-8)
@@ -98,17 +99,28 @@ def test_fem_keeps_order_2p_with_jumps_on_element_boundaries(order):
     sections = [TWO[0], {**TWO[1], "mass_per_length_end": 1.0}]
     case = ft.load_case(_mapping(sections, masses))
     reference = exact.sectioned_string_omega(
-        3, P, [(60.0, 0.5, 0.5), (40.0, 2.0, 1.0)], [(25.0, 1.0), (60.0, 3.0)])[2]
+        3, P, [(60.0, 0.5, 0.5), (40.0, 2.0, 1.0)], [(25.0, 1.0), (60.0, 3.0)]
+    )[2]
     counts = (8, 16, 32, 64) if order < 3 else (6, 12, 24)
-    errors = [abs(solve_modal(case, elements=n, order=order, n_modes=3).in_plane.omega[2]
-                  / reference - 1.0) for n in counts]
+    errors = [
+        abs(
+            solve_modal(case, elements=n, order=order, n_modes=3).in_plane.omega[2] / reference
+            - 1.0
+        )
+        for n in counts
+    ]
     rate = -np.polyfit(np.log(counts), np.log(errors), 1)[0]
     assert abs(rate - 2 * order) < 0.35, f"observed rate {rate:.3f}, expected {2 * order}"
 
 
-@pytest.mark.parametrize("name, label", [
-    ("two-section-taut-string", "vs_exact"), ("climber-on-taut-string", "vs_exact"),
-    ("climber-on-rotating-tether", "vs_piecewise")])
+@pytest.mark.parametrize(
+    "name, label",
+    [
+        ("two-section-taut-string", "vs_exact"),
+        ("climber-on-taut-string", "vs_exact"),
+        ("climber-on-rotating-tether", "vs_piecewise"),
+    ],
+)
 def test_bundled_sectioned_cases_pass(name, label):
     result = ft.solve_case(ft.load_case(name))
     assert result.solved and result.passed, result.message
@@ -149,16 +161,18 @@ def test_end_value_without_its_start():
 
 
 def test_unknown_section_key_and_mass_without_mass():
-    text = _problems(_mapping([{**TWO[0], "density": 1.0}, TWO[1]],
-                              [{"position": 10.0}]))
+    text = _problems(_mapping([{**TWO[0], "density": 1.0}, TWO[1]], [{"position": 10.0}]))
     assert "tether.sections[0].density = 1.0: unknown key" in text
     assert "tether.point_masses[0].mass: missing required key" in text
 
 
-@pytest.mark.parametrize("tension", [
-    {"model": "uniform", "value": T, "boundary": "free", "end_mass": 1.0},
-    {"model": "rotating", "spin_rate": 1.0, "end_mass": 10.0, "boundary": "free"},
-])
+@pytest.mark.parametrize(
+    "tension",
+    [
+        {"model": "uniform", "value": T, "boundary": "free", "end_mass": 1.0},
+        {"model": "rotating", "spin_rate": 1.0, "end_mass": 10.0, "boundary": "free"},
+    ],
+)
 def test_free_ends_are_refused_naming_the_key(tension):
     text = _problems(_mapping(TWO, tension=tension))
     assert "[[tether.sections]]: not supported with tension.model" in text
@@ -166,17 +180,19 @@ def test_free_ends_are_refused_naming_the_key(tension):
 
 
 def test_bending_is_refused_and_section_stiffness_is_not():
-    text = _problems(_mapping([{**TWO[0], "axial_stiffness": 2e6}, TWO[1]],
-                              bending_stiffness=1.0))
+    text = _problems(_mapping([{**TWO[0], "axial_stiffness": 2e6}, TWO[1]], bending_stiffness=1.0))
     assert "not supported with bending_stiffness > 0" in text
     assert "axial_stiffness" not in text
-    assert ft.load_case(_mapping([{**TWO[0], "axial_stiffness": 2e6}, TWO[1]])).analyses \
-        == ("modal",)
+    assert ft.load_case(_mapping([{**TWO[0], "axial_stiffness": 2e6}, TWO[1]])).analyses == (
+        "modal",
+    )
 
 
 # a soft first section (T/EA = 0.1) spliced to a stiff one: p jumps with EA
-SOFT = [{"length": 60.0, "mass_per_length": 0.5, "axial_stiffness": 1e3},
-        {"length": 40.0, "mass_per_length": 2.0, "axial_stiffness": 1e6}]
+SOFT = [
+    {"length": 60.0, "mass_per_length": 0.5, "axial_stiffness": 1e3},
+    {"length": 40.0, "mass_per_length": 2.0, "axial_stiffness": 1e6},
+]
 
 
 def _two_stiffness_equation(omega):
@@ -184,8 +200,9 @@ def _two_stiffness_equation(omega):
     k_i = omega sqrt(rho_i / p_i): w and p w' continuous at the splice (by hand)."""
     p1, p2 = T / (1.0 + T / 1e3), T / (1.0 + T / 1e6)
     k1, k2 = omega * np.sqrt(0.5 / p1), omega * np.sqrt(2.0 / p2)
-    return (p1 * k1 * np.cos(k1 * 60.0) * np.sin(k2 * 40.0)
-            + p2 * k2 * np.sin(k1 * 60.0) * np.cos(k2 * 40.0))
+    return p1 * k1 * np.cos(k1 * 60.0) * np.sin(k2 * 40.0) + p2 * k2 * np.sin(k1 * 60.0) * np.cos(
+        k2 * 40.0
+    )
 
 
 def test_section_axial_stiffness_against_the_hand_equation():
@@ -220,13 +237,19 @@ def test_tapered_axial_stiffness_string_matches_collocation():
 
 
 ROTATING = {"model": "rotating", "spin_rate": 0.01, "end_mass": 1000.0}
-TAPERED = [{"length": 12000.0, "mass_per_length": 2.0, "mass_per_length_end": 1.0},
-           {"length": 8000.0, "mass_per_length": 1.0, "mass_per_length_end": 0.5}]
+TAPERED = [
+    {"length": 12000.0, "mass_per_length": 2.0, "mass_per_length_end": 1.0},
+    {"length": 8000.0, "mass_per_length": 1.0, "mass_per_length_end": 0.5},
+]
 SPLICE = [{"position": 12000.0, "mass": 200.0}]
 
 
-ORBITING = {"model": "gravity_gradient", "lower_mass": 1e5, "upper_mass": 518.0,
-            "lower_radius": 6.671e6}
+ORBITING = {
+    "model": "gravity_gradient",
+    "lower_mass": 1e5,
+    "upper_mass": 518.0,
+    "lower_radius": 6.671e6,
+}
 
 
 def test_perturbation_takes_sections_and_the_others_are_refused_when_asked():
@@ -238,8 +261,7 @@ def test_perturbation_takes_sections_and_the_others_are_refused_when_asked():
     assert ft.load_case(data).analyses == ("modal", "exudyn")
     data = _mapping(TAPERED, SPLICE, tension=ORBITING)
     data["case"]["analyses"] = ["modal", "exudyn"]
-    assert "case.analyses ['exudyn'] and tension.model = 'gravity_gradient'" in \
-        _problems(data)
+    assert "case.analyses ['exudyn'] and tension.model = 'gravity_gradient'" in _problems(data)
 
 
 def _two_section_perturbation(jump):
@@ -247,8 +269,9 @@ def _two_section_perturbation(jump):
     from fem_tether.tension import equilibrium
 
     r1, r2 = 1.0 - jump, 1.0 + jump
-    case = ft.load_case(_mapping([{"length": 60.0, "mass_per_length": r1},
-                                  {"length": 40.0, "mass_per_length": r2}]))
+    case = ft.load_case(
+        _mapping([{"length": 60.0, "mass_per_length": r1}, {"length": 40.0, "mass_per_length": r2}])
+    )
     eq = equilibrium(case.tether, case.tension)
     problem = pt.profile_problem(case.tether, case.tension, "in_plane", eq)
     sol = pt.solve_perturbation(problem, 2, basis=200, numeric_third_order=True)
@@ -279,8 +302,9 @@ def test_numeric_third_order_is_the_closed_form_when_eps_is_zero():
     from fem_tether import perturbation as pt
     from fem_tether.model import RotatingTension, Tether
 
-    problem = pt.rotating_problem(Tether(100.0, 0.5, 1e9), RotatingTension(0.2, 50.0),
-                                  "out_of_plane")
+    problem = pt.rotating_problem(
+        Tether(100.0, 0.5, 1e9), RotatingTension(0.2, 50.0), "out_of_plane"
+    )
     closed = pt.solve_perturbation(problem, 4).b3
     k1, m1 = pt.galerkin_matrices(problem, 64)
     ref = problem.reference
@@ -292,13 +316,18 @@ def test_numeric_third_order_is_the_closed_form_when_eps_is_zero():
     assert_allclose(numeric, closed, rtol=2e-2)
 
 
-MILD = [{"length": 60.0, "mass_per_length": 0.55, "mass_per_length_end": 0.45},
-        {"length": 40.0, "mass_per_length": 0.45, "mass_per_length_end": 0.4}]
+MILD = [
+    {"length": 60.0, "mass_per_length": 0.55, "mass_per_length_end": 0.45},
+    {"length": 40.0, "mass_per_length": 0.45, "mass_per_length_end": 0.4},
+]
 
 
 def test_perturbation_of_a_mild_taper_against_the_fem_mode_by_mode():
-    data = _mapping(MILD, [{"position": 30.0, "mass": 1.0}],
-                    tension={"model": "rotating", "spin_rate": 0.2, "end_mass": 100.0})
+    data = _mapping(
+        MILD,
+        [{"position": 30.0, "mass": 1.0}],
+        tension={"model": "rotating", "spin_rate": 0.2, "end_mass": 100.0},
+    )
     result = ft.solve_case(ft.load_case(data))
     assert result.solved and result.passed, result.message
     checks = {c.name: c for c in result.checks if c.name.startswith("perturbation.")}
@@ -321,12 +350,13 @@ def test_rotating_equilibrium_with_sections_and_mass_against_the_hand_integral()
     w2 = 0.01**2
 
     def hand(s):
-        def moment(rho0, rho1, a, b, lo, hi):   # int_lo^hi rho(s) s ds, rho linear on [a, b]
+        def moment(rho0, rho1, a, b, lo, hi):  # int_lo^hi rho(s) s ds, rho linear on [a, b]
             slope = (rho1 - rho0) / (b - a)
             c0 = rho0 - slope * a
 
             def f(x):
                 return c0 * x**2 / 2 + slope * x**3 / 3
+
             return f(hi) - f(lo)
 
         total = 1000.0 * 20000.0 + (200.0 * 12000.0 if s < 12000.0 else 0.0)
@@ -346,16 +376,23 @@ def test_piecewise_collocation_matches_the_exact_sections():
     case = ft.load_case(_mapping([TWO[0], {**TWO[1], "mass_per_length_end": 1.0}], masses))
     eq = equilibrium(case.tether, case.tension)
     reference = exact.sectioned_string_omega(
-        5, P, [(60.0, 0.5, 0.5), (40.0, 2.0, 1.0)], [(25.0, 1.0), (60.0, 3.0)])
+        5, P, [(60.0, 0.5, 0.5), (40.0, 2.0, 1.0)], [(25.0, 1.0), (60.0, 3.0)]
+    )
     modes = piecewise_modes(case.tether, case.tension, eq, "in_plane", 5)
     assert_allclose(modes.omega, reference, rtol=1e-11)
     assert np.all(np.abs(modes.omega / reference - 1.0) <= modes.error)
 
 
-ORBIT = {"model": "gravity_gradient", "lower_mass": 1e5, "upper_mass": 518.0,
-         "lower_radius": 6.671e6}
-ORBIT_SECTIONS = [{"length": 12000.0, "mass_per_length": 0.02, "mass_per_length_end": 0.01},
-                  {"length": 8000.0, "mass_per_length": 0.005}]
+ORBIT = {
+    "model": "gravity_gradient",
+    "lower_mass": 1e5,
+    "upper_mass": 518.0,
+    "lower_radius": 6.671e6,
+}
+ORBIT_SECTIONS = [
+    {"length": 12000.0, "mass_per_length": 0.02, "mass_per_length_end": 0.01},
+    {"length": 8000.0, "mass_per_length": 0.005},
+]
 SENSOR = [{"position": 5000.0, "mass": 20.0}]
 
 
@@ -364,22 +401,23 @@ def test_fem_against_piecewise_collocation_both_planes(which):
     from fem_tether.piecewise import piecewise_modes
     from fem_tether.tension import equilibrium
 
-    soft_taper = [{**TAPERED[0], "axial_stiffness": 5e6, "axial_stiffness_end": 2e6},
-                  TAPERED[1]]
-    data = (_mapping(TAPERED, SPLICE, tension=ROTATING, axial_stiffness=5e7)
-            if which == "rotating" else
-            _mapping(soft_taper, SPLICE, tension=ROTATING, axial_stiffness=5e7)
-            if which == "rotating-ea" else
-            _mapping(ORBIT_SECTIONS, SENSOR, tension={**ORBIT, "orbit_rate": 1.16e-3},
-                     axial_stiffness=1e7))
+    soft_taper = [{**TAPERED[0], "axial_stiffness": 5e6, "axial_stiffness_end": 2e6}, TAPERED[1]]
+    data = (
+        _mapping(TAPERED, SPLICE, tension=ROTATING, axial_stiffness=5e7)
+        if which == "rotating"
+        else _mapping(soft_taper, SPLICE, tension=ROTATING, axial_stiffness=5e7)
+        if which == "rotating-ea"
+        else _mapping(
+            ORBIT_SECTIONS, SENSOR, tension={**ORBIT, "orbit_rate": 1.16e-3}, axial_stiffness=1e7
+        )
+    )
     case = ft.load_case(data)
     eq = equilibrium(case.tether, case.tension)
-    sol = solve_modal(case, n_modes=6, coriolis=False)   # the mesh of 6 modes: 1e-8 on 4
+    sol = solve_modal(case, n_modes=6, coriolis=False)  # the mesh of 6 modes: 1e-8 on 4
     for plane in ("in_plane", "out_of_plane"):
         reference = piecewise_modes(case.tether, case.tension, eq, plane, 4).omega
         assert_allclose(getattr(sol, plane).omega[:4], reference, rtol=1e-8)
-    assert_allclose(sol.equilibrium.tension[[0, -1]], [eq.root_tension, eq.tip_tension],
-                    rtol=1e-9)
+    assert_allclose(sol.equilibrium.tension[[0, -1]], [eq.root_tension, eq.tip_tension], rtol=1e-9)
 
 
 def test_orbiting_equilibrium_rate_with_sections_needs_no_holding_force():
@@ -396,14 +434,22 @@ def test_fem_order_2p_on_a_tapered_orbiting_tether():
     from fem_tether.piecewise import piecewise_modes
     from fem_tether.tension import equilibrium
 
-    case = ft.load_case(_mapping(ORBIT_SECTIONS, SENSOR, tension={**ORBIT,
-                                                                  "orbit_rate": 1.16e-3},
-                                 axial_stiffness=1e7))
+    case = ft.load_case(
+        _mapping(
+            ORBIT_SECTIONS, SENSOR, tension={**ORBIT, "orbit_rate": 1.16e-3}, axial_stiffness=1e7
+        )
+    )
     eq = equilibrium(case.tether, case.tension)
     reference = piecewise_modes(case.tether, case.tension, eq, "out_of_plane", 3).omega[2]
     counts = (8, 16, 32)
-    errors = [abs(solve_modal(case, elements=n, order=2, n_modes=3, coriolis=False)
-                  .out_of_plane.omega[2] / reference - 1.0) for n in counts]
+    errors = [
+        abs(
+            solve_modal(case, elements=n, order=2, n_modes=3, coriolis=False).out_of_plane.omega[2]
+            / reference
+            - 1.0
+        )
+        for n in counts
+    ]
     rate = -np.polyfit(np.log(counts), np.log(errors), 1)[0]
     assert abs(rate - 4.0) < 0.35, f"observed rate {rate:.3f}, expected 4"
 
@@ -418,8 +464,13 @@ def test_fluid_with_sections_is_refused_with_the_reason():
 def test_python_case_with_sections_round_trips():
     from fem_tether.model import Case, PointMass, Section, Tether, UniformTension
 
-    tether = Tether(0.0, 0.0, EA, sections=(Section(60.0, 0.5), Section(40.0, 2.0)),
-                    point_masses=(PointMass(60.0, 3.0),))
+    tether = Tether(
+        0.0,
+        0.0,
+        EA,
+        sections=(Section(60.0, 0.5), Section(40.0, 2.0)),
+        point_masses=(PointMass(60.0, 3.0),),
+    )
     case = Case(name="py", tether=tether, tension=UniformTension(T))
     result = ft.solve_case(case)
     assert result.solved and result.passed, result.message

@@ -138,8 +138,7 @@ def test_slope_of_integral_against_the_exact_integral():
     a, b = 1.2, -3e-3
     expected = np.polyfit(t, a * t + 0.5 * b * t**2, 1)[0]
     assert_allclose(signals.least_squares_slope_of_integral(t, a + b * t), expected, rtol=1e-12)
-    assert_allclose(signals.least_squares_slope_of_integral(t, np.full(t.size, a)), a,
-                    rtol=1e-13)
+    assert_allclose(signals.least_squares_slope_of_integral(t, np.full(t.size, a)), a, rtol=1e-13)
 
 
 # --------------------------------------------------------------------------- growth
@@ -165,8 +164,9 @@ def test_fit_growth_rate_within_the_sampling_bound(dt):
     e = (omega dt)^2 / 8, so the slope by at most e sum|t_c| / sum t_c^2 ~ 3 e / W."""
     sigma, omega = 0.013, 1.1
     t = np.arange(0.0, 400.0, dt)
-    fit = signals.fit_growth_rate(t, np.exp(sigma * t) * np.sin(omega * t + 0.2),
-                                  window=(40.0, 380.0))
+    fit = signals.fit_growth_rate(
+        t, np.exp(sigma * t) * np.sin(omega * t + 0.2), window=(40.0, 380.0)
+    )
     width = fit.window[1] - fit.window[0]
     bound = 3.0 * (omega * dt) ** 2 / 8.0 / width * 1.05
     assert abs(fit.rate - sigma) <= bound + 1e-12
@@ -212,10 +212,14 @@ def test_normalised_rms_difference_of_a_phase_shift():
     RMS(sin(u + phi) - sin u) / RMS(sin u) = 2 |sin(phi / 2)|."""
     u = np.linspace(0.0, 20 * math.pi, 4000, endpoint=False)
     phi = 0.05
-    assert_allclose(signals.normalised_rms_difference(np.sin(u + phi), np.sin(u)),
-                    2 * abs(math.sin(phi / 2)), rtol=1e-12)
-    assert_allclose(signals.normalised_rms_difference(1.01 * np.sin(u), np.sin(u)), 0.01,
-                    rtol=1e-12)
+    assert_allclose(
+        signals.normalised_rms_difference(np.sin(u + phi), np.sin(u)),
+        2 * abs(math.sin(phi / 2)),
+        rtol=1e-12,
+    )
+    assert_allclose(
+        signals.normalised_rms_difference(1.01 * np.sin(u), np.sin(u)), 0.01, rtol=1e-12
+    )
 
 
 def test_cumulative_rms_is_the_rms_of_each_prefix():
@@ -243,14 +247,17 @@ def _generalized_alpha_history(omega, h, rho, steps):
     gamma = 0.5 + alpha_f - alpha_m
     beta = 0.25 * (gamma + 0.5) ** 2
     q, v = 1.0, 0.0
-    a = -omega**2 * q
+    a = -(omega**2) * q
     out = [q]
     w2 = omega**2
     for _ in range(steps):
         # (1 - am) a1 + am a0 = -w2 ((1 - af) q1 + af q0), q1 = q + h v + h^2 ((1/2 - b) a + b a1)
         lhs = (1 - alpha_m) + (1 - alpha_f) * w2 * beta * h**2
-        rhs = (-alpha_m * a - w2 * alpha_f * q
-               - w2 * (1 - alpha_f) * (q + h * v + h**2 * (0.5 - beta) * a))
+        rhs = (
+            -alpha_m * a
+            - w2 * alpha_f * q
+            - w2 * (1 - alpha_f) * (q + h * v + h**2 * (0.5 - beta) * a)
+        )
         a1 = rhs / lhs
         q1 = q + h * v + h**2 * ((0.5 - beta) * a + beta * a1)
         v = v + h * ((1 - gamma) * a + gamma * a1)

@@ -125,8 +125,12 @@ def test_one_mode_principal_tongue_at_twice_the_mean_frequency():
     model = GalerkinModel.from_params(params(zeta=0.0), 1)
     lams = np.linspace(1.8, 2.2, 161) * omega_bar
     growth = [monodromy_batch(model, [mu], lam, 200)[0] for lam in lams]
-    growth = np.array([np.log(np.max(np.abs(np.linalg.eigvals(g)))) * lam / (2 * np.pi)
-                       for g, lam in zip(growth, lams, strict=True)])
+    growth = np.array(
+        [
+            np.log(np.max(np.abs(np.linalg.eigvals(g)))) * lam / (2 * np.pi)
+            for g, lam in zip(growth, lams, strict=True)
+        ]
+    )
     assert_allclose(lams[np.argmax(growth)], 2 * omega_bar, rtol=5e-3)
     # first-order Mathieu growth rate at the centre: eps omega_bar / 4
     assert_allclose(growth.max(), eps * omega_bar / 4, rtol=0.05)
@@ -140,8 +144,11 @@ def test_one_mode_onset_amplitude_grows_with_damping_as_mathieu_predicts():
     omega_rest = np.pi / L * np.sqrt(T / M)
     onsets = []
     for zeta in (0.005, 0.01, 0.02):
-        theory = brentq(lambda mu, z=zeta: _one_mode(5.0, mu)[1] * _one_mode(5.0, mu)[0] / 4
-                        - z * omega_rest, 1e-6, 0.9)
+        theory = brentq(
+            lambda mu, z=zeta: _one_mode(5.0, mu)[1] * _one_mode(5.0, mu)[0] / 4 - z * omega_rest,
+            1e-6,
+            0.9,
+        )
         numeric = _onset(zeta)
         assert_allclose(numeric, theory, rtol=0.06, err_msg=f"zeta = {zeta}")
         onsets.append(numeric)
@@ -153,18 +160,24 @@ def test_chart_parallel_equals_serial_and_the_point_solver():
     ratios = np.array([1.5, 2.0, 2.95, 3.5, 3.95])
     mus = np.array([0.0, 0.2, 0.4])
     model = GalerkinModel.from_params(p, 3)
-    serial = stability_chart(model, frequency_ratios=ratios, amplitudes=mus, workers=1,
-                             progress=False)
-    parallel = stability_chart(model, frequency_ratios=ratios, amplitudes=mus, workers=2,
-                               progress=False)
+    serial = stability_chart(
+        model, frequency_ratios=ratios, amplitudes=mus, workers=1, progress=False
+    )
+    parallel = stability_chart(
+        model, frequency_ratios=ratios, amplitudes=mus, workers=2, progress=False
+    )
     assert_allclose(parallel.max_multiplier, serial.max_multiplier, rtol=1e-13)
-    point = floquet_multipliers(model, pulsation_amplitude=0.4,
-                                pulsation_frequency=2.95 * serial.omega1)
+    point = floquet_multipliers(
+        model, pulsation_amplitude=0.4, pulsation_frequency=2.95 * serial.omega1
+    )
     assert_allclose(serial.max_multiplier[2, 2], point.max_abs, rtol=1e-7)
     # mu = 0 row: the steady system, exp(max Re s * 2 pi / lambda) < 1
     s = np.linalg.eigvals(GalerkinModel.from_params(params(mu=0.0), 3).first_order_matrix(0.0))
-    assert_allclose(serial.max_multiplier[0],
-                    np.exp(s.real.max() * 2 * np.pi / (ratios * serial.omega1)), rtol=1e-6)
+    assert_allclose(
+        serial.max_multiplier[0],
+        np.exp(s.real.max() * 2 * np.pi / (ratios * serial.omega1)),
+        rtol=1e-6,
+    )
     # the (omega_1 + omega_2) combination tongue near lambda = 3 omega_1 is open at mu = 0.4
     assert serial.max_multiplier[2, 2] > 1.05
     assert serial.max_multiplier[2, 0] < 1.0
@@ -172,13 +185,22 @@ def test_chart_parallel_equals_serial_and_the_point_solver():
 
 def test_chart_progress_callback_and_divergence():
     calls = []
-    stability_chart(GalerkinModel.from_params(params(), 2), frequency_ratios=[2.0, 3.0],
-                    amplitudes=[0.1], workers=1,
-                    progress=lambda done, total: calls.append((done, total)))
+    stability_chart(
+        GalerkinModel.from_params(params(), 2),
+        frequency_ratios=[2.0, 3.0],
+        amplitudes=[0.1],
+        workers=1,
+        progress=lambda done, total: calls.append((done, total)),
+    )
     assert calls == [(1, 2), (2, 2)]
     near = params(c0=10.0)  # c_div = 11.55 m/s: mu = 0.3 diverges
-    chart = stability_chart(GalerkinModel.from_params(near, 2), frequency_ratios=[2.0],
-                            amplitudes=[0.0, 0.3], workers=1, progress=False)
+    chart = stability_chart(
+        GalerkinModel.from_params(near, 2),
+        frequency_ratios=[2.0],
+        amplitudes=[0.0, 0.3],
+        workers=1,
+        progress=False,
+    )
     assert np.isfinite(chart.max_multiplier[0, 0]) and np.isinf(chart.max_multiplier[1, 0])
     with pytest.raises(SolveError, match="divergence"):
         floquet_multipliers(GalerkinModel.from_params(near, 2), pulsation_amplitude=0.3)
@@ -189,8 +211,16 @@ def test_chart_progress_callback_and_divergence():
 # --------------------------------------------------------------------------------------
 
 
-def _case(c0=5.0, mu=0.4, lam=0.565, zeta=0.01, modes=4, duration=600.0, a=1e-3,
-          analyses=("transient", "stability")):
+def _case(
+    c0=5.0,
+    mu=0.4,
+    lam=0.565,
+    zeta=0.01,
+    modes=4,
+    duration=600.0,
+    a=1e-3,
+    analyses=("transient", "stability"),
+):
     return Case(
         name="stability-check",
         tether=Tether(L, RHO_T, EA, damping_ratio=zeta),
@@ -232,8 +262,12 @@ def test_one_mode_mathieu_limit_within_its_second_order_error_model(c0, zeta):
     p = params(c0=c0, zeta=zeta)
     mu = _mathieu_amplitude(p)
     limit = mathieu_limit(p, mu)
-    res = floquet_multipliers(GalerkinModel.from_params(p, 1), pulsation_amplitude=mu,
-                              pulsation_frequency=limit.frequency, method="DOP853")
+    res = floquet_multipliers(
+        GalerkinModel.from_params(p, 1),
+        pulsation_amplitude=mu,
+        pulsation_frequency=limit.frequency,
+        method="DOP853",
+    )
     err = abs(res.exponent - limit.exponent) / limit.growth
     assert err <= 0.5 * limit.epsilon**2 + 0.15 * limit.epsilon * mu
     assert limit.epsilon > 4e-3  # a growth rate large enough to measure
@@ -255,8 +289,7 @@ def test_the_mathieu_check_fails_for_a_wrong_flow_stiffness(monkeypatch, small_c
 
     monkeypatch.setattr(stability, "_plane_parts", wrong)
     out = stability_analysis.run(case, {})
-    assert not {c.name: c for c in out.checks}[
-        "stability.floquet.one_mode_mathieu.exponent"].passed
+    assert not {c.name: c for c in out.checks}["stability.floquet.one_mode_mathieu.exponent"].passed
 
 
 def test_rk4_vs_dop853_is_consistency_with_the_rk4_error_model(small_chart):
@@ -270,7 +303,8 @@ def test_rk4_vs_dop853_is_consistency_with_the_rk4_error_model(small_chart):
 
 
 def test_steady_flow_multipliers_are_verified_against_the_exact_damped_string(
-        monkeypatch, small_chart):
+    monkeypatch, small_chart
+):
     """Steady flow: |multiplier| = exp(Re s T) with Re s = -P m d / (2 D) of the exact string
     (the same for every mode); a model with 10 % too much damping fails."""
     from fem_tether.analyses import stability as stability_analysis
@@ -283,33 +317,36 @@ def test_steady_flow_multipliers_are_verified_against_the_exact_damped_string(
     period = 2 * np.pi / fluid_string_omega(1, L, T, RHO_T, RHO_F, 5.0)  # the undamped one
     assert_allclose(check.reference, np.exp(string_eigenvalue(p, 1).real * period), rtol=1e-14)
     original = GalerkinModel.damping_matrix
-    monkeypatch.setattr(GalerkinModel, "damping_matrix",
-                        lambda self, c: original(self, c) + 0.1 * self.damping * np.eye(
-                            self.modes))
+    monkeypatch.setattr(
+        GalerkinModel,
+        "damping_matrix",
+        lambda self, c: original(self, c) + 0.1 * self.damping * np.eye(self.modes),
+    )
     out = stability_analysis.run(case, {})
-    assert not {c.name: c for c in out.checks}[
-        "stability.floquet.max_multiplier.vs_exact"].passed
+    assert not {c.name: c for c in out.checks}["stability.floquet.max_multiplier.vs_exact"].passed
 
 
 def test_a_failed_dop853_reference_is_a_note_and_the_finished_results_are_kept(
-        monkeypatch, small_chart):
+    monkeypatch, small_chart
+):
     """Issue 9: a diagnostic that cannot be computed is a note, not the loss of the case."""
     from fem_tether import stability
     from fem_tether.errors import ConvergenceError
     from fem_tether.pipeline import EXIT_OK, solve_case
 
     def fails(*args, **kwargs):
-        raise ConvergenceError("monodromy (DOP853) failed: Required step size is less than "
-                               "spacing between numbers.")
+        raise ConvergenceError(
+            "monodromy (DOP853) failed: Required step size is less than spacing between numbers."
+        )
 
     monkeypatch.setattr(stability, "monodromy_reference", fails)
     result = solve_case(_case(duration=100.0))
     assert result.exit_code == EXIT_OK
-    assert "transient" in result.results and "max_floquet_multiplier" in result.results[
-        "stability"]
+    assert "transient" in result.results and "max_floquet_multiplier" in result.results["stability"]
     assert any(n.startswith("stability: the DOP853 reference") for n in result.results["notes"])
     assert "stability.floquet.max_multiplier.vs_dop853" not in {
-        c["name"] for c in result.results["checks"]}
+        c["name"] for c in result.results["checks"]
+    }
 
 
 def test_a_failed_chart_is_a_note_and_the_point_is_kept(monkeypatch, small_chart):
@@ -345,7 +382,8 @@ def test_the_linear_guard_of_the_transient_comparison_uses_the_stretching_shift(
 
 
 def test_the_transient_comparison_is_refused_when_the_release_holds_other_floquet_modes(
-        small_chart):
+    small_chart,
+):
     """The envelope's slope is the largest exponent only once the other Floquet modes are
     small at midspan: the release is projected on the monodromy's eigenvectors. Here the
     largest pair has (almost) no midspan displacement, so the midspan envelope shows
@@ -356,12 +394,17 @@ def test_the_transient_comparison_is_refused_when_the_release_holds_other_floque
     length, rho_t, rho_f, tension = 30.0, 0.45, 0.5, 200.0
     c0 = 0.19 * np.sqrt(tension / rho_f)
     omega1 = np.pi / length * np.sqrt((tension - rho_f * c0**2) / (rho_t + rho_f))
-    case = Case(name="principal", tether=Tether(length, rho_t, 3.8e5, damping_ratio=0.01),
-                tension=UniformTension(tension), analyses=("transient", "stability"),
-                fluid=Fluid(rho_f, c0, 0.3, 2 * omega1),
-                transient=Transient(10 * 2 * np.pi / omega1, 4.8e-5, 8))
+    case = Case(
+        name="principal",
+        tether=Tether(length, rho_t, 3.8e5, damping_ratio=0.01),
+        tension=UniformTension(tension),
+        analyses=("transient", "stability"),
+        fluid=Fluid(rho_f, c0, 0.3, 2 * omega1),
+        transient=Transient(10 * 2 * np.pi / omega1, 4.8e-5, 8),
+    )
     tr = transient_analysis.run(case, {})
     out = stability_analysis.run(case, {"transient": tr})
     refused = {n.name: n.reason for n in out.not_verified}
-    assert "the other Floquet modes still hold" in refused[
-        "stability.floquet.exponent.vs_transient"]
+    assert (
+        "the other Floquet modes still hold" in refused["stability.floquet.exponent.vs_transient"]
+    )

@@ -65,7 +65,7 @@ def test_fig6_transient_grows_at_the_floquet_rate_then_saturates(tmp_path):
     assert midspan.max() > 100 * case.transient.initial_midspan
     # saturation by the stretching term: the last quarter no longer grows exponentially
     n = midspan.size
-    assert midspan[3 * n // 4:].max() < 2.0 * midspan[n // 2: 3 * n // 4].max()
+    assert midspan[3 * n // 4 :].max() < 2.0 * midspan[n // 2 : 3 * n // 4].max()
     paths = write_figures(case, out, tmp_path)
     assert [p.name for p in paths] == ["midspan.png"] and paths[0].stat().st_size > 10_000
 
@@ -94,8 +94,10 @@ def test_steady_case_checks_pass_and_the_frequency_is_the_exact_one():
     g = out.results["transient"]["galerkin"]
     assert 3e-5 < g["amplitude_shift"] < 4e-5
     assert len(g["steady_omega"]) == 8
-    assert {n.name for n in out.not_verified} == {"transient.galerkin.steady_omega_3-8",
-                                                  "transient.galerkin.growth_rate"}
+    assert {n.name for n in out.not_verified} == {
+        "transient.galerkin.steady_omega_3-8",
+        "transient.galerkin.growth_rate",
+    }
 
 
 def test_stability_analysis_results_and_chart(tmp_path):
@@ -113,8 +115,9 @@ def test_stability_analysis_results_and_chart(tmp_path):
 
 def test_flow_beyond_divergence_is_no_solution_with_the_reason():
     case = bundled("flow-fig6-growing")
-    fast = dataclasses.replace(case, fluid=Fluid(0.3, 9.0, 0.4, 0.565),
-                               analyses=("transient", "stability"))
+    fast = dataclasses.replace(
+        case, fluid=Fluid(0.3, 9.0, 0.4, 0.565), analyses=("transient", "stability")
+    )
     result = solve_case(fast)
     assert result.exit_code == EXIT_NO_SOLUTION
     assert "divergence" in result.error and "11.5" in result.error
@@ -125,8 +128,11 @@ def test_flow_beyond_divergence_is_no_solution_with_the_reason():
 def test_negative_local_tension_is_reported():
     case = bundled("flow-fig5-bounded")
     # c_dot max = c0 mu lambda = 1 * 0.9 * 3 = 2.7 m/s^2: rho_F c_dot L/2 = 40.5 N > T
-    slack = dataclasses.replace(case, fluid=Fluid(0.3, 1.0, 0.9, 3.0),
-                                transient=dataclasses.replace(case.transient, duration=20.0))
+    slack = dataclasses.replace(
+        case,
+        fluid=Fluid(0.3, 1.0, 0.9, 3.0),
+        transient=dataclasses.replace(case.transient, duration=20.0),
+    )
     out = transient_analysis.run(slack, {})
     g = out.results["transient"]["galerkin"]
     assert g["min_local_tension"] < 0
@@ -150,9 +156,14 @@ def test_report_section_says_what_the_model_leaves_out(tmp_path):
     from fem_tether.report.blocks import Paragraph, Section
     from fem_tether.report.sections import flow
 
-    case = Case(name="bent-hose", tether=Tether(30.0, 0.45, 2e6, bending_stiffness=50.0),
-                tension=UniformTension(200.0), analyses=("transient",),
-                fluid=Fluid(0.506707, 2.0, 0.0, 0.0), transient=Transient(20.0, 0.02, 8))
+    case = Case(
+        name="bent-hose",
+        tether=Tether(30.0, 0.45, 2e6, bending_stiffness=50.0),
+        tension=UniformTension(200.0),
+        analyses=("transient",),
+        fluid=Fluid(0.506707, 2.0, 0.0, 0.0),
+        transient=Transient(20.0, 0.02, 8),
+    )
     result = solve_case(case)
     assert any("leaves out the bending stiffness" in n for n in result.results["notes"])
 
@@ -164,5 +175,4 @@ def test_report_section_says_what_the_model_leaves_out(tmp_path):
                 yield from paragraphs(b)
 
     text = list(paragraphs(flow.build([result], tmp_path)))
-    assert any("bent-hose" in t and "leaves out the bending stiffness EI = 50" in t
-               for t in text)
+    assert any("bent-hose" in t and "leaves out the bending stiffness EI = 50" in t for t in text)

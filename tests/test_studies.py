@@ -17,8 +17,9 @@ from fem_tether.studies import flow, perturbation, verification
 # --------------------------------------------------------------------------- verification
 def _small_taut_problem() -> verification.Problem:
     """The taut string on coarse meshes (fast), p = 1 and 2."""
-    return dataclasses.replace(verification.taut_string_problem(),
-                               meshes={1: (16, 32, 64), 2: (8, 16, 32)})
+    return dataclasses.replace(
+        verification.taut_string_problem(), meshes={1: (16, 32, 64), 2: (8, 16, 32)}
+    )
 
 
 def test_verification_orders_are_2p_on_the_taut_string():
@@ -28,8 +29,7 @@ def test_verification_orders_are_2p_on_the_taut_string():
     # Lagrange elements of order p: eigenvalue error ~ DOFs^-2p (theory), within the
     # study's stated 10 % (pre-asymptotic curvature of the coarse meshes)
     for series in result.series:
-        assert_allclose(series.observed_order, 2 * series.order,
-                        rtol=verification.ORDER_TOLERANCE)
+        assert_allclose(series.observed_order, 2 * series.order, rtol=verification.ORDER_TOLERANCE)
     # the exact stretched string, written out here: omega_n = (n pi / L') sqrt(T / rho'),
     # L' = L (1 + T/EA) and rho' = rho / (1 + T/EA) per stretched length
     length, tension, rho, ea = 100.0, 100.0, 0.5, 1.0e6
@@ -38,13 +38,15 @@ def test_verification_orders_are_2p_on_the_taut_string():
     omega = n * np.pi / (length * stretch) * np.sqrt(tension / (rho / stretch))
     assert_allclose(problem.exact_omega, omega, rtol=1e-14)
     finest = max(result.series, key=lambda s: s.order)
-    assert_allclose(finest.omega_finest, omega, rtol=1e-5)   # 32 quadratic elements
+    assert_allclose(finest.omega_finest, omega, rtol=1e-5)  # 32 quadratic elements
     names = [c.name for c in study.checks]
-    assert names == ["verification.taut_string.p1.observed_order",
-                     "verification.taut_string.p2.observed_order",
-                     "verification.taut_string.p2.finest.omega_1",
-                     "verification.taut_string.p2.finest.omega_2",
-                     "verification.taut_string.p2.finest.omega_3"]
+    assert names == [
+        "verification.taut_string.p1.observed_order",
+        "verification.taut_string.p2.observed_order",
+        "verification.taut_string.p2.finest.omega_1",
+        "verification.taut_string.p2.finest.omega_2",
+        "verification.taut_string.p2.finest.omega_3",
+    ]
     assert all(c.kind == "verification" and c.error_model for c in study.checks)
     assert all(c.passed for c in study.checks if c.name.endswith("observed_order"))
     # a coarse mesh misses the 5e-8 target of the finest-mesh checks: they can fail
@@ -84,7 +86,8 @@ def test_accuracy_map_error_slopes_are_the_orders_of_the_theory():
         assert np.all(amap.second[0] < amap.first[0])
         assert [c.name for c in amap.checks] == [
             f"perturbation.accuracy_map.{plane}.first_order_slope",
-            f"perturbation.accuracy_map.{plane}.second_order_slope"]
+            f"perturbation.accuracy_map.{plane}.second_order_slope",
+        ]
         assert all(c.passed for c in amap.checks)
 
 
@@ -94,8 +97,8 @@ def test_table1_is_reproduced_by_one_reading_within_the_printed_precision():
     assert study.residual <= half_digit + 1e-9
     assert_allclose(study.best, study.printed, rtol=0, atol=half_digit + 1e-9)
     unswapped = study.readings["eq. (21) printed, series, labels as printed"]
-    assert np.max(np.abs(unswapped - study.printed)) > 10 * half_digit   # rows must swap
-    assert study.m2_best > 1.0          # eq. (20) with the equilibrium rate cannot do it
+    assert np.max(np.abs(unswapped - study.printed)) > 10 * half_digit  # rows must swap
+    assert study.m2_best > 1.0  # eq. (20) with the equilibrium rate cannot do it
     (check,) = study.checks
     assert check.name == "perturbation.table1.reading_max_residual" and check.passed
 
@@ -123,8 +126,10 @@ def test_fig1_check_against_the_continuum_at_small_mass_ratio():
 def test_perturbation_study_run():
     study = perturbation.run()
     names = [c.name for c in study.checks]
-    assert names[:2] == ["perturbation.fig1.first_order_mu_0p1_mode_1.vs_exact",
-                         "perturbation.table1.reading_max_residual"]
+    assert names[:2] == [
+        "perturbation.fig1.first_order_mu_0p1_mode_1.vs_exact",
+        "perturbation.table1.reading_max_residual",
+    ]
     assert len(names) == 6
     assert all(c.passed for c in study.checks)
     # second order vs the FEM of the orbit (EA = 1e7 N): within 0.05 percentage points
@@ -133,8 +138,9 @@ def test_perturbation_study_run():
     # one theory-and-FEM point per (l/r_1, mass ratio) of the table: 3 x 3 (each holds
     # the table's two modes)
     mass_ratios = perturbation.table1_data()["mass_ratios"]
-    assert set(study.table1.points) == {(big_l, mu) for big_l in (0.005, 0.010, 0.015)
-                                        for mu in mass_ratios}
+    assert set(study.table1.points) == {
+        (big_l, mu) for big_l in (0.005, 0.010, 0.015) for mu in mass_ratios
+    }
 
 
 # --------------------------------------------------------------------------- flow
@@ -143,12 +149,17 @@ def test_steady_flow_converges_at_order_three_to_the_exact_string():
     p = steady.params
     # the exact gyroscopic string written out here
     n = np.arange(1, 5)
-    rf, rt, t, c, ell = (p.fluid_mass_per_length, p.tether_mass_per_length, p.tension,
-                         p.velocity, p.length)
+    rf, rt, t, c, ell = (
+        p.fluid_mass_per_length,
+        p.tether_mass_per_length,
+        p.tension,
+        p.velocity,
+        p.length,
+    )
     omega = n * np.pi * (t - rf * c**2) / (ell * np.sqrt((rf + rt) * t - rf * rt * c**2))
     assert_allclose(steady.exact, omega, rtol=1e-14)
     assert_allclose(steady.observed_orders, flow.EXPECTED_ORDER, rtol=flow.ORDER_TOLERANCE)
-    assert np.all(np.diff(steady.errors[:, 0]) < 0)            # monotone in N
+    assert np.all(np.diff(steady.errors[:, 0]) < 0)  # monotone in N
     assert_allclose(steady.galerkin_16, omega, rtol=1e-3)
     # at rest eq. (30) is exact: omega_1 = pi/L sqrt(T/(rho_F + rho_T))
     assert steady.speeds[0] == 0.0
@@ -172,6 +183,6 @@ def test_exudyn_study_order_six_and_end_masses():
     assert all(c.passed for c in study.checks)
     heavy = study.end_mass[0]
     assert heavy.mass_ratio == 100.0
-    assert abs(heavy.pinned_error) < 0.003           # pinned ends ~ right for heavy masses
-    for point in study.end_mass:                      # 32 elements, the 3rd mode
+    assert abs(heavy.pinned_error) < 0.003  # pinned ends ~ right for heavy masses
+    for point in study.end_mass:  # 32 elements, the 3rd mode
         assert_allclose(point.exudyn_omega, point.exact_omega, rtol=1e-5)

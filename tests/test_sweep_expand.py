@@ -44,14 +44,20 @@ def test_product_grid_first_parameter_slowest_and_zip_side_by_side():
     plan = _plan({"tension.value": [100.0, 200.0], "tether.length": [50.0, 60.0, 70.0]})
     assert len(plan.points) == 6 and plan.shape == (2, 3)
     assert [(p.values["tension.value"], p.values["tether.length"]) for p in plan.points] == [
-        (100.0, 50.0), (100.0, 60.0), (100.0, 70.0), (200.0, 50.0), (200.0, 60.0),
-        (200.0, 70.0)]
+        (100.0, 50.0),
+        (100.0, 60.0),
+        (100.0, 70.0),
+        (200.0, 50.0),
+        (200.0, 60.0),
+        (200.0, 70.0),
+    ]
     # serpentine chain: consecutive points differ in one grid index by one
     assert list(plan.chain) == [0, 1, 2, 5, 4, 3]
-    plan = _plan({"tension.value": [100.0, 200.0], "tether.length": [50.0, 60.0],
-                  "grid": "zip"})
+    plan = _plan({"tension.value": [100.0, 200.0], "tether.length": [50.0, 60.0], "grid": "zip"})
     assert [(p.values["tension.value"], p.values["tether.length"]) for p in plan.points] == [
-        (100.0, 50.0), (200.0, 60.0)]
+        (100.0, 50.0),
+        (200.0, 60.0),
+    ]
 
 
 def test_nested_table_form_is_the_dotted_key():
@@ -78,8 +84,9 @@ def test_random_draws_reproducible_per_seed_and_independent_of_other_parameters(
 
 
 def test_random_times_listed_in_a_product():
-    plan = _plan({"tether.length": [50.0, 60.0],
-                  "tension.value": {"uniform": [90.0, 110.0]}, "samples": 3})
+    plan = _plan(
+        {"tether.length": [50.0, 60.0], "tension.value": {"uniform": [90.0, 110.0]}, "samples": 3}
+    )
     assert plan.shape == (2, 3) and len(plan.points) == 6
     # the same 3 draws at each length
     assert _values(plan, "tension.value")[:3] == _values(plan, "tension.value")[3:]
@@ -87,30 +94,50 @@ def test_random_times_listed_in_a_product():
 
 def test_every_sweep_table_problem_reported_at_once():
     with pytest.raises(CaseError) as info:
-        _plan({"tension.value": {"linspace": [1.0, 2.0]}, "tether.length": [],
-               "grid": "diagonal", "outputs": ["frequency"], "seed": 3,
-               "tether.mass_per_length": {"logspace": [0.0, 1.0, 3]},
-               "case.name": ["a", "b"], "bogus": [1]})
+        _plan(
+            {
+                "tension.value": {"linspace": [1.0, 2.0]},
+                "tether.length": [],
+                "grid": "diagonal",
+                "outputs": ["frequency"],
+                "seed": 3,
+                "tether.mass_per_length": {"logspace": [0.0, 1.0, 3]},
+                "case.name": ["a", "b"],
+                "bogus": [1],
+            }
+        )
     text = "\n".join(info.value.problems)
-    for needle in ("sweep.tension.value", "sweep.tether.length", "sweep.grid = 'diagonal'",
-                   "unknown output 'frequency'", "sweep.seed = 3: applies only to random",
-                   "values, like numpy.geomspace", "case.name cannot be swept",
-                   "sweep.bogus"):
+    for needle in (
+        "sweep.tension.value",
+        "sweep.tether.length",
+        "sweep.grid = 'diagonal'",
+        "unknown output 'frequency'",
+        "sweep.seed = 3: applies only to random",
+        "values, like numpy.geomspace",
+        "case.name cannot be swept",
+        "sweep.bogus",
+    ):
         assert needle in text, needle
     assert len(info.value.problems) == 8
 
 
 def test_point_problems_grouped_and_all_reported_before_running():
     with pytest.raises(CaseError) as info:
-        _plan({"tension.value": [100.0, -1.0, 0.0], "tether.length": [10.0, -2.0],
-               "tether.colour": ["red"]})
+        _plan(
+            {
+                "tension.value": [100.0, -1.0, 0.0],
+                "tether.length": [10.0, -2.0],
+                "tether.colour": ["red"],
+            }
+        )
     problems = info.value.problems
     # the unknown key is in every point: once; each bad value names its points
     assert sum(": tether.colour = 'red': unknown key" in m for m in problems) == 1
     assert any(m.startswith("s.toml: every sweep point: tether.colour") for m in problems)
     assert len(problems) == 4
-    assert any("tension.value = -1.0: expected > 0" in m and "sweep points 2" in m
-               for m in problems)
+    assert any(
+        "tension.value = -1.0: expected > 0" in m and "sweep points 2" in m for m in problems
+    )
     assert any("tether.length = -2.0" in m for m in problems)
 
 

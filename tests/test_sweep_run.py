@@ -67,8 +67,9 @@ modes = 2
 
 def _script(*args: str, **kwargs) -> subprocess.CompletedProcess:
     assert SCRIPT.is_file(), f"the console script is not installed beside {sys.executable}"
-    return subprocess.run([str(SCRIPT), *args], capture_output=True, text=True, timeout=600,
-                          check=False, **kwargs)
+    return subprocess.run(
+        [str(SCRIPT), *args], capture_output=True, text=True, timeout=600, check=False, **kwargs
+    )
 
 
 def _rows(path: Path) -> list[dict]:
@@ -101,20 +102,24 @@ def test_two_workers_give_the_table_of_one(tmp_path):
 
 
 def test_a_dask_cluster_gives_the_table_of_one_worker(tmp_path):
-    distributed = pytest.importorskip("dask.distributed",
-                                      reason="Dask is an optional extra (fem-tether[dask])")
+    distributed = pytest.importorskip(
+        "dask.distributed", reason="Dask is an optional extra (fem-tether[dask])"
+    )
     plan = load_sweep(TAUT)
     one = run_sweep(plan, tmp_path / "one", workers=1, figures=False)
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
-                                  dashboard_address=None) as cluster:
-        on_dask = run_sweep(plan, tmp_path / "dask", scheduler=cluster.scheduler_address,
-                            figures=False)
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
+    ) as cluster:
+        on_dask = run_sweep(
+            plan, tmp_path / "dask", scheduler=cluster.scheduler_address, figures=False
+        )
     assert on_dask.table.read_text() == one.table.read_text()
 
 
 def test_a_slack_point_is_a_failed_row_not_a_crashed_sweep(tmp_path):
-    result = run_sweep(load_sweep({**__import__("tomllib").loads(SLACK_TEXT)}), tmp_path,
-                       workers=1, figures=False)
+    result = run_sweep(
+        load_sweep({**__import__("tomllib").loads(SLACK_TEXT)}), tmp_path, workers=1, figures=False
+    )
     rows = _rows(result.table)
     assert [r["exit_code"] for r in rows] == ["3", "0"]
     assert rows[0]["status"] == "no solution" and "slack tether" in rows[0]["reason"]
@@ -142,7 +147,8 @@ def test_resume_skips_points_done_and_reruns_the_missing(tmp_path):
 
 def test_stiff_rotating_omega_over_spin_rate_flat_to_round_off(tmp_path):
     data = __import__("tomllib").loads(
-        Path(load_sweep("sweep-spin-rate").source).read_text(encoding="utf-8"))
+        Path(load_sweep("sweep-spin-rate").source).read_text(encoding="utf-8")
+    )
     data["case"]["analyses"] = ["modal"]
     data["sweep"] = {"tension.spin_rate": [0.05, 0.2, 0.5]}
     result = run_sweep(load_sweep(data), tmp_path, workers=1, figures=True)
@@ -167,7 +173,8 @@ def _percent_change_reference(mass_ratio, n, length=100.0, rho=0.5, spin=0.2):
 
 def _fig1_rows(tmp_path, end_masses):
     data = __import__("tomllib").loads(
-        Path(load_sweep("sweep-mass-ratio").source).read_text(encoding="utf-8"))
+        Path(load_sweep("sweep-mass-ratio").source).read_text(encoding="utf-8")
+    )
     if end_masses is not None:
         data["sweep"]["tension.end_mass"] = end_masses
     result = run_sweep(load_sweep(data), tmp_path, workers=1, figures=False)
@@ -223,15 +230,20 @@ def test_cli_run_refuses_a_sweep_and_check_validates_it(tmp_path):
 
 def test_cli_bad_sweep_lists_every_problem_and_runs_nothing(tmp_path):
     case = tmp_path / "bad.toml"
-    case.write_text(TAUT_TEXT.replace('{linspace = [50.0, 150.0, N]}', "[50.0, -1.0]")
-                    + 'grid = "diagonal"\n"tether.length" = [0.0]\n', encoding="utf-8")
-    for command in (["sweep", str(case), "--out", str(tmp_path / "out")],
-                    ["check", str(case)]):
+    case.write_text(
+        TAUT_TEXT.replace("{linspace = [50.0, 150.0, N]}", "[50.0, -1.0]")
+        + 'grid = "diagonal"\n"tether.length" = [0.0]\n',
+        encoding="utf-8",
+    )
+    for command in (["sweep", str(case), "--out", str(tmp_path / "out")], ["check", str(case)]):
         done = _script(*command)
         assert done.returncode == 2
         assert "sweep.grid = 'diagonal'" in done.stderr
-    case.write_text(TAUT_TEXT.replace('{linspace = [50.0, 150.0, N]}', "[50.0, -1.0]")
-                    + '"tether.length" = [0.0, 10.0]\n', encoding="utf-8")
+    case.write_text(
+        TAUT_TEXT.replace("{linspace = [50.0, 150.0, N]}", "[50.0, -1.0]")
+        + '"tether.length" = [0.0, 10.0]\n',
+        encoding="utf-8",
+    )
     done = _script("sweep", str(case), "--out", str(tmp_path / "out"))
     assert done.returncode == 2
     assert "tension.value = -1.0: expected > 0 [N]" in done.stderr
@@ -242,11 +254,27 @@ def test_cli_bad_sweep_lists_every_problem_and_runs_nothing(tmp_path):
 def test_cli_scheduler_without_dask_is_bad_input(tmp_path):
     case = tmp_path / "taut.toml"
     case.write_text(TAUT_TEXT.replace("N]", "2]"), encoding="utf-8")
-    code = ("import sys; sys.modules['dask'] = None; sys.modules['dask.distributed'] = None; "
-            "from fem_tether.cli import main; sys.exit(main(sys.argv[1:]))")
-    done = subprocess.run([sys.executable, "-c", code, "sweep", str(case), "--out",
-                           str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:1"],
-                          capture_output=True, text=True, timeout=600, check=False)
+    code = (
+        "import sys; sys.modules['dask'] = None; sys.modules['dask.distributed'] = None; "
+        "from fem_tether.cli import main; sys.exit(main(sys.argv[1:]))"
+    )
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            code,
+            "sweep",
+            str(case),
+            "--out",
+            str(tmp_path / "out"),
+            "--scheduler",
+            "tcp://127.0.0.1:1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
     assert done.returncode == 2
     assert 'pip install "fem-tether[dask]"' in done.stderr
     assert not (tmp_path / "out" / "taut-sweep").exists()
@@ -257,9 +285,12 @@ def test_ctrl_c_leaves_the_table_of_finished_points_and_a_rerun_goes_on(tmp_path
     case = tmp_path / "taut.toml"
     case.write_text(TAUT_TEXT.replace("N]", "40]"), encoding="utf-8")
     out = tmp_path / "out"
-    proc = subprocess.Popen([str(SCRIPT), "sweep", str(case), "--out", str(out),
-                             "--workers", "1", "--no-figures"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [str(SCRIPT), "sweep", str(case), "--out", str(out), "--workers", "1", "--no-figures"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     records = out / "taut-sweep" / "points"
     deadline = time.monotonic() + 300
     while not (records.is_dir() and any(records.glob("*.json"))):
@@ -288,8 +319,8 @@ def test_the_readme_sweep_example_runs(tmp_path, monkeypatch):
     import re
 
     text = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
-    section = text[text.index("\n## Parameter studies"):]
-    section = section[:section.index("\n## ", 1)]
+    section = text[text.index("\n## Parameter studies") :]
+    section = section[: section.index("\n## ", 1)]
     (block,) = re.findall(r"```python\n(.*?)```", section, flags=re.S)
     monkeypatch.chdir(tmp_path)
     namespace: dict = {}
@@ -330,9 +361,23 @@ def test_progress_bar_only_on_a_terminal(tmp_path):
     case.write_text(TAUT_TEXT.replace("N]", "3]"), encoding="utf-8")
     leader, follower = pty.openpty()
     try:
-        done = subprocess.run([str(SCRIPT), "sweep", str(case), "--out", str(tmp_path / "o"),
-                               "--workers", "1", "--no-figures"], stdout=subprocess.PIPE,
-                              stderr=follower, text=True, timeout=600, check=False)
+        done = subprocess.run(
+            [
+                str(SCRIPT),
+                "sweep",
+                str(case),
+                "--out",
+                str(tmp_path / "o"),
+                "--workers",
+                "1",
+                "--no-figures",
+            ],
+            stdout=subprocess.PIPE,
+            stderr=follower,
+            text=True,
+            timeout=600,
+            check=False,
+        )
         os.close(follower)
         follower = -1
         chunks = []

@@ -28,7 +28,7 @@ from fem_tether.tension import (
     orbit_rate_inextensible,
 )
 
-STATIONS = np.linspace(0.0, 1.0, 23)      # fractions of L, also off the Chebyshev nodes
+STATIONS = np.linspace(0.0, 1.0, 23)  # fractions of L, also off the Chebyshev nodes
 ORBIT = GravityGradientTension(lower_mass=1000.0, upper_mass=1000.0, lower_radius=6.778e6)
 
 
@@ -41,8 +41,9 @@ def test_loads_values():
     assert_allclose(q.out_of_plane, [0.0, 0.0], atol=0.0)
     r = 7.0e6
     rate = 1.1e-3
-    assert_allclose(axial_body_acceleration(ORBIT, rate, r), rate**2 * r - ORBIT.gm / r**2,
-                    rtol=1e-15)
+    assert_allclose(
+        axial_body_acceleration(ORBIT, rate, r), rate**2 * r - ORBIT.gm / r**2, rtol=1e-15
+    )
     q = transverse_stiffness(ORBIT, rate, r)
     assert_allclose(q.in_plane, ORBIT.gm / r**3 - rate**2, rtol=1e-14)
     assert_allclose(q.out_of_plane, ORBIT.gm / r**3, rtol=1e-15)
@@ -50,11 +51,14 @@ def test_loads_values():
     assert_allclose(axial_body_acceleration(uniform, None, [1.0]), [0.0], atol=0.0)
 
 
-@pytest.mark.parametrize("model, rate, x", [
-    (RotatingTension(spin_rate=0.2, end_mass=1.0), 0.2, np.array([10.0, 60.0])),
-    (ORBIT, 1.1e-3, np.array([6.778e6, 6.878e6])),
-    (UniformTension(value=3.0), None, np.array([1.0, 2.0])),
-])
+@pytest.mark.parametrize(
+    "model, rate, x",
+    [
+        (RotatingTension(spin_rate=0.2, end_mass=1.0), 0.2, np.array([10.0, 60.0])),
+        (ORBIT, 1.1e-3, np.array([6.778e6, 6.878e6])),
+        (UniformTension(value=3.0), None, np.array([1.0, 2.0])),
+    ],
+)
 def test_axial_load_stiffness_is_the_derivative_of_the_axial_acceleration(model, rate, x):
     """d a/dx against a central difference of a(x), independent of the closed form.
 
@@ -65,8 +69,9 @@ def test_axial_load_stiffness_is_the_derivative_of_the_axial_acceleration(model,
     1e-6 of the gradient's scale |a|/x + Omega^2.
     """
     h = 1e-4 * x
-    difference = (axial_body_acceleration(model, rate, x + h)
-                  - axial_body_acceleration(model, rate, x - h)) / (2.0 * h)
+    difference = (
+        axial_body_acceleration(model, rate, x + h) - axial_body_acceleration(model, rate, x - h)
+    ) / (2.0 * h)
     gradient = axial_body_acceleration_gradient(model, rate, x)
     magnitude = np.abs(axial_body_acceleration(model, rate, x)) / x + (rate or 0.0) ** 2
     assert_allclose(gradient, difference, rtol=0, atol=1e-6 * np.max(magnitude) + 1e-300)
@@ -84,8 +89,9 @@ def test_uniform(boundary, end_mass):
 
 
 # --------------------------------------------------------------------------- rotating
-@pytest.mark.parametrize("end_mass, boundary", [(50.0, "fixed"), (5.0, "free"), (0.0, "free"),
-                                                (500.0, "fixed")])
+@pytest.mark.parametrize(
+    "end_mass, boundary", [(50.0, "fixed"), (5.0, "free"), (0.0, "free"), (500.0, "fixed")]
+)
 @pytest.mark.parametrize("axial_stiffness", [1.0e4, 1.0e6])
 def test_rotating_matches_exact_stretched_solution(end_mass, boundary, axial_stiffness):
     tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=axial_stiffness)
@@ -108,9 +114,11 @@ def test_rotating_inextensible_limit_is_eq13():
     s = STATIONS * tether.length
     assert_allclose(eq.tension_at(s), inextensible_tension(tether, model, s), rtol=1e-12)
     # eq. (13) itself: T(L) = M_E L Omega^2, T(0) = M_E L Omega^2 + rho Omega^2 L^2 / 2
-    assert_allclose(inextensible_tension(tether, model, [100.0, 0.0]),
-                    [50.0 * 100.0 * 0.04, 50.0 * 100.0 * 0.04 + 0.5 * 0.04 * 1e4 / 2],
-                    rtol=1e-15)
+    assert_allclose(
+        inextensible_tension(tether, model, [100.0, 0.0]),
+        [50.0 * 100.0 * 0.04, 50.0 * 100.0 * 0.04 + 0.5 * 0.04 * 1e4 / 2],
+        rtol=1e-15,
+    )
 
 
 def _fitted_slope(x, y):
@@ -165,8 +173,15 @@ def _shooting_tension(tether, model, rate, s):
         return [1.0 + y[1] / ea, -rho * axial_body_acceleration(model, rate, y[0])]
 
     def run(t0, dense=False):
-        return solve_ivp(rhs, (0.0, tether.length), [model.lower_radius, t0], method="DOP853",
-                         rtol=1e-13, atol=[1e-9, 1e-12], dense_output=dense)
+        return solve_ivp(
+            rhs,
+            (0.0, tether.length),
+            [model.lower_radius, t0],
+            method="DOP853",
+            rtol=1e-13,
+            atol=[1e-9, 1e-12],
+            dense_output=dense,
+        )
 
     def mismatch(t0):
         end = run(t0).y[:, -1]
@@ -197,9 +212,9 @@ def test_gravity_gradient_matches_shooting(rate_factor):
     tether = Tether(length=20000.0, mass_per_length=0.02, axial_stiffness=2.0e5)
     model = ORBIT
     if rate_factor is not None:
-        model = GravityGradientTension(1000.0, 1000.0, 6.778e6,
-                                       orbit_rate=rate_factor * orbit_rate_inextensible(
-                                           tether, ORBIT))
+        model = GravityGradientTension(
+            1000.0, 1000.0, 6.778e6, orbit_rate=rate_factor * orbit_rate_inextensible(tether, ORBIT)
+        )
     eq = equilibrium(tether, model)
     s = STATIONS * tether.length
     radius, tension = _shooting_tension(tether, model, eq.rate, s)
@@ -226,8 +241,12 @@ def test_eq16_is_the_force_balance_of_the_whole_system():
     gravity = _gauss(lambda r: rho * ORBIT.gm / r**2, r_1, r_2)
     centrifugal = _gauss(lambda r: rho * rate**2 * r, r_1, r_2)
     assert_allclose(gravity, ORBIT.gm * tether.mass / (r_1 * r_2), rtol=1e-13)
-    total = (ORBIT.lower_mass * (rate**2 * r_1 - ORBIT.gm / r_1**2)
-             + ORBIT.upper_mass * (rate**2 * r_2 - ORBIT.gm / r_2**2) + centrifugal - gravity)
+    total = (
+        ORBIT.lower_mass * (rate**2 * r_1 - ORBIT.gm / r_1**2)
+        + ORBIT.upper_mass * (rate**2 * r_2 - ORBIT.gm / r_2**2)
+        + centrifugal
+        - gravity
+    )
     assert_allclose(total, 0.0, atol=1e-12 * ORBIT.lower_mass * ORBIT.gm / r_1**2)
     # and eq. (17) meets M_2's radial equilibrium at the top: T(r_2) = M_2 a(r_2)
     top = inextensible_tension(tether, ORBIT, tether.length, rate)
@@ -242,11 +261,18 @@ def test_stretched_force_sum_closes_with_holding_force(rate_factor):
         rate = rate_factor * equilibrium_orbit_rate(tether, ORBIT)
         model = GravityGradientTension(1000.0, 1000.0, 6.778e6, orbit_rate=rate)
     eq = equilibrium(tether, model)
-    body = _gauss(lambda s: tether.mass_per_length
-                  * axial_body_acceleration(model, eq.rate, eq.position_at(s)),
-                  0.0, tether.length)
-    total = (model.lower_mass * axial_body_acceleration(model, eq.rate, eq.position[0])
-             + body + model.upper_mass * axial_body_acceleration(model, eq.rate, eq.position[-1]))
+    body = _gauss(
+        lambda s: (
+            tether.mass_per_length * axial_body_acceleration(model, eq.rate, eq.position_at(s))
+        ),
+        0.0,
+        tether.length,
+    )
+    total = (
+        model.lower_mass * axial_body_acceleration(model, eq.rate, eq.position[0])
+        + body
+        + model.upper_mass * axial_body_acceleration(model, eq.rate, eq.position[-1])
+    )
     scale = model.lower_mass * model.gm / model.lower_radius**2
     assert_allclose(total + eq.holding_force, 0.0, atol=1e-12 * scale)
     if rate_factor is None:
@@ -277,8 +303,9 @@ def test_gravity_gradient_too_low_orbit_rate_is_slack():
     assert info.value.position == 0.0
     # the value: M_2's and the tether's net radial load, summed from the top (EA -> inf)
     r = 6.778e6
-    approx = (model.upper_mass * axial_body_acceleration(model, rate, r + 20000.0)
-              + _gauss(lambda s: 0.02 * axial_body_acceleration(model, rate, r + s), 0, 20000.0))
+    approx = model.upper_mass * axial_body_acceleration(model, rate, r + 20000.0) + _gauss(
+        lambda s: 0.02 * axial_body_acceleration(model, rate, r + s), 0, 20000.0
+    )
     assert approx < 0.0
     assert_allclose(info.value.tension, approx, rtol=1e-3)
 

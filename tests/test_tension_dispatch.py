@@ -16,8 +16,7 @@ from pathlib import Path
 
 import fem_tether
 
-TENSION_CLASSES = {"UniformTension", "RotatingTension", "GravityGradientTension",
-                   "TensionModel"}
+TENSION_CLASSES = {"UniformTension", "RotatingTension", "GravityGradientTension", "TensionModel"}
 
 #: module (relative to the package) -> dispatches allowed there, and why
 ALLOWED = {
@@ -48,9 +47,13 @@ def _dispatches(tree: ast.AST) -> list[int]:
     """Line numbers of isinstance(..., <tension class>) and case <TensionClass>(...)."""
     lines = []
     for node in ast.walk(tree):
-        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
-                and node.func.id == "isinstance" and len(node.args) == 2
-                and _names(node.args[1]) & TENSION_CLASSES):
+        if (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id == "isinstance"
+            and len(node.args) == 2
+            and _names(node.args[1]) & TENSION_CLASSES
+        ):
             lines.append(node.lineno)
         if isinstance(node, ast.MatchClass) and _names(node.cls) & TENSION_CLASSES:
             lines.append(node.lineno)
@@ -58,10 +61,12 @@ def _dispatches(tree: ast.AST) -> list[int]:
 
 
 def test_counter_sees_the_forms_it_forbids():
-    source = ("isinstance(m, RotatingTension)\nisinstance(m, (UniformTension, int))\n"
-              "isinstance(m, RotatingTension | GravityGradientTension)\n"
-              "match m:\n    case UniformTension():\n        pass\n"
-              "isinstance(m, int)\n")
+    source = (
+        "isinstance(m, RotatingTension)\nisinstance(m, (UniformTension, int))\n"
+        "isinstance(m, RotatingTension | GravityGradientTension)\n"
+        "match m:\n    case UniformTension():\n        pass\n"
+        "isinstance(m, int)\n"
+    )
     assert _dispatches(ast.parse(source)) == [1, 2, 3, 5]
 
 
@@ -75,17 +80,29 @@ def test_tension_model_dispatch_only_in_declared_modules():
     assert not found, (
         f"dispatch on the tension-model class outside {sorted(ALLOWED)}: {found}; ask "
         f"fem_tether.loads (ends, has_body_force, given_rate, the field) or "
-        f"fem_tether.tension.rate instead")
+        f"fem_tether.tension.rate instead"
+    )
 
 
 def test_fem_setup_has_one_match_on_the_model():
     tree = ast.parse((PACKAGE / "fem" / "setup.py").read_text(encoding="utf-8"))
-    isinstances = [n for n in ast.walk(tree) if isinstance(n, ast.Call)
-                   and isinstance(n.func, ast.Name) and n.func.id == "isinstance"
-                   and _names(n.args[1]) & TENSION_CLASSES]
-    matches = [n for n in ast.walk(tree) if isinstance(n, ast.Match)
-               and any(isinstance(c.pattern, ast.MatchClass)
-                       and _names(c.pattern.cls) & TENSION_CLASSES for c in n.cases)]
+    isinstances = [
+        n
+        for n in ast.walk(tree)
+        if isinstance(n, ast.Call)
+        and isinstance(n.func, ast.Name)
+        and n.func.id == "isinstance"
+        and _names(n.args[1]) & TENSION_CLASSES
+    ]
+    matches = [
+        n
+        for n in ast.walk(tree)
+        if isinstance(n, ast.Match)
+        and any(
+            isinstance(c.pattern, ast.MatchClass) and _names(c.pattern.cls) & TENSION_CLASSES
+            for c in n.cases
+        )
+    ]
     assert isinstances == []
     assert len(matches) == 1
 
@@ -94,9 +111,15 @@ def test_loads_field_is_single_dispatch_with_one_registration_per_model():
     from fem_tether import loads
     from fem_tether.model import GravityGradientTension, RotatingTension, UniformTension
 
-    for name in ("axial_body_acceleration", "axial_body_acceleration_gradient",
-                 "transverse_stiffness", "body_force_magnitude", "ends", "given_rate",
-                 "has_body_force"):
+    for name in (
+        "axial_body_acceleration",
+        "axial_body_acceleration_gradient",
+        "transverse_stiffness",
+        "body_force_magnitude",
+        "ends",
+        "given_rate",
+        "has_body_force",
+    ):
         registry = getattr(loads, name).registry
         for cls in (UniformTension, RotatingTension, GravityGradientTension):
             assert cls in registry, f"loads.{name} has no registration for {cls.__name__}"

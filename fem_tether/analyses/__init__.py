@@ -56,13 +56,16 @@ def _forced_figures(case: Case, output: AnalysisOutput, directory: Path) -> list
 
 #: Analysis name -> its functions, in pipeline order. A dict, so that a test may put
 #: its own entry in place of one (``monkeypatch.setitem``).
-REGISTRY: dict[str, Analysis] = {entry.name: entry for entry in (
-    Analysis("modal", modal.run, _modal_figures),
-    Analysis("perturbation", perturbation.run, _perturbation_figures),
-    Analysis("transient", transient.run, _flow_figures),
-    Analysis("stability", stability.run, _flow_figures),
-    Analysis("exudyn", exudyn.run, _exudyn_figures),
-    Analysis("forced", forced.run, _forced_figures),
-)}
+REGISTRY: dict[str, Analysis] = {
+    entry.name: entry
+    for entry in (
+        Analysis("modal", modal.run, _modal_figures),
+        Analysis("perturbation", perturbation.run, _perturbation_figures),
+        Analysis("transient", transient.run, _flow_figures),
+        Analysis("stability", stability.run, _flow_figures),
+        Analysis("exudyn", exudyn.run, _exudyn_figures),
+        Analysis("forced", forced.run, _forced_figures),
+    )
+}
 
 __all__ = ["REGISTRY"]

@@ -193,8 +193,7 @@ def modal_elements(case: Case) -> int:
 def _flow_factor(case: Case) -> float:
     if case.fluid is None:
         return 1.0
-    return err.flow_factor(case.tension.value, case.fluid.mass_per_length,
-                           case.fluid.velocity)
+    return err.flow_factor(case.tension.value, case.fluid.mass_per_length, case.fluid.velocity)
 
 
 def eigen_tolerances(case: Case, modes: ExudynModes) -> tuple[np.ndarray, list[str]]:
@@ -208,19 +207,36 @@ def eigen_tolerances(case: Case, modes: ExudynModes) -> tuple[np.ndarray, list[s
     flexible = modes.omega[modes.omega > 0.0]
     base = np.where(modes.omega > 0.0, modes.omega, flexible[0] if flexible.size else 1.0)
     kappa = (modes.spectrum_top / base) ** 2 if modes.spectrum_top > 0 else None
-    estimate = err.eigen_error(n, elements, length=t.length, tension=case.tension.value,
-                               axial_stiffness=t.axial_stiffness,
-                               bending_stiffness=t.bending_stiffness, flow=flow,
-                               conditioning=kappa)
-    rounding = err.roundoff(t.axial_stiffness, case.tension.value, elements,
-                            kappa if kappa is not None else 5.0 * (elements / n) ** 2, flow)
-    models = [f"{err.SAFETY:g} x (cubic ANCF discretisation {err.STRING_CONSTANT:g} "
-              f"({k}/{elements})^6" + (f" x flow factor {flow:.3g}" if flow > 1.0 else "")
-              + (f" + {err.BEAM_CONSTANT:g} b_n ({k}/{elements})^4 (bending)"
-                 if t.bending_stiffness > 0.0 else "")
-              + f" + round-off {r:.2g}: conditioning and EA/T = "
-              f"{t.axial_stiffness / case.tension.value:.3g})" for k, r in zip(n, rounding,
-                                                                                strict=True)]
+    estimate = err.eigen_error(
+        n,
+        elements,
+        length=t.length,
+        tension=case.tension.value,
+        axial_stiffness=t.axial_stiffness,
+        bending_stiffness=t.bending_stiffness,
+        flow=flow,
+        conditioning=kappa,
+    )
+    rounding = err.roundoff(
+        t.axial_stiffness,
+        case.tension.value,
+        elements,
+        kappa if kappa is not None else 5.0 * (elements / n) ** 2,
+        flow,
+    )
+    models = [
+        f"{err.SAFETY:g} x (cubic ANCF discretisation {err.STRING_CONSTANT:g} "
+        f"({k}/{elements})^6"
+        + (f" x flow factor {flow:.3g}" if flow > 1.0 else "")
+        + (
+            f" + {err.BEAM_CONSTANT:g} b_n ({k}/{elements})^4 (bending)"
+            if t.bending_stiffness > 0.0
+            else ""
+        )
+        + f" + round-off {r:.2g}: conditioning and EA/T = "
+        f"{t.axial_stiffness / case.tension.value:.3g})"
+        for k, r in zip(n, rounding, strict=True)
+    ]
     return err.SAFETY * estimate, models
 
 
@@ -229,15 +245,23 @@ def _fem_solution(case: Case, previous: Mapping[str, AnalysisOutput], n_modes: i
     from fem_tether.fem import solve_modal
 
     modal = previous.get("modal")
-    if modal is not None and modal.data is not None and (
-            n_modes is None or len(modal.data.in_plane.omega) >= n_modes):
+    if (
+        modal is not None
+        and modal.data is not None
+        and (n_modes is None or len(modal.data.in_plane.omega) >= n_modes)
+    ):
         return modal.data
     return solve_modal(case, n_modes=n_modes)
 
 
-def _modal_checks(case: Case, plane: str, modes: ExudynModes, reference: np.ndarray | None,
-                  previous: Mapping[str, AnalysisOutput], fine: ExudynModes | None = None,
-                  ) -> tuple[list, np.ndarray]:
+def _modal_checks(
+    case: Case,
+    plane: str,
+    modes: ExudynModes,
+    reference: np.ndarray | None,
+    previous: Mapping[str, AnalysisOutput],
+    fine: ExudynModes | None = None,
+) -> tuple[list, np.ndarray]:
     tol = case.tolerances
     tolerance, models = eigen_tolerances(case, modes)
     if fine is not None:
@@ -247,25 +271,40 @@ def _modal_checks(case: Case, plane: str, modes: ExudynModes, reference: np.ndar
         # it at least halves and catches a construction that does not converge
         study = _refinement(modes.omega, fine.omega)
         tolerance = np.maximum(tolerance, study)
-        models = [f"the larger of {text}, and 2 x the change from {modes.elements} to "
-                  f"{fine.elements} elements ({d:.2g})" for text, d in zip(models, study,
-                                                                           strict=True)]
+        models = [
+            f"the larger of {text}, and 2 x the change from {modes.elements} to "
+            f"{fine.elements} elements ({d:.2g})"
+            for text, d in zip(models, study, strict=True)
+        ]
     checks: list = []
     if reference is not None:
         flexible = reference[reference > 0.0]
         scale = float(flexible[0]) if flexible.size else None
         for i, (value, ref) in enumerate(zip(modes.omega, reference, strict=True)):
-            checks.append(make_check(
-                f"modal.{plane}.exudyn.omega_{i + 1}.vs_exact", "verification", value, ref,
-                tolerance[i], tol, error_model=models[i],
-                scale=scale if ref == 0.0 else None))
+            checks.append(
+                make_check(
+                    f"modal.{plane}.exudyn.omega_{i + 1}.vs_exact",
+                    "verification",
+                    value,
+                    ref,
+                    tolerance[i],
+                    tol,
+                    error_model=models[i],
+                    scale=scale if ref == 0.0 else None,
+                )
+            )
     # without a closed form the FEM is the independent reference (verification); with
     # one it is the same model discretised twice (consistency), if the modal analysis ran
     fem = None
     if reference is None and case.fluid is not None and case.tension.boundary != "fixed":
-        checks += [NotVerified(f"modal.{plane}.exudyn.omega_{i + 1}",
-                               "no closed form for a fluid line with free ends, and the FEM's "
-                               "fluid model holds the ends") for i in range(modes.omega.size)]
+        checks += [
+            NotVerified(
+                f"modal.{plane}.exudyn.omega_{i + 1}",
+                "no closed form for a fluid line with free ends, and the FEM's "
+                "fluid model holds the ends",
+            )
+            for i in range(modes.omega.size)
+        ]
     elif reference is None:
         fem = getattr(_fem_solution(case, previous, modes.omega.size), plane)
     elif previous.get("modal") is not None and previous["modal"].data is not None:
@@ -276,11 +315,18 @@ def _modal_checks(case: Case, plane: str, modes: ExudynModes, reference: np.ndar
         flexible = fem_omega[fem_omega > 0.0]
         scale = float(flexible[0]) if flexible.size else None
         for i, (value, ref) in enumerate(zip(modes.omega, fem_omega, strict=False)):
-            checks.append(make_check(
-                f"modal.{plane}.exudyn.omega_{i + 1}.vs_fem", kind, value, ref,
-                tolerance[i] + FEM_ACCURACY, tol,
-                error_model=models[i] + f" + the FEM's default-mesh accuracy {FEM_ACCURACY:g}",
-                scale=scale if ref == 0.0 else None))
+            checks.append(
+                make_check(
+                    f"modal.{plane}.exudyn.omega_{i + 1}.vs_fem",
+                    kind,
+                    value,
+                    ref,
+                    tolerance[i] + FEM_ACCURACY,
+                    tol,
+                    error_model=models[i] + f" + the FEM's default-mesh accuracy {FEM_ACCURACY:g}",
+                    scale=scale if ref == 0.0 else None,
+                )
+            )
     return checks, tolerance
 
 
@@ -354,25 +400,34 @@ def transient_cross_check(case: Case):
     # near divergence (rho_F c^2/T >= 0.5) 8 modes are not converged (measured at 0.95
     # c_div: 2.8e-3 off in omega, 32 modes 1.9e-4): as many as for pulsating flow
     near_divergence = fluid.mass_per_length * fluid.velocity**2 >= 0.5 * case.tension.value
-    n_gal = max(case.transient.modes, GALERKIN_MODES_PULSATING if pulsating or near_divergence
-                else GALERKIN_MODES_STEADY)
+    n_gal = max(
+        case.transient.modes,
+        GALERKIN_MODES_PULSATING if pulsating or near_divergence else GALERKIN_MODES_STEADY,
+    )
     gal_modes = (n_gal, max(1, n_gal // 2))
-    gal_levels = _Levels(tuple(galerkin.simulate_case(case, modes=n) for n in gal_modes),
-                         f"Galerkin {'/'.join(map(str, gal_modes))} modes")
+    gal_levels = _Levels(
+        tuple(galerkin.simulate_case(case, modes=n) for n in gal_modes),
+        f"Galerkin {'/'.join(map(str, gal_modes))} modes",
+    )
     gal = gal_levels.histories[0]
     exu = simulate_uniform(case, convention="galerkin")
     h = exu.step_size
     half = _half_elements(exu.elements)
     counts = (exu.elements, half, _half_elements(half))
-    exu_levels = _Levels((exu,) + tuple(simulate_uniform(case, convention="galerkin",
-                                                         elements=n, step_size=h)
-                                        for n in counts[1:]),
-                         f"Exudyn {'/'.join(map(str, counts))} elements")
+    exu_levels = _Levels(
+        (exu,)
+        + tuple(
+            simulate_uniform(case, convention="galerkin", elements=n, step_size=h)
+            for n in counts[1:]
+        ),
+        f"Exudyn {'/'.join(map(str, counts))} elements",
+    )
     # the step study: twice the step where the steps per sample allow it, else half
     per_sample = int(round(exu.t[-1] / (h * (exu.t.size - 1))))
     coarser = per_sample % 2 == 0
-    exu_2h = simulate_uniform(case, convention="galerkin",
-                              steps_per_sample=per_sample // 2 if coarser else 2 * per_sample)
+    exu_2h = simulate_uniform(
+        case, convention="galerkin", steps_per_sample=per_sample // 2 if coarser else 2 * per_sample
+    )
     # error of the run at h: |q_h - q_2h| (Roache's two-level factor 3 over 2^2 - 1), or
     # 2 |q_h - q_h/2| (the same bound on the finer run, plus the difference)
     step_factor = 1.0 if coarser else 2.0
@@ -384,44 +439,67 @@ def transient_cross_check(case: Case):
     # strain): Exudyn's full cable differs by the axial inertia (T/EA of the stretching
     # shift) and the higher strain terms ((pi a/L)^2 of it); the Duffing response to the
     # cubic term itself, to every order, is in both
-    model_gap = shift * (KIRCHHOFF_GAP * case.tension.value / t.axial_stiffness
-                         + (math.pi * amplitude / t.length) ** 2)
+    model_gap = shift * (
+        KIRCHHOFF_GAP * case.tension.value / t.axial_stiffness
+        + (math.pi * amplitude / t.length) ** 2
+    )
     newton = exu.newton_tolerance / amplitude  # Newton's increments, relative
     floor = model_gap + newton + 1e-9
-    studies = (f"GCI of {gal_levels.label}, of {exu_levels.label} and of Exudyn's step "
-               f"{h:.3g} vs {h_other:.3g} s")
+    studies = (
+        f"GCI of {gal_levels.label}, of {exu_levels.label} and of Exudyn's step "
+        f"{h:.3g} vs {h_other:.3g} s"
+    )
     checks: list = []
 
     # RMS over the window where the error model (growing with time) stays small
     scale = cumulative_rms(gal.midspan)
     with np.errstate(invalid="ignore", divide="ignore"):
-        model_t = (gal_levels.rms(scale) + exu_levels.rms(scale)
-                   + step_factor * err.gci_two(
-                       cumulative_rms(exu.midspan - exu_2h.midspan) / scale, 2.0)
-                   + floor)
-    omega_1 = float(exact.fluid_string_omega(1, t.length, case.tension.value,
-                                             t.mass_per_length, fluid.mass_per_length,
-                                             fluid.velocity))
+        model_t = (
+            gal_levels.rms(scale)
+            + exu_levels.rms(scale)
+            + step_factor * err.gci_two(cumulative_rms(exu.midspan - exu_2h.midspan) / scale, 2.0)
+            + floor
+        )
+    omega_1 = float(
+        exact.fluid_string_omega(
+            1,
+            t.length,
+            case.tension.value,
+            t.mass_per_length,
+            fluid.mass_per_length,
+            fluid.velocity,
+        )
+    )
     min_window = RMS_MIN_PERIODS * 2.0 * math.pi / omega_1
     # the longest window from t = 0 in which the model stays below the target
     bad = ~(np.isfinite(model_t) & (model_t <= RMS_TARGET))
     last = (int(np.argmax(bad)) if bad.any() else bad.size) - 1
     window = float(gal.t[last]) if last >= 0 and gal.t[last] >= min_window else None
     if window is None:
-        checks.append(NotVerified(
-            "transient.exudyn.midspan.rms_vs_galerkin",
-            f"not checkable here: the error model of the RMS difference ({studies}) "
-            f"exceeds {RMS_TARGET:g} within the first {RMS_MIN_PERIODS:g} periods of the "
-            "first mode"))
+        checks.append(
+            NotVerified(
+                "transient.exudyn.midspan.rms_vs_galerkin",
+                f"not checkable here: the error model of the RMS difference ({studies}) "
+                f"exceeds {RMS_TARGET:g} within the first {RMS_MIN_PERIODS:g} periods of the "
+                "first mode",
+            )
+        )
     else:
         sel = slice(0, last + 1)
-        checks.append(make_check(
-            "transient.exudyn.midspan.rms_vs_galerkin", "verification",
-            normalised_rms_difference(exu.midspan[sel], gal.midspan[sel]), 0.0,
-            float(model_t[last]), tol, scale=1.0,
-            error_model=f"over 0..{window:.4g} s of {gal.t[-1]:.4g} s (where the model "
-            f"stays below {RMS_TARGET:g}): {studies}, as running RMS over RMS(Galerkin), + "
-            f"stretching model gap {model_gap:.2g} + Newton {newton:.2g}"))
+        checks.append(
+            make_check(
+                "transient.exudyn.midspan.rms_vs_galerkin",
+                "verification",
+                normalised_rms_difference(exu.midspan[sel], gal.midspan[sel]),
+                0.0,
+                float(model_t[last]),
+                tol,
+                scale=1.0,
+                error_model=f"over 0..{window:.4g} s of {gal.t[-1]:.4g} s (where the model "
+                f"stays below {RMS_TARGET:g}): {studies}, as running RMS over RMS(Galerkin), + "
+                f"stretching model gap {model_gap:.2g} + Newton {newton:.2g}",
+            )
+        )
 
     if pulsating:
         period = 2.0 * math.pi / fluid.pulsation_frequency
@@ -429,43 +507,65 @@ def transient_cross_check(case: Case):
         record = float(gal.t[-1] - gal.t[0])
         g_ref = windowed_growth_rate(gal.t, gal.midspan, win) if record >= 4 * win else None
         if g_ref is None:
-            checks.append(NotVerified(
-                "transient.exudyn.growth_rate.vs_galerkin",
-                f"the record ({record:.4g} s) holds fewer than 4 windows of "
-                f"{GROWTH_WINDOW_PERIODS:g} pulsation periods ({win:.4g} s): no growth rate"))
+            checks.append(
+                NotVerified(
+                    "transient.exudyn.growth_rate.vs_galerkin",
+                    f"the record ({record:.4g} s) holds fewer than 4 windows of "
+                    f"{GROWTH_WINDOW_PERIODS:g} pulsation periods ({win:.4g} s): no growth rate",
+                )
+            )
         elif abs(g_ref) * record > math.log(1.1):
             g_gal = [windowed_growth_rate(x.t, x.midspan, win) for x in gal_levels.histories]
             g_exu = [windowed_growth_rate(x.t, x.midspan, win) for x in exu_levels.histories]
             g_2h = windowed_growth_rate(exu_2h.t, exu_2h.midspan, win)
-            parts = {"Galerkin": gal_levels.scalar(g_gal) / abs(g_ref),
-                     "Exudyn elements": exu_levels.scalar(g_exu) / abs(g_ref),
-                     "Exudyn step": step_factor * float(err.gci_two(g_exu[0] - g_2h, 2.0))
-                     / abs(g_ref),
-                     "model gap + Newton": floor}
-            checks.append(make_check(
-                "transient.exudyn.growth_rate.vs_galerkin", "verification", g_exu[0], g_ref,
-                sum(parts.values()), tol,
-                error_model=f"{err.describe(parts)} ({studies}; the windowed fit's own bias "
-                "is common to both histories)"))
+            parts = {
+                "Galerkin": gal_levels.scalar(g_gal) / abs(g_ref),
+                "Exudyn elements": exu_levels.scalar(g_exu) / abs(g_ref),
+                "Exudyn step": step_factor * float(err.gci_two(g_exu[0] - g_2h, 2.0)) / abs(g_ref),
+                "model gap + Newton": floor,
+            }
+            checks.append(
+                make_check(
+                    "transient.exudyn.growth_rate.vs_galerkin",
+                    "verification",
+                    g_exu[0],
+                    g_ref,
+                    sum(parts.values()),
+                    tol,
+                    error_model=f"{err.describe(parts)} ({studies}; the windowed fit's own bias "
+                    "is common to both histories)",
+                )
+            )
         else:
-            checks.append(NotVerified(
-                "transient.exudyn.growth_rate.vs_galerkin",
-                "the Galerkin response grows or decays by less than 10 % over the run: "
-                "its growth rate is not resolved"))
+            checks.append(
+                NotVerified(
+                    "transient.exudyn.growth_rate.vs_galerkin",
+                    "the Galerkin response grows or decays by less than 10 % over the run: "
+                    "its growth rate is not resolved",
+                )
+            )
     else:
         f_gal = [fit_damped_sine(x.t, x.midspan, omega_1).omega for x in gal_levels.histories]
         f_exu = [fit_damped_sine(x.t, x.midspan, omega_1).omega for x in exu_levels.histories]
         f_2h = fit_damped_sine(exu_2h.t, exu_2h.midspan, omega_1).omega
-        parts = {"Galerkin": gal_levels.scalar(f_gal) / f_gal[0],
-                 "Exudyn elements": exu_levels.scalar(f_exu) / f_gal[0],
-                 "Exudyn step": step_factor * float(err.gci_two(f_exu[0] - f_2h, 2.0))
-                 / f_gal[0],
-                 "model gap + Newton": floor}
-        checks.append(make_check(
-            "transient.exudyn.omega.vs_galerkin", "verification", f_exu[0], f_gal[0],
-            sum(parts.values()), tol,
-            error_model=f"{err.describe(parts)} ({studies}; the fit's own bias is common to "
-            "both histories)"))
+        parts = {
+            "Galerkin": gal_levels.scalar(f_gal) / f_gal[0],
+            "Exudyn elements": exu_levels.scalar(f_exu) / f_gal[0],
+            "Exudyn step": step_factor * float(err.gci_two(f_exu[0] - f_2h, 2.0)) / f_gal[0],
+            "model gap + Newton": floor,
+        }
+        checks.append(
+            make_check(
+                "transient.exudyn.omega.vs_galerkin",
+                "verification",
+                f_exu[0],
+                f_gal[0],
+                sum(parts.values()),
+                tol,
+                error_model=f"{err.describe(parts)} ({studies}; the fit's own bias is common to "
+                "both histories)",
+            )
+        )
     return exu, gal, n_gal, checks, window
 
 
@@ -502,8 +602,13 @@ def end_mass_transient_check(case: Case, previous: Mapping[str, AnalysisOutput] 
     tr = case.transient
     name = "transient.exudyn.omega.vs_exact"
     if tr.initial_midspan == 0.0 and tr.initial_midspan_out == 0.0:
-        return None, [NotVerified(name, "released from zero deflection (initial_midspan = "
-                                        "initial_midspan_out = 0): the history is zero")]
+        return None, [
+            NotVerified(
+                name,
+                "released from zero deflection (initial_midspan = "
+                "initial_midspan_out = 0): the history is zero",
+            )
+        ]
     free = case.tension.boundary == "free"
     spectrum = _pluck_spectrum(case, previous, PLUCK_SPECTRUM if free else 3)
     # sin(pi s/L) is symmetric about midspan: with free ends it excites the rigid
@@ -527,18 +632,32 @@ def end_mass_transient_check(case: Case, previous: Mapping[str, AnalysisOutput] 
         step = (omega * h) ** 2 / 12.0
     # the stretching shift with held ends, from the linear frequency of the mode (EI
     # included: T_equivalent = rho (L omega/pi)^2); with end masses its upper bound
-    equivalent = case.tension.value if free else \
-        t.mass_per_length * (t.length * target / math.pi) ** 2
+    equivalent = (
+        case.tension.value if free else t.mass_per_length * (t.length * target / math.pi) ** 2
+    )
     shift = stretching_shift(t.axial_stiffness, equivalent, t.length, amplitude)
     reference = target * (1.0 + (0.0 if free else duffing_shift(shift)))
-    physics = shift if free else shift**3 + shift * (
-        KIRCHHOFF_GAP * case.tension.value / t.axial_stiffness
-        + (math.pi * amplitude / t.length) ** 2)
+    physics = (
+        shift
+        if free
+        else shift**3
+        + shift
+        * (
+            KIRCHHOFF_GAP * case.tension.value / t.axial_stiffness
+            + (math.pi * amplitude / t.length) ** 2
+        )
+    )
     n_mode = 3 if free else 1
-    spatial = float(err.eigen_error(np.array([n_mode]), exu.elements, length=t.length,
-                                    tension=case.tension.value,
-                                    axial_stiffness=t.axial_stiffness,
-                                    bending_stiffness=t.bending_stiffness)[0])
+    spatial = float(
+        err.eigen_error(
+            np.array([n_mode]),
+            exu.elements,
+            length=t.length,
+            tension=case.tension.value,
+            axial_stiffness=t.axial_stiffness,
+            bending_stiffness=t.bending_stiffness,
+        )[0]
+    )
     record = float(exu.t[-1] - exu.t[0])
     # left out: the higher symmetric modes (free), each with its share of the release
     # (1 where no closed form gives it), or the Duffing third harmonic (fixed)
@@ -546,22 +665,40 @@ def end_mass_transient_check(case: Case, previous: Mapping[str, AnalysisOutput] 
         left = spectrum[8::2]
         ratios = _release_ratios(case, spectrum[2::2])
         ratios = ratios[3:] if ratios is not None else np.ones(left.size)
-        bias = sum(err.fit_bias(target, w - float(fitted[-1]), record, r)
-                   for w, r in zip(left, ratios, strict=False))
+        bias = sum(
+            err.fit_bias(target, w - float(fitted[-1]), record, r)
+            for w, r in zip(left, ratios, strict=False)
+        )
     else:
         bias = err.fit_bias(target, 2.0 * target, record, shift / 12.0 + 1e-6)
     newton = exu.newton_tolerance / amplitude  # Newton's increments, relative
-    parts = {"stretching " + ("bound" if free else "remainder and Kirchhoff gap"): physics,
-             "spatial": spatial, "fit": bias, "Newton": newton, "step": step}
+    parts = {
+        "stretching " + ("bound" if free else "remainder and Kirchhoff gap"): physics,
+        "spatial": spatial,
+        "fit": bias,
+        "Newton": newton,
+        "step": step,
+    }
     reason = _fit_problem(fit.omega, fitted, fit.residual, record)
     if reason:
         return exu, [NotVerified(name, reason)]
-    return exu, [make_check(
-        name, "verification", omega, reference, err.SAFETY * sum(parts.values()), tol,
-        error_model=f"{err.SAFETY:g} x ({err.describe(parts)}); reference "
-        + (f"{target:.9g} rad/s (linear; end masses: shift between 0 and {shift:.3g})" if free
-           else f"{target:.9g} x (1 + s - 0.583 s^2) rad/s, stretching shift s = {shift:.3g}")
-        + f"; release a = {amplitude:g} m, period error removed exactly")]
+    return exu, [
+        make_check(
+            name,
+            "verification",
+            omega,
+            reference,
+            err.SAFETY * sum(parts.values()),
+            tol,
+            error_model=f"{err.SAFETY:g} x ({err.describe(parts)}); reference "
+            + (
+                f"{target:.9g} rad/s (linear; end masses: shift between 0 and {shift:.3g})"
+                if free
+                else f"{target:.9g} x (1 + s - 0.583 s^2) rad/s, stretching shift s = {shift:.3g}"
+            )
+            + f"; release a = {amplitude:g} m, period error removed exactly",
+        )
+    ]
 
 
 #: Modes of the end-mass spectrum used by the release check (0, anti, sym, ... : the
@@ -588,27 +725,32 @@ def _release_ratios(case: Case, symmetric: np.ndarray) -> np.ndarray | None:
     for w in symmetric:
         phi = np.cos(w * math.sqrt(t.mass_per_length / p) * (s - 0.5 * t.length))
         num = t.mass_per_length * np.trapezoid(w0 * phi, s)  # w0 = 0 at the ends
-        den = t.mass_per_length * np.trapezoid(phi * phi, s) + mass * (phi[0]**2 + phi[-1]**2)
+        den = t.mass_per_length * np.trapezoid(phi * phi, s) + mass * (phi[0] ** 2 + phi[-1] ** 2)
         out.append(num / den)
     out = np.abs(np.asarray(out))
     return out / out[0]
 
 
-def _fit_problem(omega: np.ndarray, guesses: np.ndarray, residual: float,
-                 record: float) -> str:
+def _fit_problem(omega: np.ndarray, guesses: np.ndarray, residual: float, record: float) -> str:
     """Why a fit cannot be trusted ('' if it can): positive, distinct, ascending, each
     near its guess, and a residual that says the fitted sines represent the history."""
     omega = np.asarray(omega, float)
     resolution = 2.0 * math.pi / record
     if not np.all(np.isfinite(omega)) or np.any(omega <= 0.0):
-        return (f"fitted frequencies {np.array2string(omega, precision=5)} rad/s: not all "
-                "positive (the record does not resolve them)")
+        return (
+            f"fitted frequencies {np.array2string(omega, precision=5)} rad/s: not all "
+            "positive (the record does not resolve them)"
+        )
     if omega.size > 1 and np.any(np.diff(omega) <= 0.5 * resolution):
-        return (f"fitted frequencies {np.array2string(omega, precision=5)} rad/s are not "
-                f"distinct and ascending at the record's resolution {resolution:.3g} rad/s")
+        return (
+            f"fitted frequencies {np.array2string(omega, precision=5)} rad/s are not "
+            f"distinct and ascending at the record's resolution {resolution:.3g} rad/s"
+        )
     if residual > FIT_RESIDUAL_LIMIT:
-        return (f"the fitted sines leave {residual:.1%} of the history unexplained (more "
-                f"than {FIT_RESIDUAL_LIMIT:.0%}): the fit does not represent it")
+        return (
+            f"the fitted sines leave {residual:.1%} of the history unexplained (more "
+            f"than {FIT_RESIDUAL_LIMIT:.0%}): the fit does not represent it"
+        )
     return ""
 
 
@@ -662,8 +804,12 @@ def _inplane_step_error(omega: np.ndarray, spin: float, h: float, rho: float) ->
     return np.asarray(out)
 
 
-def rotating_schedule(case: Case, fem, axial: np.ndarray, step_size: float | None = None,
-                      ) -> RotatingSchedule:
+def rotating_schedule(
+    case: Case,
+    fem,
+    axial: np.ndarray,
+    step_size: float | None = None,
+) -> RotatingSchedule:
     """Step and record of the inertial-frame transient from the case's frequencies.
 
     Record: ROTATING_MIN_PERIODS periods of the lowest reported flexible mode, longer if
@@ -678,14 +824,16 @@ def rotating_schedule(case: Case, fem, axial: np.ndarray, step_size: float | Non
     spin = case.tension.spin_rate
     n_fit = min(ROTATING_FIT_MODES, case.solver.modes)
     rho = ROTATING_SPECTRAL_RADIUS
-    planes = {"out_of_plane": np.asarray(fem.out_of_plane.omega),
-              "in_plane": np.asarray(fem.in_plane_coriolis)}
+    planes = {
+        "out_of_plane": np.asarray(fem.out_of_plane.omega),
+        "in_plane": np.asarray(fem.in_plane_coriolis),
+    }
     guesses, reported, rigid, gaps = {}, {}, {}, {}
     for plane, omega in planes.items():
         flexible = omega[omega > 0.0]
         rigid[plane] = int(np.count_nonzero(omega == 0.0))
-        fitted = flexible[:n_fit + ROTATING_EXTRA]
-        left = flexible[n_fit + ROTATING_EXTRA:]
+        fitted = flexible[: n_fit + ROTATING_EXTRA]
+        left = flexible[n_fit + ROTATING_EXTRA :]
         if plane == "in_plane":  # the axial modes couple in by Coriolis: fit those in range
             top = fitted[-1] if fitted.size else 0.0
             fitted = np.concatenate([fitted, axial[axial <= top]])
@@ -698,22 +846,28 @@ def rotating_schedule(case: Case, fem, axial: np.ndarray, step_size: float | Non
     lowest = min(float(r[0]) for r in reported.values())
     duration = ROTATING_MIN_PERIODS * 2.0 * math.pi / lowest
     for plane in planes:
-        need = err.FIT_BIAS_CONSTANT * ROTATING_LEFT_OUT_SHARE / (
-            ROTATING_FIT_TARGET * reported[plane] * gaps[plane])
+        need = (
+            err.FIT_BIAS_CONSTANT
+            * ROTATING_LEFT_OUT_SHARE
+            / (ROTATING_FIT_TARGET * reported[plane] * gaps[plane])
+        )
         duration = max(duration, float(np.sqrt(np.max(need))))
     highest = max(float(np.max(g)) for g in guesses.values())
     if step_size is None:
         h = 2.0 * math.pi / (ROTATING_STEPS_PER_PERIOD * highest)
-        while np.max(_inplane_step_error(reported["in_plane"], spin, h, rho)) > \
-                ROTATING_STEP_TARGET:
+        while (
+            np.max(_inplane_step_error(reported["in_plane"], spin, h, rho)) > ROTATING_STEP_TARGET
+        ):
             h *= 0.8
     else:
         h = float(step_size)
     reason = ""
     if duration / h > ROTATING_MAX_STEPS:
-        reason = (f"not run: the record ({duration:.4g} s, {ROTATING_MIN_PERIODS:g} periods "
-                  f"of the lowest mode at least) needs {duration / h:.3g} steps of "
-                  f"{h:.3g} s (the in-plane period error), more than {ROTATING_MAX_STEPS}")
+        reason = (
+            f"not run: the record ({duration:.4g} s, {ROTATING_MIN_PERIODS:g} periods "
+            f"of the lowest mode at least) needs {duration / h:.3g} steps of "
+            f"{h:.3g} s (the in-plane period error), more than {ROTATING_MAX_STEPS}"
+        )
     return RotatingSchedule(h, duration, guesses, reported, rigid, gaps, reason)
 
 
@@ -751,37 +905,45 @@ def rotating_cross_check(case: Case, axial: np.ndarray | None = None):
     plan = rotating_schedule(case, fem, axial, case.exudyn.step_size)
     rho = ROTATING_SPECTRAL_RADIUS
     if plan.reason:
-        names = [f"modal.{plane}.exudyn_transient.omega_{plan.rigid[plane] + k + 1}.vs_{label}"
-                 for plane, label in (("out_of_plane", "fem"), ("in_plane", "fem_coriolis"))
-                 for k in range(plan.reported[plane].size)]
+        names = [
+            f"modal.{plane}.exudyn_transient.omega_{plan.rigid[plane] + k + 1}.vs_{label}"
+            for plane, label in (("out_of_plane", "fem"), ("in_plane", "fem_coriolis"))
+            for k in range(plan.reported[plane].size)
+        ]
         return {}, None, [NotVerified(n, plan.reason) for n in names]
-    run_ = simulate_rotating(case, step_size=plan.step_size, duration=plan.duration,
-                             spectral_radius=rho, newmark=False)
+    run_ = simulate_rotating(
+        case, step_size=plan.step_size, duration=plan.duration, spectral_radius=rho, newmark=False
+    )
     h = run_.step_size
     spin = case.tension.spin_rate
     tether = case.tether
     try:
         from fem_tether.exudyn_models import rotating_frame_modes
 
-        coarse = rotating_frame_modes(case, elements=run_.elements,
-                                      n_modes=n_fit + ROTATING_EXTRA + 1)
+        coarse = rotating_frame_modes(
+            case, elements=run_.elements, n_modes=n_fit + ROTATING_EXTRA + 1
+        )
     except SolveError:
         coarse = None
     mean_tension = float(np.mean(fem.equilibrium.tension))
-    shift = stretching_shift(tether.axial_stiffness, mean_tension, tether.length,
-                             run_.amplitude)
+    shift = stretching_shift(tether.axial_stiffness, mean_tension, tether.length, run_.amplitude)
     newton = run_.newton_tolerance / run_.amplitude  # Newton's increments, relative
     omegas, checks = {}, []
-    for plane, signal, label in (("out_of_plane", run_.out_of_plane, "fem"),
-                                 ("in_plane", run_.in_plane, "fem_coriolis")):
+    for plane, signal, label in (
+        ("out_of_plane", run_.out_of_plane, "fem"),
+        ("in_plane", run_.in_plane, "fem_coriolis"),
+    ):
         guesses, reported = plan.guesses[plane], plan.reported[plane]
         fit = fit_frequencies(run_.t, signal, guesses, trend=True, full=True)
-        raw = fit.omega[:reported.size]
-        names = [f"modal.{plane}.exudyn_transient.omega_{plan.rigid[plane] + k + 1}.vs_{label}"
-                 for k in range(reported.size)]
-        problem = _fit_problem(raw, guesses[:reported.size], fit.residual, plan.duration)
-        bias = err.fit_bias(reported, plan.gaps[plane], plan.duration,
-                            fit.left_out_ratio()[:reported.size])
+        raw = fit.omega[: reported.size]
+        names = [
+            f"modal.{plane}.exudyn_transient.omega_{plan.rigid[plane] + k + 1}.vs_{label}"
+            for k in range(reported.size)
+        ]
+        problem = _fit_problem(raw, guesses[: reported.size], fit.residual, plan.duration)
+        bias = err.fit_bias(
+            reported, plan.gaps[plane], plan.duration, fit.left_out_ratio()[: reported.size]
+        )
         if problem:
             checks += [NotVerified(n, problem) for n in names]
             continue
@@ -797,23 +959,41 @@ def rotating_cross_check(case: Case, axial: np.ndarray | None = None):
         # with as many elements against the FEM (measured 3.7e-8 for mode 1 of a
         # 100 km tether with 16 elements, where the a-priori constant gives 5e-9), or
         # the a-priori model if larger
-        spatial = err.eigen_error(n_mode, run_.elements, length=tether.length,
-                                  tension=mean_tension, axial_stiffness=tether.axial_stiffness,
-                                  bending_stiffness=tether.bending_stiffness,
-                                  constant=err.FRAME_CONSTANT)
+        spatial = err.eigen_error(
+            n_mode,
+            run_.elements,
+            length=tether.length,
+            tension=mean_tension,
+            axial_stiffness=tether.axial_stiffness,
+            bending_stiffness=tether.bending_stiffness,
+            constant=err.FRAME_CONSTANT,
+        )
         if coarse is not None:
-            same = np.asarray(coarse.out_of_plane if plane == "out_of_plane"
-                              else coarse.in_plane_coriolis)[plan.rigid[plane]:][:reported.size]
+            same = np.asarray(
+                coarse.out_of_plane if plane == "out_of_plane" else coarse.in_plane_coriolis
+            )[plan.rigid[plane] :][: reported.size]
             spatial = np.maximum(spatial, np.abs(same / reported - 1.0))
         for k, (value, ref) in enumerate(zip(fitted, reported, strict=True)):
-            parts = {"fit": float(bias[k]), "step": float(step[k]),
-                     "spatial": float(spatial[k]), "nonlinear": NONLINEAR_FACTOR * shift,
-                     "Newton": newton}
-            checks.append(make_check(
-                names[k], "verification", value, ref, err.SAFETY * sum(parts.values()), tol,
-                error_model=f"{err.SAFETY:g} x ({err.describe(parts)}); h = {h:.4g} s, "
-                f"record {plan.duration:.4g} s, {run_.elements} elements, generalized-alpha "
-                f"rho = {rho:g}"))
+            parts = {
+                "fit": float(bias[k]),
+                "step": float(step[k]),
+                "spatial": float(spatial[k]),
+                "nonlinear": NONLINEAR_FACTOR * shift,
+                "Newton": newton,
+            }
+            checks.append(
+                make_check(
+                    names[k],
+                    "verification",
+                    value,
+                    ref,
+                    err.SAFETY * sum(parts.values()),
+                    tol,
+                    error_model=f"{err.SAFETY:g} x ({err.describe(parts)}); h = {h:.4g} s, "
+                    f"record {plan.duration:.4g} s, {run_.elements} elements, generalized-alpha "
+                    f"rho = {rho:g}",
+                )
+            )
     return omegas, run_, checks
 
 
@@ -849,8 +1029,9 @@ def rotating_axial_omega(case: Case, count: int) -> np.ndarray:
         lo, hi = (j - 1) * math.pi, (j - 0.5) * math.pi
         roots.append(brentq(g, lo, hi, xtol=1e-15, rtol=1e-15))
     k = np.asarray(roots) / t.length
-    return np.sqrt(np.maximum(t.axial_stiffness * k**2 / t.mass_per_length
-                              - model.spin_rate**2, 0.0))
+    return np.sqrt(
+        np.maximum(t.axial_stiffness * k**2 / t.mass_per_length - model.spin_rate**2, 0.0)
+    )
 
 
 def _refinement(coarse, fine) -> np.ndarray:
@@ -859,14 +1040,13 @@ def _refinement(coarse, fine) -> np.ndarray:
     coarse = np.asarray(coarse, float)
     if fine is None:
         return np.zeros(coarse.size)
-    fine = np.asarray(fine, float)[:coarse.size]
+    fine = np.asarray(fine, float)[: coarse.size]
     with np.errstate(divide="ignore", invalid="ignore"):
         out = np.where(fine > 0.0, 2.0 * np.abs(coarse / fine - 1.0), 0.0)
     return np.pad(out, (0, coarse.size - out.size))
 
 
-def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput],
-               start: float) -> AnalysisOutput:
+def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput], start: float) -> AnalysisOutput:
     """Rotating or orbiting case: frame eigenvalues vs the FEM; rotating: inertial run."""
     from fem_tether.exudyn_models import orbit_frame_modes, rotating_frame_modes
 
@@ -890,6 +1070,7 @@ def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput],
     # the orbit frame's body-force terms (gravity-gradient expansion) are project code,
     # as the FEM's: the same physics computed twice, not an independent reference
     kind = "consistency" if orbiting else "verification"
+
     def frame_tolerance(omega, top, count=None):
         """Per-mode tolerance: the ANCF model with the problem's own conditioning."""
         omega = np.asarray(omega, float)
@@ -898,93 +1079,166 @@ def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput],
         kappa = (top / base) ** 2 if top else None
         k = np.arange(1, omega.size + 1) if count is None else count
         return err.SAFETY * err.eigen_error(
-            k, frame.elements, length=tether.length, tension=mean_tension,
+            k,
+            frame.elements,
+            length=tether.length,
+            tension=mean_tension,
             axial_stiffness=tether.axial_stiffness,
-            bending_stiffness=tether.bending_stiffness, constant=err.FRAME_CONSTANT,
-            conditioning=kappa)
-    model = (f"{err.SAFETY:g} x cubic ANCF discretisation {err.FRAME_CONSTANT:g} (n/"
-             f"{frame.elements})^6 (frame models, tension varying along the tether) + "
-             f"round-off 4 eps [(omega_max/omega_n)^2 + (EA/T_mean) N/48], EA/T_mean = "
-             f"{tether.axial_stiffness / mean_tension:.3g}) + FEM "
-             f"{FEM_ACCURACY:g}" + ("; body-force terms are project code" if orbiting else
-                                    "; centrifugal and Coriolis terms exact (linear)"))
+            bending_stiffness=tether.bending_stiffness,
+            constant=err.FRAME_CONSTANT,
+            conditioning=kappa,
+        )
+
+    model = (
+        f"{err.SAFETY:g} x cubic ANCF discretisation {err.FRAME_CONSTANT:g} (n/"
+        f"{frame.elements})^6 (frame models, tension varying along the tether) + "
+        f"round-off 4 eps [(omega_max/omega_n)^2 + (EA/T_mean) N/48], EA/T_mean = "
+        f"{tether.axial_stiffness / mean_tension:.3g}) + FEM "
+        f"{FEM_ACCURACY:g}"
+        + (
+            "; body-force terms are project code"
+            if orbiting
+            else "; centrifugal and Coriolis terms exact (linear)"
+        )
+    )
     checks: list = []
     fragment: dict = {"modal": {"in_plane": {}, "out_of_plane": {}}}
     for plane, key, omega, reference in (
-            ("in_plane", "exudyn", frame.in_plane, fem.in_plane.omega),
-            ("out_of_plane", "exudyn", frame.out_of_plane, fem.out_of_plane.omega),
-            ("in_plane", "exudyn_coriolis", frame.in_plane_coriolis, fem.in_plane_coriolis)):
-        fragment["modal"][plane][key] = {"omega": [float(w) for w in omega],
-                                         "elements": frame.elements}
+        ("in_plane", "exudyn", frame.in_plane, fem.in_plane.omega),
+        ("out_of_plane", "exudyn", frame.out_of_plane, fem.out_of_plane.omega),
+        ("in_plane", "exudyn_coriolis", frame.in_plane_coriolis, fem.in_plane_coriolis),
+    ):
+        fragment["modal"][plane][key] = {
+            "omega": [float(w) for w in omega],
+            "elements": frame.elements,
+        }
         label = "fem_coriolis" if key == "exudyn_coriolis" else "fem"
         reference = np.asarray(reference)
         flexible = reference[reference > 0.0]
-        top = frame.spectrum_top.get("in_plane_coriolis" if key == "exudyn_coriolis"
-                                     else plane)
+        top = frame.spectrum_top.get("in_plane_coriolis" if key == "exudyn_coriolis" else plane)
         estimate = frame_tolerance(omega, top) + FEM_ACCURACY
-        study = _refinement(omega, None if fine is None else {
-            ("in_plane", "exudyn"): fine.in_plane, ("out_of_plane", "exudyn"): fine.out_of_plane,
-            ("in_plane", "exudyn_coriolis"): fine.in_plane_coriolis}[(plane, key)])
+        study = _refinement(
+            omega,
+            None
+            if fine is None
+            else {
+                ("in_plane", "exudyn"): fine.in_plane,
+                ("out_of_plane", "exudyn"): fine.out_of_plane,
+                ("in_plane", "exudyn_coriolis"): fine.in_plane_coriolis,
+            }[(plane, key)],
+        )
         for i, (value, ref) in enumerate(zip(omega, reference, strict=False)):
-            checks.append(make_check(
-                f"modal.{plane}.{key}.omega_{i + 1}.vs_{label}", kind, value, ref,
-                max(float(estimate[i]), float(study[i]) + FEM_ACCURACY), tol,
-                error_model=f"n = {i + 1}: the larger of {model}, and 2 x the change "
-                f"from {frame.elements} to {2 * frame.elements} elements "
-                + (f"({study[i]:.2g})" if fine is not None else "(not run: "
-                   f"{2 * frame.elements} > {FRAME_REFINEMENT_MAX} elements)"),
-                scale=float(flexible[0]) if ref == 0.0 and flexible.size else None))
+            checks.append(
+                make_check(
+                    f"modal.{plane}.{key}.omega_{i + 1}.vs_{label}",
+                    kind,
+                    value,
+                    ref,
+                    max(float(estimate[i]), float(study[i]) + FEM_ACCURACY),
+                    tol,
+                    error_model=f"n = {i + 1}: the larger of {model}, and 2 x the change "
+                    f"from {frame.elements} to {2 * frame.elements} elements "
+                    + (
+                        f"({study[i]:.2g})"
+                        if fine is not None
+                        else f"(not run: {2 * frame.elements} > {FRAME_REFINEMENT_MAX} elements)"
+                    ),
+                    scale=float(flexible[0]) if ref == 0.0 and flexible.size else None,
+                )
+            )
     # the axial modes, labelled apart (the FEM lists transverse modes only)
     fragment["modal"]["in_plane"]["exudyn"]["axial_omega"] = [float(w) for w in frame.axial]
     fragment["modal"]["in_plane"]["exudyn_coriolis"]["axial_omega"] = [
-        float(w) for w in frame.coriolis_axial]
-    not_verified = [NotVerified(
-        f"modal.in_plane.exudyn_coriolis.axial_omega_{j + 1}",
-        "the Coriolis-coupled axial modes have no independent reference (the FEM lists "
-        "transverse modes only)") for j in range(frame.coriolis_axial.size)]
+        float(w) for w in frame.coriolis_axial
+    ]
+    not_verified = [
+        NotVerified(
+            f"modal.in_plane.exudyn_coriolis.axial_omega_{j + 1}",
+            "the Coriolis-coupled axial modes have no independent reference (the FEM lists "
+            "transverse modes only)",
+        )
+        for j in range(frame.coriolis_axial.size)
+    ]
     if orbiting or not tether.uniform:
-        not_verified += [NotVerified(
-            f"modal.in_plane.exudyn.axial_omega_{j + 1}",
-            "no closed form for the axial modes in the gravity gradient" if orbiting else
-            "no closed form for the axial modes of a tether with sections or point masses")
-            for j in range(frame.axial.size)]
+        not_verified += [
+            NotVerified(
+                f"modal.in_plane.exudyn.axial_omega_{j + 1}",
+                "no closed form for the axial modes in the gravity gradient"
+                if orbiting
+                else "no closed form for the axial modes of a tether with sections or point masses",
+            )
+            for j in range(frame.axial.size)
+        ]
     else:
         axial_exact = rotating_axial_omega(case, frame.axial.size)
-        axial_tol = np.maximum(frame_tolerance(frame.axial, frame.spectrum_top.get("axial")),
-                               _refinement(frame.axial, None if fine is None else fine.axial))
+        axial_tol = np.maximum(
+            frame_tolerance(frame.axial, frame.spectrum_top.get("axial")),
+            _refinement(frame.axial, None if fine is None else fine.axial),
+        )
         for j, (value, ref) in enumerate(zip(frame.axial, axial_exact, strict=True)):
-            checks.append(make_check(
-                f"modal.in_plane.exudyn.axial_omega_{j + 1}.vs_exact", "verification",
-                value, ref, float(axial_tol[j]), tol,
-                error_model=f"j = {j + 1}: {err.SAFETY:g} x (cubic ANCF discretisation "
-                f"{err.FRAME_CONSTANT:g} (j/{frame.elements})^6 + round-off of the axial "
-                "block's conditioning (omega_max/omega_j)^2), or 2 x the change to "
-                f"{2 * frame.elements} elements if larger; reference "
-                "kL tan(kL) = rho L/M_E, omega^2 = EA k^2/rho - Omega^2"))
+            checks.append(
+                make_check(
+                    f"modal.in_plane.exudyn.axial_omega_{j + 1}.vs_exact",
+                    "verification",
+                    value,
+                    ref,
+                    float(axial_tol[j]),
+                    tol,
+                    error_model=f"j = {j + 1}: {err.SAFETY:g} x (cubic ANCF discretisation "
+                    f"{err.FRAME_CONSTANT:g} (j/{frame.elements})^6 + round-off of the axial "
+                    "block's conditioning (omega_max/omega_j)^2), or 2 x the change to "
+                    f"{2 * frame.elements} elements if larger; reference "
+                    "kL tan(kL) = rho L/M_E, omega^2 = EA k^2/rho - Omega^2",
+                )
+            )
     if orbiting:  # eigenvalues only: the body-force field is linearised
         data = ExudynCrossCheck({}, {}, rotating_frame=frame)
-        return AnalysisOutput("exudyn", fragment, tuple(checks), time.perf_counter() - start,
-                              data, not_verified=tuple(not_verified))
+        return AnalysisOutput(
+            "exudyn",
+            fragment,
+            tuple(checks),
+            time.perf_counter() - start,
+            data,
+            not_verified=tuple(not_verified),
+        )
     if not tether.uniform:  # the inertial-frame transient builds a uniform cable only
         data = ExudynCrossCheck({}, {}, rotating_frame=frame)
         return AnalysisOutput(
-            "exudyn", fragment, tuple(checks), time.perf_counter() - start, data,
+            "exudyn",
+            fragment,
+            tuple(checks),
+            time.perf_counter() - start,
+            data,
             not_verified=tuple(not_verified),
-            notes=("no inertial-frame Exudyn transient for a tether with sections or point "
-                   "masses (not extended yet; the rotating-frame eigenvalues are checked)",))
+            notes=(
+                "no inertial-frame Exudyn transient for a tether with sections or point "
+                "masses (not extended yet; the rotating-frame eigenvalues are checked)",
+            ),
+        )
     omegas, rot, more = rotating_cross_check(case, frame.coriolis_axial)
     checks += more
-    notes = () if rot is not None else (
-        "the inertial-frame transient was " + more[0].reason,)
+    notes = () if rot is not None else ("the inertial-frame transient was " + more[0].reason,)
     for plane, omega in omegas.items():
         fragment["modal"][plane]["exudyn_transient"] = {
-            "omega": [float(w) for w in omega], "elements": rot.elements,
-            "step_size": rot.step_size, "duration": float(rot.t[-1]),
-            "amplitude": rot.amplitude, "spectral_radius": rot.spectral_radius}
-    data = ExudynCrossCheck({}, {}, None, None, 0, rotating=rot, rotating_omega=omegas,
-                            rotating_frame=frame)
-    return AnalysisOutput("exudyn", fragment, tuple(checks), time.perf_counter() - start,
-                          data, not_verified=tuple(not_verified), notes=notes)
+            "omega": [float(w) for w in omega],
+            "elements": rot.elements,
+            "step_size": rot.step_size,
+            "duration": float(rot.t[-1]),
+            "amplitude": rot.amplitude,
+            "spectral_radius": rot.spectral_radius,
+        }
+    data = ExudynCrossCheck(
+        {}, {}, None, None, 0, rotating=rot, rotating_omega=omegas, rotating_frame=frame
+    )
+    return AnalysisOutput(
+        "exudyn",
+        fragment,
+        tuple(checks),
+        time.perf_counter() - start,
+        data,
+        not_verified=tuple(not_verified),
+        notes=notes,
+    )
 
 
 # ---------------------------------------------------------------------------
@@ -996,7 +1250,7 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     """Exudyn cross-checks of one case (see the module docstring)."""
     model = case.tension
     start = time.perf_counter()
-    if loads.ends(model).dead_tension is None:   # a body-force model: the frame models
+    if loads.ends(model).dead_tension is None:  # a body-force model: the frame models
         return _run_frame(case, previous, start)
     planes = ["in_plane"] if case.fluid is not None else ["in_plane", "out_of_plane"]
     reference = exact_omega(case, case.solver.modes)
@@ -1011,13 +1265,12 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     for plane in planes:
         m = linearized_modes(case, plane, elements=modal_elements(case))
         modes[plane] = m
-        fine = None if uniform else linearized_modes(case, plane,
-                                                      elements=2 * modal_elements(case))
+        fine = None if uniform else linearized_modes(case, plane, elements=2 * modal_elements(case))
         more, tolerances[plane] = _modal_checks(case, plane, m, reference, previous, fine)
         checks += more
-        fragment["modal"][plane] = {"exudyn": {"omega": [float(w) for w in m.omega],
-                                               "elements": m.elements,
-                                               "dofs": m.dofs}}
+        fragment["modal"][plane] = {
+            "exudyn": {"omega": [float(w) for w in m.omega], "elements": m.elements, "dofs": m.dofs}
+        }
         if reference is not None:
             references[plane] = reference
     transient = gal = None
@@ -1025,28 +1278,42 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     window = None
     notes: list[str] = []
     if case.transient is not None and not uniform:
-        checks.append(NotVerified(
-            "transient.exudyn.omega.vs_exact",
-            "no Exudyn transient of a non-uniform tether yet (sections, point masses): "
-            "its eigenvalues are checked"))
-        notes.append("no Exudyn transient for a tether with sections or point masses (not "
-                     "extended yet; the eigenvalue checks apply)")
+        checks.append(
+            NotVerified(
+                "transient.exudyn.omega.vs_exact",
+                "no Exudyn transient of a non-uniform tether yet (sections, point masses): "
+                "its eigenvalues are checked",
+            )
+        )
+        notes.append(
+            "no Exudyn transient for a tether with sections or point masses (not "
+            "extended yet; the eigenvalue checks apply)"
+        )
     elif case.transient is not None:
         tr = case.transient
         if case.fluid is not None and model.boundary != "fixed":
-            checks.append(NotVerified(
-                "transient.exudyn.midspan.rms_vs_galerkin",
-                "the Galerkin model pins the ends: no reference history for a fluid line "
-                "with free ends"))
-            notes.append("no transient for a fluid line with free ends (the Galerkin "
-                         "reference pins them)")
+            checks.append(
+                NotVerified(
+                    "transient.exudyn.midspan.rms_vs_galerkin",
+                    "the Galerkin model pins the ends: no reference history for a fluid line "
+                    "with free ends",
+                )
+            )
+            notes.append(
+                "no transient for a fluid line with free ends (the Galerkin reference pins them)"
+            )
         elif case.fluid is not None and tr.initial_midspan == 0.0:
-            checks.append(NotVerified(
-                "transient.exudyn.midspan.rms_vs_galerkin",
-                "released from zero in-plane deflection (initial_midspan = 0): every "
-                "history is zero, and the ALE fluid line is in plane only"))
-            notes.append("no fluid-line transient: initial_midspan = 0 (nothing moves; "
-                         "the Exudyn fluid line is in plane only)")
+            checks.append(
+                NotVerified(
+                    "transient.exudyn.midspan.rms_vs_galerkin",
+                    "released from zero in-plane deflection (initial_midspan = 0): every "
+                    "history is zero, and the ALE fluid line is in plane only",
+                )
+            )
+            notes.append(
+                "no fluid-line transient: initial_midspan = 0 (nothing moves; "
+                "the Exudyn fluid line is in plane only)"
+            )
         elif case.fluid is not None:
             transient, gal, n_gal, more, window = transient_cross_check(case)
             checks += more
@@ -1054,15 +1321,19 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
             transient, more = end_mass_transient_check(case, previous)
             checks += more
         if transient is not None:
-            fragment["transient"] = {"exudyn": {
-                "t": [float(v) for v in transient.t],
-                "midspan": [float(v) for v in transient.midspan],
-                "step_size": transient.step_size, "elements": transient.elements,
-                "galerkin_modes": n_gal}}
+            fragment["transient"] = {
+                "exudyn": {
+                    "t": [float(v) for v in transient.t],
+                    "midspan": [float(v) for v in transient.midspan],
+                    "step_size": transient.step_size,
+                    "elements": transient.elements,
+                    "galerkin_modes": n_gal,
+                }
+            }
             if window is not None:
                 fragment["transient"]["exudyn"]["rms_window"] = window
     elapsed = time.perf_counter() - start
-    data = ExudynCrossCheck(modes, references, transient, gal, n_gal,
-                            eigen_tolerance=tolerances, rms_window=window)
-    return AnalysisOutput("exudyn", fragment, tuple(checks), elapsed, data,
-                          notes=tuple(notes))
+    data = ExudynCrossCheck(
+        modes, references, transient, gal, n_gal, eigen_tolerance=tolerances, rms_window=window
+    )
+    return AnalysisOutput("exudyn", fragment, tuple(checks), elapsed, data, notes=tuple(notes))

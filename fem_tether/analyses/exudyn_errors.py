@@ -42,17 +42,24 @@ ROUNDOFF_FACTOR = 4.0
 FIT_BIAS_CONSTANT = 24.0
 
 
-def flow_factor(tension: float, fluid_mass_per_length: float = 0.0,
-                velocity: float = 0.0) -> float:
+def flow_factor(tension: float, fluid_mass_per_length: float = 0.0, velocity: float = 0.0) -> float:
     """1 + 15 x/(1 - x), x = rho_F c^2/T: the ALE line's loss of accuracy near divergence."""
     x = fluid_mass_per_length * velocity**2 / tension
     return 1.0 + FLOW_CONSTANT * x / (1.0 - x) if x < 1.0 else math.inf
 
 
-def eigen_error(n: np.ndarray, elements: int, *, length: float, tension: float,
-                axial_stiffness: float, bending_stiffness: float = 0.0,
-                flow: float = 1.0, constant: float = STRING_CONSTANT,
-                conditioning=None) -> np.ndarray:
+def eigen_error(
+    n: np.ndarray,
+    elements: int,
+    *,
+    length: float,
+    tension: float,
+    axial_stiffness: float,
+    bending_stiffness: float = 0.0,
+    flow: float = 1.0,
+    constant: float = STRING_CONSTANT,
+    conditioning=None,
+) -> np.ndarray:
     """A-priori relative error of Exudyn's n-th eigenvalue frequency [-] (no safety).
 
     Parameters
@@ -86,15 +93,17 @@ def eigen_error(n: np.ndarray, elements: int, *, length: float, tension: float,
     return discretisation + roundoff(axial_stiffness, tension, elements, conditioning, flow)
 
 
-def roundoff(axial_stiffness: float, tension: float, elements: int, conditioning,
-             flow: float = 1.0):
+def roundoff(
+    axial_stiffness: float, tension: float, elements: int, conditioning, flow: float = 1.0
+):
     """Round-off of an Exudyn eigenfrequency [-]: 4 eps [(omega_max/omega_n)^2 +
     (EA/T) N/48] times the flow factor, + 1e-12. The first term is the eigensolver's
     (measured <= 3 eps kappa), the second the axial stiffness EA rounding into the
     transverse stiffness T (measured <= 0.7 ... 6 eps EA/T at 48 ... 192 elements on a
     string, ~8 times that near divergence)."""
     return ROUNDOFF_FLOOR + ROUNDOFF_FACTOR * EPS * flow * (
-        np.asarray(conditioning, float) + axial_stiffness / tension * elements / 48.0)
+        np.asarray(conditioning, float) + axial_stiffness / tension * elements / 48.0
+    )
 
 
 def fit_bias(omega, gap, record: float, ratio=1.0):
@@ -103,8 +112,11 @@ def fit_bias(omega, gap, record: float, ratio=1.0):
     (elementwise; infinite where the gap is not positive)."""
     omega, gap = np.asarray(omega, float), np.asarray(gap, float)
     with np.errstate(divide="ignore"):
-        out = np.where(gap > 0.0, FIT_BIAS_CONSTANT * np.asarray(ratio, float)
-                       / (np.abs(gap) * record**2 * omega), np.inf)
+        out = np.where(
+            gap > 0.0,
+            FIT_BIAS_CONSTANT * np.asarray(ratio, float) / (np.abs(gap) * record**2 * omega),
+            np.inf,
+        )
     return float(out) if out.ndim == 0 else out
 
 

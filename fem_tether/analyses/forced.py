@@ -172,8 +172,7 @@ def _modes_needed(model: HarmonicModel, omega_max: float) -> int:
     """Modes a mesh must be sized for: MODE_MARGIN x those below omega_max + EXTRA_MODES."""
     system = model.planes["in_plane"]
     f = system.free
-    values = scipy.linalg.eigh(system.stiffness[f][:, f], system.mass[f][:, f],
-                               eigvals_only=True)
+    values = scipy.linalg.eigh(system.stiffness[f][:, f], system.mass[f][:, f], eigvals_only=True)
     below = np.count_nonzero(values <= omega_max**2)
     return int(np.ceil(MODE_MARGIN * below)) + EXTRA_MODES
 
@@ -183,18 +182,22 @@ def _mesh_note(case: Case, model: HarmonicModel, omega_max: float) -> str | None
     if case.solver.elements is None:
         if model.elements <= fem_solve.default_mesh(case.solver.modes, case.solver.order)[0] + 1:
             return None
-        return (f"mesh refined to {model.elements} elements of order {model.order} "
-                f"for frequency_max = {omega_max:.6g} rad/s (sized for {MODE_MARGIN:g} x the "
-                f"modes below it + {EXTRA_MODES}); the modal analysis keeps its own mesh")
+        return (
+            f"mesh refined to {model.elements} elements of order {model.order} "
+            f"for frequency_max = {omega_max:.6g} rad/s (sized for {MODE_MARGIN:g} x the "
+            f"modes below it + {EXTRA_MODES}); the modal analysis keeps its own mesh"
+        )
     needed = _modes_needed(model, omega_max)
     # the modes a mesh of this size resolves to 1e-8 (fem_tether.fem.solve.default_mesh)
     capacity = int(((model.elements * model.order / limits.DEFAULT_ORDER) - 1.0) / 0.75)
     if needed <= capacity:
         return None
-    return (f"the mesh of solver.elements = {case.solver.elements} is sized for about "
-            f"{capacity} modes, but frequency_max = {omega_max:.6g} rad/s needs {needed}: the "
-            "response near frequency_max is less accurate than the default mesh's 1e-8 "
-            "(leave solver.elements out, or raise it)")
+    return (
+        f"the mesh of solver.elements = {case.solver.elements} is sized for about "
+        f"{capacity} modes, but frequency_max = {omega_max:.6g} rad/s needs {needed}: the "
+        "response near frequency_max is less accurate than the default mesh's 1e-8 "
+        "(leave solver.elements out, or raise it)"
+    )
 
 
 def _breakpoints(case: Case) -> tuple[float, ...]:
@@ -209,8 +212,8 @@ class _Excitation:
 
     rows: np.ndarray
     offset: np.ndarray
-    load: np.ndarray               # f (point force) or L (support motion)
-    influence: np.ndarray | None   # r (support motion)
+    load: np.ndarray  # f (point force) or L (support motion)
+    influence: np.ndarray | None  # r (support motion)
     support_columns: tuple | None  # (K_F0, M_F0)
 
 
@@ -229,8 +232,9 @@ def _excitation(case: Case, model: HarmonicModel, plane: str) -> _Excitation:
     k_f0 = system.stiffness[free, s0]
     m_f0 = system.mass[free, s0]
     influence = -scipy.linalg.solve(k_ff, k_f0, assume_a="sym")
-    return _Excitation(rows, rows_all[:, s0].copy(), m_ff @ influence + m_f0, influence,
-                       (k_f0, m_f0))
+    return _Excitation(
+        rows, rows_all[:, s0].copy(), m_ff @ influence + m_f0, influence, (k_f0, m_f0)
+    )
 
 
 def _direct_plain(system, excitation: _Excitation, damping) -> DirectSystem:
@@ -241,12 +245,21 @@ def _direct_plain(system, excitation: _Excitation, damping) -> DirectSystem:
     if excitation.influence is not None:
         k_f0, m_f0 = excitation.support_columns
         support = (k_f0, m_f0, np.zeros_like(k_f0), excitation.influence)
-    return DirectSystem(k, m, np.zeros_like(k), damping, excitation.load, support,
-                        excitation.rows, excitation.offset)
+    return DirectSystem(
+        k,
+        m,
+        np.zeros_like(k),
+        damping,
+        excitation.load,
+        support,
+        excitation.rows,
+        excitation.offset,
+    )
 
 
-def _direct_coriolis(system, excitation: _Excitation, damping, zeta: float,
-                     reported: int) -> DirectSystem:
+def _direct_coriolis(
+    system, excitation: _Excitation, damping, zeta: float, reported: int
+) -> DirectSystem:
     """The in-plane problem with the axial DOFs and the Coriolis matrix (rotating frame)."""
     cor = system.coriolis
     fa, fw = cor.free, system.free
@@ -265,8 +278,7 @@ def _direct_coriolis(system, excitation: _Excitation, damping, zeta: float,
     c = None
     if damping is not None:
         axial = harmonic.modal_basis(k_aa, m_aa, reported)
-        c = np.block([[harmonic.modal_damping(m_aa, axial, zeta), zero_aw],
-                      [zero_aw.T, damping]])
+        c = np.block([[harmonic.modal_damping(m_aa, axial, zeta), zero_aw], [zero_aw.T, damping]])
     rows = np.hstack([np.zeros((excitation.rows.shape[0], na)), excitation.rows])
     support = None
     load = np.concatenate([np.zeros(na), excitation.load])
@@ -279,8 +291,9 @@ def _direct_coriolis(system, excitation: _Excitation, damping, zeta: float,
     return DirectSystem(k, m, g, c, load, support, rows, excitation.offset)
 
 
-def _participation(basis: ModalBasis, modes: int, excitation: _Excitation,
-                   mass_ff: np.ndarray, system) -> tuple[np.ndarray, np.ndarray, dict]:
+def _participation(
+    basis: ModalBasis, modes: int, excitation: _Excitation, mass_ff: np.ndarray, system
+) -> tuple[np.ndarray, np.ndarray, dict]:
     factor_all = basis.vectors.T @ excitation.load
     factor = factor_all[:modes]
     if excitation.influence is None:
@@ -293,15 +306,24 @@ def _participation(basis: ModalBasis, modes: int, excitation: _Excitation,
         full[system.free] = excitation.influence
         full[system.support_dof] = 1.0
         total = float(full @ system.mass @ full)
-    identity = float(excitation.load @ scipy.linalg.solve(mass_ff, excitation.load,
-                                                          assume_a="pos"))
-    sums = {"sum_all_modes": float(np.sum(factor_all**2)), "identity": identity,
-            "influence_mass": total}
+    identity = float(excitation.load @ scipy.linalg.solve(mass_ff, excitation.load, assume_a="pos"))
+    sums = {
+        "sum_all_modes": float(np.sum(factor_all**2)),
+        "identity": identity,
+        "influence_mass": total,
+    }
     return factor, effective, sums
 
 
-def _plane(case: Case, model: HarmonicModel, plane: str, omega: np.ndarray, zeta: float,
-           checks: list, not_verified: list) -> PlaneForced:
+def _plane(
+    case: Case,
+    model: HarmonicModel,
+    plane: str,
+    omega: np.ndarray,
+    zeta: float,
+    checks: list,
+    not_verified: list,
+) -> PlaneForced:
     system = model.planes[plane]
     free = system.free
     k_ff = system.stiffness[free][:, free]
@@ -310,9 +332,18 @@ def _plane(case: Case, model: HarmonicModel, plane: str, omega: np.ndarray, zeta
     basis = harmonic.modal_basis(k_ff, m_ff, modes)
     excitation = _excitation(case, model, plane)
     damping = harmonic.modal_damping(m_ff, basis, zeta) if zeta > 0.0 else None
-    modal = harmonic.modal_response(k_ff, m_ff, basis, modes, zeta, excitation.load,
-                                    excitation.rows, excitation.offset, omega,
-                                    support=excitation.influence)
+    modal = harmonic.modal_response(
+        k_ff,
+        m_ff,
+        basis,
+        modes,
+        zeta,
+        excitation.load,
+        excitation.rows,
+        excitation.offset,
+        omega,
+        support=excitation.influence,
+    )
     plain_system = _direct_plain(system, excitation, damping)
     plain = harmonic.direct_response(plain_system, omega)
     responses = {"modal": modal.response}
@@ -331,90 +362,156 @@ def _plane(case: Case, model: HarmonicModel, plane: str, omega: np.ndarray, zeta
     scale = float(np.max(np.abs(plain)))
     if np.all(np.isfinite(modal.bound)):
         budget = float(np.max(modal.bound + ROUND_OFF_FACTOR * round_modal)) / scale
-        checks.append(make_check(
-            f"{name}.modal.vs_direct", "consistency",
-            float(np.max(np.abs(modal.response - plain))) / scale, 0.0, budget, tol,
-            scale=1.0,
-            error_model=(f"left-out modes beyond the static correction: F(omega) "
-                         f"sqrt(n R n^T) sqrt(P^T R P) with omega_(m+1) = "
-                         f"{basis.omega[modes]:.6g} rad/s, m = {modes}, + round-off "
-                         f"{ROUND_OFF_FACTOR:g} eps kappa(Z) |H|; relative to max |H_direct| "
-                         f"= {scale:.6g}")))
+        checks.append(
+            make_check(
+                f"{name}.modal.vs_direct",
+                "consistency",
+                float(np.max(np.abs(modal.response - plain))) / scale,
+                0.0,
+                budget,
+                tol,
+                scale=1.0,
+                error_model=(
+                    f"left-out modes beyond the static correction: F(omega) "
+                    f"sqrt(n R n^T) sqrt(P^T R P) with omega_(m+1) = "
+                    f"{basis.omega[modes]:.6g} rad/s, m = {modes}, + round-off "
+                    f"{ROUND_OFF_FACTOR:g} eps kappa(Z) |H|; relative to max |H_direct| "
+                    f"= {scale:.6g}"
+                ),
+            )
+        )
     else:
-        not_verified.append(NotVerified(
-            f"{name}.modal.vs_direct",
-            f"frequency_max = {omega[-1]:.6g} rad/s reaches the first left-out mode "
-            f"(omega_{modes + 1} = {basis.omega[modes]:.6g} rad/s): the superposition of "
-            f"solver.modes = {modes} modes does not describe it; raise solver.modes"))
+        not_verified.append(
+            NotVerified(
+                f"{name}.modal.vs_direct",
+                f"frequency_max = {omega[-1]:.6g} rad/s reaches the first left-out mode "
+                f"(omega_{modes + 1} = {basis.omega[modes]:.6g} rad/s): the superposition of "
+                f"solver.modes = {modes} modes does not describe it; raise solver.modes",
+            )
+        )
     n = m_ff.shape[0]
     mass_eigenvalues = np.linalg.eigvalsh(m_ff)
     mass_condition = float(mass_eigenvalues[-1] / mass_eigenvalues[0])
-    checks.append(make_check(
-        f"{name}.modal.effective_mass_sum", "consistency", sums["sum_all_modes"],
-        sums["identity"], 10.0 * n * harmonic._EPS * mass_condition, tol,
-        error_model=(f"mass-orthonormality of the {n} computed modes: 10 n eps cond(M), "
-                     f"cond(M) = {mass_condition:.3g}")))
-    _exact_check(case, model, plane, omega, basis, plain if zeta == 0.0 else None,
-                 checks, not_verified)
+    checks.append(
+        make_check(
+            f"{name}.modal.effective_mass_sum",
+            "consistency",
+            sums["sum_all_modes"],
+            sums["identity"],
+            10.0 * n * harmonic._EPS * mass_condition,
+            tol,
+            error_model=(
+                f"mass-orthonormality of the {n} computed modes: 10 n eps cond(M), "
+                f"cond(M) = {mass_condition:.3g}"
+            ),
+        )
+    )
+    _exact_check(
+        case, model, plane, omega, basis, plain if zeta == 0.0 else None, checks, not_verified
+    )
     if plane == TIME_DOMAIN_PLANE:
-        _time_domain_check(case, plane, direct_system, omega, basis, responses["direct"],
-                           checks)
-    return PlaneForced(omega, responses, modal.truncated, modal.bound, basis.omega[:modes],
-                       factor, effective)
+        _time_domain_check(case, plane, direct_system, omega, basis, responses["direct"], checks)
+    return PlaneForced(
+        omega, responses, modal.truncated, modal.bound, basis.omega[:modes], factor, effective
+    )
 
 
-def _exact_check(case: Case, model: HarmonicModel, plane: str, omega: np.ndarray,
-                 basis: ModalBasis, undamped, checks: list, not_verified: list) -> None:
+def _exact_check(
+    case: Case,
+    model: HarmonicModel,
+    plane: str,
+    omega: np.ndarray,
+    basis: ModalBasis,
+    undamped,
+    checks: list,
+    not_verified: list,
+) -> None:
     name = f"forced.{plane}.direct.vs_exact"
     tension, tether = case.tension, case.tether
-    if (loads.has_body_force(tension) or tension.boundary != "fixed"
-            or not tether.uniform or tether.bending_stiffness != 0.0):
-        not_verified.append(NotVerified(name, "no closed-form forced response for this "
-                                        "tether (exact only for the uniform taut string "
-                                        "with held ends and EI = 0); the direct solve is "
-                                        "checked against the modal superposition only"))
+    if (
+        loads.has_body_force(tension)
+        or tension.boundary != "fixed"
+        or not tether.uniform
+        or tether.bending_stiffness != 0.0
+    ):
+        not_verified.append(
+            NotVerified(
+                name,
+                "no closed-form forced response for this "
+                "tether (exact only for the uniform taut string "
+                "with held ends and EI = 0); the direct solve is "
+                "checked against the modal superposition only",
+            )
+        )
         return
     settings = case.forced
-    t, rho, ea, length = (float(tension.value), tether.mass_per_length,
-                          tether.axial_stiffness, tether.length)
+    t, rho, ea, length = (
+        float(tension.value),
+        tether.mass_per_length,
+        tether.axial_stiffness,
+        tether.length,
+    )
     p = t / (1.0 + t / ea)
     first = np.pi / length * np.sqrt(p / rho)
     exact_omega = np.arange(1, int(omega[-1] / first) + 3) * first
     nearest = np.min(np.abs(omega[:, None] / exact_omega[None, :] - 1.0), axis=1)
     keep = nearest > RESONANCE_WINDOW
     if not np.any(keep):
-        not_verified.append(NotVerified(name, "every grid frequency lies within "
-                                        f"{RESONANCE_WINDOW:.0%} of an exact resonance"))
+        not_verified.append(
+            NotVerified(
+                name,
+                f"every grid frequency lies within {RESONANCE_WINDOW:.0%} of an exact resonance",
+            )
+        )
         return
     points = omega[keep]
     if settings.excitation == "point_force":
-        reference = exact_forced.string_receptance(points, settings.force_position,
-                                                   settings.response_positions, length, t,
-                                                   rho, ea)
+        reference = exact_forced.string_receptance(
+            points, settings.force_position, settings.response_positions, length, t, rho, ea
+        )
     else:
-        reference = exact_forced.string_transmissibility(points, settings.response_positions,
-                                                         length, t, rho, ea)
+        reference = exact_forced.string_transmissibility(
+            points, settings.response_positions, length, t, rho, ea
+        )
+
     def undamped_direct(m: HarmonicModel) -> np.ndarray:
         sys_m = m.planes[plane]
-        return harmonic.direct_response(_direct_plain(sys_m, _excitation(case, m, plane), None),
-                                        points)
+        return harmonic.direct_response(
+            _direct_plain(sys_m, _excitation(case, m, plane), None), points
+        )
 
     value = undamped[:, keep] if undamped is not None else undamped_direct(model)
-    richer = undamped_direct(harmonic.build_model(case, elements=model.elements,
-                                                  order=model.order + 1,
-                                                  breakpoints=_breakpoints(case)))
+    richer = undamped_direct(
+        harmonic.build_model(
+            case, elements=model.elements, order=model.order + 1, breakpoints=_breakpoints(case)
+        )
+    )
     scale = float(np.max(np.abs(reference)))
-    budget = float(np.max(DISCRETISATION_FACTOR * np.abs(value - richer)
-                          + ROUND_OFF_FACTOR * harmonic.round_off(basis, 0.0, points, value)))
-    checks.append(make_check(
-        name, "verification", float(np.max(np.abs(value - reference))) / scale, 0.0,
-        budget / scale, case.tolerances, scale=1.0,
-        error_model=(f"discretisation: {DISCRETISATION_FACTOR:g} |H - H'| with H' the same "
-                     f"solve on the same {model.elements} elements of order "
-                     f"{model.order + 1} (a richer, nested space) + round-off "
-                     f"{ROUND_OFF_FACTOR:g} eps kappa(Z) |H|; {int(np.count_nonzero(keep))} "
-                     f"of {omega.size} frequencies, > {RESONANCE_WINDOW:.0%} from a "
-                     f"resonance; relative to max |H_exact| = {scale:.6g}")))
+    budget = float(
+        np.max(
+            DISCRETISATION_FACTOR * np.abs(value - richer)
+            + ROUND_OFF_FACTOR * harmonic.round_off(basis, 0.0, points, value)
+        )
+    )
+    checks.append(
+        make_check(
+            name,
+            "verification",
+            float(np.max(np.abs(value - reference))) / scale,
+            0.0,
+            budget / scale,
+            case.tolerances,
+            scale=1.0,
+            error_model=(
+                f"discretisation: {DISCRETISATION_FACTOR:g} |H - H'| with H' the same "
+                f"solve on the same {model.elements} elements of order "
+                f"{model.order + 1} (a richer, nested space) + round-off "
+                f"{ROUND_OFF_FACTOR:g} eps kappa(Z) |H|; {int(np.count_nonzero(keep))} "
+                f"of {omega.size} frequencies, > {RESONANCE_WINDOW:.0%} from a "
+                f"resonance; relative to max |H_exact| = {scale:.6g}"
+            ),
+        )
+    )
 
 
 def check_frequency(omega: np.ndarray, basis: ModalBasis) -> int:
@@ -424,8 +521,15 @@ def check_frequency(omega: np.ndarray, basis: ModalBasis) -> int:
     return int(np.argmax(distance))
 
 
-def _time_domain_check(case: Case, plane: str, system: DirectSystem, omega: np.ndarray,
-                       basis: ModalBasis, direct: np.ndarray, checks: list) -> None:
+def _time_domain_check(
+    case: Case,
+    plane: str,
+    system: DirectSystem,
+    omega: np.ndarray,
+    basis: ModalBasis,
+    direct: np.ndarray,
+    checks: list,
+) -> None:
     """The direct solve at one frequency against a time integration of the same FEM
     (``harmonic.time_domain_response``), h and h/2 for the integrator's error."""
     index = check_frequency(omega, basis)
@@ -438,30 +542,53 @@ def _time_domain_check(case: Case, plane: str, system: DirectSystem, omega: np.n
     estimate = float(np.max(np.abs(coarse.response - fine.response))) / 3.0
     # the solve's conditioning, and eps per step accumulated over the steps
     steps = 2 * TIME_STEPS * TIME_PERIODS
-    rounding = (ROUND_OFF_FACTOR * float(np.max(harmonic.round_off(
-        basis, float(case.tether.damping_ratio), np.array([w]), reference[:, None])))
-        + steps * harmonic._EPS * scale)
-    checks.append(make_check(
-        f"forced.{plane}.direct.vs_time_domain", "consistency",
-        float(np.max(np.abs(fine.response - reference))) / scale, 0.0,
-        (TIME_FACTOR * estimate + rounding) / scale, case.tolerances, scale=1.0,
-        error_model=(f"time integration of the same FEM (trapezoidal rule, started on the "
-                     f"predicted steady state) at omega = {w:.6g} rad/s, {TIME_PERIODS} "
-                     f"periods of {2 * TIME_STEPS} steps: {TIME_FACTOR:g} x the Richardson "
-                     f"estimate |H_h - H_h/2| / 3 of its O(h^2) error + round-off; relative "
-                     f"to max |H_direct| = {scale:.6g}")))
+    rounding = (
+        ROUND_OFF_FACTOR
+        * float(
+            np.max(
+                harmonic.round_off(
+                    basis, float(case.tether.damping_ratio), np.array([w]), reference[:, None]
+                )
+            )
+        )
+        + steps * harmonic._EPS * scale
+    )
+    checks.append(
+        make_check(
+            f"forced.{plane}.direct.vs_time_domain",
+            "consistency",
+            float(np.max(np.abs(fine.response - reference))) / scale,
+            0.0,
+            (TIME_FACTOR * estimate + rounding) / scale,
+            case.tolerances,
+            scale=1.0,
+            error_model=(
+                f"time integration of the same FEM (trapezoidal rule, started on the "
+                f"predicted steady state) at omega = {w:.6g} rad/s, {TIME_PERIODS} "
+                f"periods of {2 * TIME_STEPS} steps: {TIME_FACTOR:g} x the Richardson "
+                f"estimate |H_h - H_h/2| / 3 of its O(h^2) error + round-off; relative "
+                f"to max |H_direct| = {scale:.6g}"
+            ),
+        )
+    )
 
 
 def galerkin_applies(case: Case) -> str | None:
     """Why the Galerkin time-domain check does not apply (None: it does)."""
     tension, tether = case.tension, case.tether
-    if (loads.ends(tension).dead_tension is None or loads.has_body_force(tension)
-            or not tether.uniform or tension.boundary != "fixed"
-            or tether.bending_stiffness != 0.0):
-        return ("the sine-mode Galerkin model describes the uniform taut string (no "
-                "sections, no point masses) with held ends and EI = 0 only; this tether's "
-                "time-domain check is forced.in_plane.direct.vs_time_domain (the same FEM "
-                "integrated)")
+    if (
+        loads.ends(tension).dead_tension is None
+        or loads.has_body_force(tension)
+        or not tether.uniform
+        or tension.boundary != "fixed"
+        or tether.bending_stiffness != 0.0
+    ):
+        return (
+            "the sine-mode Galerkin model describes the uniform taut string (no "
+            "sections, no point masses) with held ends and EI = 0 only; this tether's "
+            "time-domain check is forced.in_plane.direct.vs_time_domain (the same FEM "
+            "integrated)"
+        )
     return None
 
 
@@ -477,8 +604,9 @@ def galerkin_frequency(omega: np.ndarray, string, modes: int) -> int:
     return int(np.argmax(np.where(inside, distance, -1.0)))
 
 
-def _galerkin_check(case: Case, omega: np.ndarray, planes: dict, checks: list,
-                    not_verified: list) -> None:
+def _galerkin_check(
+    case: Case, omega: np.ndarray, planes: dict, checks: list, not_verified: list
+) -> None:
     """The direct solve of both planes against the harmonically driven sine-mode Galerkin
     model (:mod:`fem_tether.galerkin_forced`), an independent model, at one frequency."""
     names = [f"forced.{plane}.direct.vs_galerkin" for plane in PLANES]
@@ -490,35 +618,52 @@ def _galerkin_check(case: Case, omega: np.ndarray, planes: dict, checks: list,
     string = galerkin_forced.StringData.from_case(case)
     index = galerkin_frequency(omega, string, galerkin_forced.MODES)
     if index < 0:
-        not_verified.extend(NotVerified(name, (
-            f"no grid frequency between omega_1 / 2 and half the Galerkin "
-            f"model's highest mode (N = {galerkin_forced.MODES})")) for name in names)
+        not_verified.extend(
+            NotVerified(
+                name,
+                (
+                    f"no grid frequency between omega_1 / 2 and half the Galerkin "
+                    f"model's highest mode (N = {galerkin_forced.MODES})"
+                ),
+            )
+            for name in names
+        )
         return
     w = float(omega[index])
-    steady = galerkin_forced.steady_state(string, settings.excitation, w,
-                                          settings.response_positions,
-                                          settings.force_position)
-    for plane, name, value in zip(PLANES, names, (steady.response, steady.response_out),
-                                  strict=True):
+    steady = galerkin_forced.steady_state(
+        string, settings.excitation, w, settings.response_positions, settings.force_position
+    )
+    for plane, name, value in zip(
+        PLANES, names, (steady.response, steady.response_out), strict=True
+    ):
         reference = planes[plane].responses["direct"][:, index]
         scale = float(np.max(np.abs(reference)))
         budget = steady.budget + GALERKIN_FEM_ERROR * scale
-        checks.append(make_check(
-            name, "verification", float(np.max(np.abs(value - reference))) / scale, 0.0,
-            budget / scale, case.tolerances, scale=1.0,
-            error_model=(f"the sine-mode Galerkin model (N = {steady.modes}) driven at "
-                         f"omega = {w:.6g} rad/s from rest, integrated (DOP853, rtol "
-                         f"{galerkin_forced.RTOL:g}, {steady.steps} steps) and fitted "
-                         f"(forced + free harmonics, {steady.samples} samples): its "
-                         f"truncation bound {steady.truncation / scale:.3g} + fit "
-                         f"{steady.fit / scale:.3g} + integrator {steady.integration / scale:.3g}"
-                         f" + the FEM's {GALERKIN_FEM_ERROR:g} (its mesh target, verified by "
-                         f"direct.vs_exact); relative to max |H_direct| = {scale:.6g}")))
+        checks.append(
+            make_check(
+                name,
+                "verification",
+                float(np.max(np.abs(value - reference))) / scale,
+                0.0,
+                budget / scale,
+                case.tolerances,
+                scale=1.0,
+                error_model=(
+                    f"the sine-mode Galerkin model (N = {steady.modes}) driven at "
+                    f"omega = {w:.6g} rad/s from rest, integrated (DOP853, rtol "
+                    f"{galerkin_forced.RTOL:g}, {steady.steps} steps) and fitted "
+                    f"(forced + free harmonics, {steady.samples} samples): its "
+                    f"truncation bound {steady.truncation / scale:.3g} + fit "
+                    f"{steady.fit / scale:.3g} + integrator {steady.integration / scale:.3g}"
+                    f" + the FEM's {GALERKIN_FEM_ERROR:g} (its mesh target, verified by "
+                    f"direct.vs_exact); relative to max |H_direct| = {scale:.6g}"
+                ),
+            )
+        )
 
 
 def _arrays(values: np.ndarray) -> dict:
-    return {"response_real": np.real(values).tolist(),
-            "response_imag": np.imag(values).tolist()}
+    return {"response_real": np.real(values).tolist(), "response_imag": np.imag(values).tolist()}
 
 
 def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
@@ -537,14 +682,20 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     model = _model(case, float(omega[-1]))
     checks: list[Check | NotVerified] = []
     not_verified: list[NotVerified] = []
-    planes = {plane: _plane(case, model, plane, omega, zeta, checks, not_verified)
-              for plane in PLANES}
+    planes = {
+        plane: _plane(case, model, plane, omega, zeta, checks, not_verified) for plane in PLANES
+    }
     _galerkin_check(case, omega, planes, checks, not_verified)
     elapsed = time.perf_counter() - start
     unit = "m/N" if settings.excitation == "point_force" else "m/m"
-    results: dict = {"excitation": settings.excitation, "unit": unit,
-                     "response_positions": list(settings.response_positions),
-                     "damping_ratio": zeta, "elements": model.elements, "order": model.order}
+    results: dict = {
+        "excitation": settings.excitation,
+        "unit": unit,
+        "response_positions": list(settings.response_positions),
+        "damping_ratio": zeta,
+        "elements": model.elements,
+        "order": model.order,
+    }
     if settings.force_position is not None:
         results["force_position"] = settings.force_position
     for plane, data in planes.items():
@@ -553,13 +704,21 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
             out[method] = {"omega": omega.tolist(), **_arrays(values)}
         effective = [None if not np.isfinite(x) else float(x) for x in data.effective_mass]
         out["modal"]["participation"] = {
-            "omega": data.modal_omega.tolist(), "factor": data.factor.tolist(),
+            "omega": data.modal_omega.tolist(),
+            "factor": data.factor.tolist(),
             "effective_mass": effective,
-            "factor_unit": "1/sqrt(kg)" if unit == "m/N" else "sqrt(kg)"}
+            "factor_unit": "1/sqrt(kg)" if unit == "m/N" else "sqrt(kg)",
+        }
         out["modal"]["modes"] = int(data.modal_omega.size)
         results[plane] = out
     note = _mesh_note(case, model, float(omega[-1]))
     notes = [] if note is None else [note]
-    return AnalysisOutput("forced", {"forced": results}, tuple(checks), elapsed,
-                          ForcedData(settings, unit, planes, model.elements, model.order),
-                          tuple(not_verified), tuple(notes))
+    return AnalysisOutput(
+        "forced",
+        {"forced": results},
+        tuple(checks),
+        elapsed,
+        ForcedData(settings, unit, planes, model.elements, model.order),
+        tuple(not_verified),
+        tuple(notes),
+    )

@@ -104,7 +104,7 @@ def _exact_reference(case: Case, n_modes: int, stations: np.ndarray) -> Referenc
     """Closed-form frequencies (``exact.uniform_case_omega``) and shapes exact for the
     stretched model, or None."""
     tether, model = case.tether, case.tension
-    if loads.ends(model).dead_tension is None:   # the closed forms hold a dead tension
+    if loads.ends(model).dead_tension is None:  # the closed forms hold a dead tension
         return None
     if not tether.uniform:
         return _sectioned_reference(case, n_modes)
@@ -114,23 +114,46 @@ def _exact_reference(case: Case, n_modes: int, stations: np.ndarray) -> Referenc
     length = tether.length
     few_eps = np.full(n_modes, 16 * _EPS)
     if case.fluid is not None:
-        return Reference("vs_exact", omega, few_eps, None, 0.0,
-                         "exact string with flow (gyroscopic)",
-                         "the modes of a line with flow are complex (travelling waves "
-                         "e^(i a s) sin(n pi s/L)); the reported real part after a phase turn "
-                         "has no independent reference")
+        return Reference(
+            "vs_exact",
+            omega,
+            few_eps,
+            None,
+            0.0,
+            "exact string with flow (gyroscopic)",
+            "the modes of a line with flow are complex (travelling waves "
+            "e^(i a s) sin(n pi s/L)); the reported real part after a phase turn "
+            "has no independent reference",
+        )
     if tether.bending_stiffness > 0.0:
-        return Reference("vs_exact", omega, few_eps, exact.sine_shapes(n_modes, stations,
-                                                                       length), 16 * _EPS,
-                         "exact pinned tensioned beam")
+        return Reference(
+            "vs_exact",
+            omega,
+            few_eps,
+            exact.sine_shapes(n_modes, stations, length),
+            16 * _EPS,
+            "exact pinned tensioned beam",
+        )
     if model.boundary == "fixed":
-        return Reference("vs_exact", omega, few_eps, exact.sine_shapes(n_modes, stations,
-                                                                       length), 16 * _EPS,
-                         "exact taut string")
-    shapes = exact.end_mass_string_shapes(n_modes, stations, length, tether.mass_per_length,
-                                          model.end_mass)
-    return Reference("vs_exact", omega, few_eps, shapes, 1e-13,
-                     "exact end-mass string (transcendental roots to 4 eps)")
+        return Reference(
+            "vs_exact",
+            omega,
+            few_eps,
+            exact.sine_shapes(n_modes, stations, length),
+            16 * _EPS,
+            "exact taut string",
+        )
+    shapes = exact.end_mass_string_shapes(
+        n_modes, stations, length, tether.mass_per_length, model.end_mass
+    )
+    return Reference(
+        "vs_exact",
+        omega,
+        few_eps,
+        shapes,
+        1e-13,
+        "exact end-mass string (transcendental roots to 4 eps)",
+    )
 
 
 def _sectioned_reference(case: Case, n_modes: int) -> Reference | None:
@@ -149,28 +172,43 @@ def _sectioned_reference(case: Case, n_modes: int) -> Reference | None:
     from fem_tether.profile import breakpoints, sections_of
 
     tether, model = case.tether, case.tension
-    if any(sec.axial_stiffness_end not in (None, sec.axial_stiffness)
-           for sec in sections_of(tether)):
+    if any(
+        sec.axial_stiffness_end not in (None, sec.axial_stiffness) for sec in sections_of(tether)
+    ):
         return None
     t = float(model.value)
-    p = [t / (1.0 + t / (tether.axial_stiffness if sec.axial_stiffness is None
-                         else sec.axial_stiffness)) for sec in sections_of(tether)]
-    sections = [(sec.length, sec.mass_per_length, sec.end_density)
-                for sec in sections_of(tether)]
+    p = [
+        t
+        / (
+            1.0
+            + t / (tether.axial_stiffness if sec.axial_stiffness is None else sec.axial_stiffness)
+        )
+        for sec in sections_of(tether)
+    ]
+    sections = [(sec.length, sec.mass_per_length, sec.end_density) for sec in sections_of(tether)]
     masses = [(pm.position, pm.mass) for pm in tether.point_masses]
     omega = exact.sectioned_string_omega(n_modes, p, sections, masses)
     pieces = len(breakpoints(tether)) + 1
     error = np.full(n_modes, 4e-16 + 8 * pieces * _EPS)
     tapered = any(sec.mass_per_length_end is not None for sec in sections_of(tether))
-    what = ("exact sectioned string (" + ("Airy functions on the tapers, " if tapered else "")
-            + f"{len(sections)} section(s), {len(masses)} point mass(es): transcendental "
-            "roots)")
-    return Reference("vs_exact", omega, error, None, 0.0, what,
-                     "no exact shapes of a sectioned string are computed yet")
+    what = (
+        "exact sectioned string ("
+        + ("Airy functions on the tapers, " if tapered else "")
+        + f"{len(sections)} section(s), {len(masses)} point mass(es): transcendental "
+        "roots)"
+    )
+    return Reference(
+        "vs_exact",
+        omega,
+        error,
+        None,
+        0.0,
+        what,
+        "no exact shapes of a sectioned string are computed yet",
+    )
 
 
-def _piecewise_reference(case: Case, plane: str, n_modes: int, eq: Equilibrium
-                         ) -> Reference | str:
+def _piecewise_reference(case: Case, plane: str, n_modes: int, eq: Equilibrium) -> Reference | str:
     """A body-force tether with sections or point masses: piecewise Chebyshev collocation
     with the interface conditions (``fem_tether.piecewise``) on the stretched equilibrium
     of ``fem_tether.tension`` (integrated piece by piece), independent of the FEM. Error
@@ -181,23 +219,35 @@ def _piecewise_reference(case: Case, plane: str, n_modes: int, eq: Equilibrium
         modes = piecewise_modes(case.tether, case.tension, eq, plane, n_modes)
     except SolveError as exc:
         return f"the independent piecewise solver gave no answer: {exc}"
-    return Reference("vs_piecewise", modes.omega, modes.error, None, 0.0,
-                     f"piecewise Chebyshev collocation (degree {modes.degree} per piece, "
-                     f"10 x own change {np.max(modes.error) / 10:.1g})",
-                     "no independent shapes of a sectioned tether are computed yet")
+    return Reference(
+        "vs_piecewise",
+        modes.omega,
+        modes.error,
+        None,
+        0.0,
+        f"piecewise Chebyshev collocation (degree {modes.degree} per piece, "
+        f"10 x own change {np.max(modes.error) / 10:.1g})",
+        "no independent shapes of a sectioned tether are computed yet",
+    )
 
 
-def _continuum_reference(case: Case, plane: str, n_modes: int, stations: np.ndarray,
-                         eq: Equilibrium) -> Reference:
+def _continuum_reference(
+    case: Case, plane: str, n_modes: int, stations: np.ndarray, eq: Equilibrium
+) -> Reference:
     from fem_tether.continuum import continuum_modes, error_bound
 
-    modes = continuum_modes(case.tether, case.tension, plane, n_modes,
-                            n_points=stations.size, equilibrium_state=eq)
+    modes = continuum_modes(
+        case.tether, case.tension, plane, n_modes, n_points=stations.size, equilibrium_state=eq
+    )
     change = error_bound(float(modes.change))
-    return Reference("vs_continuum", modes.omega, np.full(n_modes, change), modes.shapes,
-                     float(np.sqrt(change)),
-                     f"continuum (Legendre-Galerkin, degree {modes.degree}, converged to "
-                     f"{change:.1g})")
+    return Reference(
+        "vs_continuum",
+        modes.omega,
+        np.full(n_modes, change),
+        modes.shapes,
+        float(np.sqrt(change)),
+        f"continuum (Legendre-Galerkin, degree {modes.degree}, converged to {change:.1g})",
+    )
 
 
 def _free_bodies(case: Case) -> bool:
@@ -206,8 +256,9 @@ def _free_bodies(case: Case) -> bool:
     return loads.free_bodies(case.tension)
 
 
-def _reference(case: Case, plane: str, n_modes: int, stations: np.ndarray,
-               eq: Equilibrium) -> Reference | str:
+def _reference(
+    case: Case, plane: str, n_modes: int, stations: np.ndarray, eq: Equilibrium
+) -> Reference | str:
     """The plane's reference, or the reason there is none."""
     ref = _exact_reference(case, n_modes, stations)
     if ref is not None:
@@ -215,11 +266,13 @@ def _reference(case: Case, plane: str, n_modes: int, stations: np.ndarray,
     if not case.tether.uniform or _free_bodies(case):
         return _piecewise_reference(case, plane, n_modes, eq)
     if case.fluid is not None:
-        return ("no independent reference for a fluid line with bending (no closed form; "
-                "the continuum solver has no gyroscopic flow term)")
+        return (
+            "no independent reference for a fluid line with bending (no closed form; "
+            "the continuum solver has no gyroscopic flow term)"
+        )
     try:
         return _continuum_reference(case, plane, n_modes, stations, eq)
-    except SolveError as exc:     # ConvergenceError included
+    except SolveError as exc:  # ConvergenceError included
         return f"the independent continuum solver gave no answer: {exc}"
 
 
@@ -229,56 +282,87 @@ def _scale_of_zero(reference: np.ndarray) -> float:
     return float(flexible[0]) if flexible.size else 1.0
 
 
-def _frequency_checks(case: Case, plane: str, omega: np.ndarray, round_off: np.ndarray,
-                      ref: Reference, method: str = "fem") -> list[Check | NotVerified]:
+def _frequency_checks(
+    case: Case,
+    plane: str,
+    omega: np.ndarray,
+    round_off: np.ndarray,
+    ref: Reference,
+    method: str = "fem",
+) -> list[Check | NotVerified]:
     tol = case.tolerances
     out: list[Check | NotVerified] = []
     for i, (value, reference) in enumerate(zip(omega, ref.omega, strict=True)):
         name = f"modal.{plane}.{method}.omega_{i + 1}.{ref.label}"
         if reference == 0.0:
-            out.append(make_check(name, "verification", value, 0.0, TOLERANCE, tol,
-                                  scale=_scale_of_zero(ref.omega),
-                                  error_model="rigid mode (listed as exactly 0 by the "
-                                              "contract rule), against the first flexible "
-                                              f"frequency; {ref.source}"))
+            out.append(
+                make_check(
+                    name,
+                    "verification",
+                    value,
+                    0.0,
+                    TOLERANCE,
+                    tol,
+                    scale=_scale_of_zero(ref.omega),
+                    error_model="rigid mode (listed as exactly 0 by the "
+                    "contract rule), against the first flexible "
+                    f"frequency; {ref.source}",
+                )
+            )
             continue
         solver = ROUND_OFF_FACTOR * (round_off[i] if np.isfinite(round_off[i]) else 0.0)
         allowance = TOLERANCE + solver + REFERENCE_FACTOR * ref.error[i]
-        out.append(make_check(
-            name, "verification", value, reference, allowance, tol,
-            error_model=f"discretisation target {TOLERANCE:g} + FEM eigen round-off "
-                        f"{solver:.2g} (eps lambda_max) + reference {ref.source}"))
+        out.append(
+            make_check(
+                name,
+                "verification",
+                value,
+                reference,
+                allowance,
+                tol,
+                error_model=f"discretisation target {TOLERANCE:g} + FEM eigen round-off "
+                f"{solver:.2g} (eps lambda_max) + reference {ref.source}",
+            )
+        )
     return out
 
 
-def _shape_checks(case: Case, plane: str, modes, ref: Reference, order: int
-                  ) -> list[Check | NotVerified]:
+def _shape_checks(
+    case: Case, plane: str, modes, ref: Reference, order: int
+) -> list[Check | NotVerified]:
     n_modes = modes.omega.size
     names = [f"modal.{plane}.fem.shape_{i + 1}.{ref.label}" for i in range(n_modes)]
     if ref.shapes is None:
-        return [NotVerified(name, ref.shape_reason or "no reference shape")
-                for name in names]
+        return [NotVerified(name, ref.shape_reason or "no reference shape") for name in names]
     tol = case.tolerances
     discretisation = (2.0 * TOLERANCE) ** ((order + 1.0) / (2.0 * order))
     lam = modes.omega**2
-    round_off = np.asarray(modes.round_off if modes.round_off is not None
-                           else np.zeros(n_modes), dtype=float)
+    round_off = np.asarray(
+        modes.round_off if modes.round_off is not None else np.zeros(n_modes), dtype=float
+    )
     flexible = np.isfinite(round_off) & (lam > 0.0)
-    eps_lmax = float(np.min(2.0 * round_off[flexible] * lam[flexible])) if np.any(flexible) \
-        else 0.0
+    eps_lmax = float(np.min(2.0 * round_off[flexible] * lam[flexible])) if np.any(flexible) else 0.0
     out: list[Check | NotVerified] = []
     for i, name in enumerate(names):
         others = np.delete(lam, i)
         gap = float(np.min(np.abs(others - lam[i]))) if others.size else float(lam[i])
         vector = ROUND_OFF_FACTOR * eps_lmax / gap if gap > 0.0 else np.inf
         difference = float(np.max(np.abs(modes.shapes[i] - ref.shapes[i])))
-        out.append(make_check(
-            name, "verification", difference, 0.0,
-            discretisation + vector + ref.shape_error, tol, scale=1.0,
-            error_model=f"max |w_FEM - w_ref| (both max|w| = 1): discretisation "
-                        f"(2 x {TOLERANCE:g})^((p+1)/(2p)) = {discretisation:.2g} (p = {order}) "
-                        f"+ eigenvector round-off eps lambda_max/gap = {vector:.2g} + "
-                        f"reference {ref.shape_error:.2g}"))
+        out.append(
+            make_check(
+                name,
+                "verification",
+                difference,
+                0.0,
+                discretisation + vector + ref.shape_error,
+                tol,
+                scale=1.0,
+                error_model=f"max |w_FEM - w_ref| (both max|w| = 1): discretisation "
+                f"(2 x {TOLERANCE:g})^((p+1)/(2p)) = {discretisation:.2g} (p = {order}) "
+                f"+ eigenvector round-off eps lambda_max/gap = {vector:.2g} + "
+                f"reference {ref.shape_error:.2g}",
+            )
+        )
     return out
 
 
@@ -286,8 +370,7 @@ def _legendre_checks(case: Case, solution: ModalSolution) -> list[Check | NotVer
     model = case.tension
     out: list[Check | NotVerified] = []
     # the exact Legendre modes of a spinning string with a free, massless tip
-    if not (model.model == "rotating" and model.boundary == "free"
-            and model.end_mass == 0.0):
+    if not (model.model == "rotating" and model.boundary == "free" and model.end_mass == 0.0):
         return out
     tol = case.tolerances
     stretch = solution.equilibrium.tension.max() / case.tether.axial_stiffness
@@ -298,16 +381,25 @@ def _legendre_checks(case: Case, solution: ModalSolution) -> list[Check | NotVer
         omega = getattr(solution, plane).omega
         legendre = exact.rotating_free_tip_omega(omega.size, model.spin_rate, plane)
         for i, (value, ref) in enumerate(zip(omega, legendre, strict=True)):
-            out.append(make_check(f"modal.{plane}.fem.omega_{i + 1}.vs_legendre", kind, value,
-                                  ref, max(10.0 * stretch + 1e-9, TOLERANCE), tol,
-                                  scale=_scale_of_zero(legendre) if ref == 0.0 else None,
-                                  error_model="inextensible Legendre modes; the stretch "
-                                              "shifts omega by O(max T/EA): 10 max T/EA"))
+            out.append(
+                make_check(
+                    f"modal.{plane}.fem.omega_{i + 1}.vs_legendre",
+                    kind,
+                    value,
+                    ref,
+                    max(10.0 * stretch + 1e-9, TOLERANCE),
+                    tol,
+                    scale=_scale_of_zero(legendre) if ref == 0.0 else None,
+                    error_model="inextensible Legendre modes; the stretch "
+                    "shifts omega by O(max T/EA): 10 max T/EA",
+                )
+            )
     return out
 
 
-def _libration_checks(case: Case, solution: ModalSolution, eq: Equilibrium
-                      ) -> list[Check | NotVerified]:
+def _libration_checks(
+    case: Case, solution: ModalSolution, eq: Equilibrium
+) -> list[Check | NotVerified]:
     """Free orbiting bodies: the two lowest modes of each plane against the rigid
     dumbbell (``exact.rigid_dumbbell_omega``: the bodies joined by a massless tether of
     the stretched length, exact at any l/r): in plane the along-track translation (~0)
@@ -324,61 +416,90 @@ def _libration_checks(case: Case, solution: ModalSolution, eq: Equilibrium
         return []
     tol = case.tolerances
     model = case.tension
-    length = float(eq.position_at(np.array([case.tether.length]))[0]
-                   - eq.position_at(np.array([0.0]))[0])
-    mass_ratio = sum(sec.mass for sec in sections_of(case.tether)) / model.upper_mass \
+    length = float(
+        eq.position_at(np.array([case.tether.length]))[0] - eq.position_at(np.array([0.0]))[0]
+    )
+    mass_ratio = (
+        sum(sec.mass for sec in sections_of(case.tether)) / model.upper_mass
         + sum(pm.mass for pm in case.tether.point_masses) / model.upper_mass
+    )
     expected = mass_ratio * length / float(model.lower_radius) + TOLERANCE
-    rate = exact.rigid_dumbbell_rate(model.gm, model.lower_radius, length,
-                                     model.lower_mass, model.upper_mass)
+    rate = exact.rigid_dumbbell_rate(
+        model.gm, model.lower_radius, length, model.lower_mass, model.upper_mass
+    )
     out: list[Check | NotVerified] = []
-    labels = {"in_plane": ("along_track_translation", "pitch_libration"),
-              "out_of_plane": ("out_of_plane_translation", "roll_libration")}
+    labels = {
+        "in_plane": ("along_track_translation", "pitch_libration"),
+        "out_of_plane": ("out_of_plane_translation", "roll_libration"),
+    }
     for plane, names in labels.items():
         omega = np.asarray(getattr(solution, plane).omega, dtype=float)
-        dumbbell = exact.rigid_dumbbell_omega(model.gm, model.lower_radius, length,
-                                              model.lower_mass, model.upper_mass, plane)
+        dumbbell = exact.rigid_dumbbell_omega(
+            model.gm, model.lower_radius, length, model.lower_mass, model.upper_mass, plane
+        )
         for index, label in enumerate(names):
             if index >= omega.size:
                 continue
             zero = dumbbell[index] < 1e-4 * rate
-            out.append(make_check(
-                f"modal.{plane}.fem.omega_{index + 1}.{label}_vs_rigid_dumbbell",
-                "comparison", float(omega[index]), 0.0 if zero else float(dumbbell[index]),
-                expected, tol, scale=rate if zero else None,
-                error_model=f"rigid dumbbell with a massless tether ({dumbbell[index] / rate:.6g}"
-                            f" Omega); the tether's mass: (M_T/M_2)(l/r_1) = "
-                            f"{expected - TOLERANCE:.2g}, + the FEM's 1e-7"))
+            out.append(
+                make_check(
+                    f"modal.{plane}.fem.omega_{index + 1}.{label}_vs_rigid_dumbbell",
+                    "comparison",
+                    float(omega[index]),
+                    0.0 if zero else float(dumbbell[index]),
+                    expected,
+                    tol,
+                    scale=rate if zero else None,
+                    error_model="rigid dumbbell with a massless tether "
+                    f"({dumbbell[index] / rate:.6g} Omega); the tether's mass: (M_T/M_2)(l/r_1) = "
+                    f"{expected - TOLERANCE:.2g}, + the FEM's 1e-7",
+                )
+            )
     return out
 
 
-def _coriolis_checks(case: Case, solution: ModalSolution, eq: Equilibrium,
-                     plain: Reference | str) -> list[Check | NotVerified]:
+def _coriolis_checks(
+    case: Case, solution: ModalSolution, eq: Equilibrium, plain: Reference | str
+) -> list[Check | NotVerified]:
     from fem_tether.continuum import continuum_coriolis_modes, error_bound
 
     omega = np.asarray(solution.in_plane_coriolis, dtype=float)
     n_modes = omega.size
     names = [f"modal.in_plane.fem_coriolis.omega_{i + 1}.vs_continuum" for i in range(n_modes)]
     try:
-        cont = continuum_coriolis_modes(case.tether, case.tension, n_modes,
-                                        equilibrium_state=eq)
+        cont = continuum_coriolis_modes(case.tether, case.tension, n_modes, equilibrium_state=eq)
     except SolveError as exc:
         reason = f"the independent continuum Coriolis solver gave no answer: {exc}"
         return [NotVerified(name, reason) for name in names]
     change = error_bound(float(cont.change))
-    ref = Reference("vs_continuum", cont.omega, np.full(n_modes, change), None, 0.0,
-                    f"continuum Coriolis problem (degree {cont.degree}, converged to "
-                    f"{change:.1g})")
-    round_off = np.asarray(solution.coriolis_round_off if solution.coriolis_round_off
-                           is not None else np.zeros(n_modes), dtype=float)
+    ref = Reference(
+        "vs_continuum",
+        cont.omega,
+        np.full(n_modes, change),
+        None,
+        0.0,
+        f"continuum Coriolis problem (degree {cont.degree}, converged to {change:.1g})",
+    )
+    round_off = np.asarray(
+        solution.coriolis_round_off
+        if solution.coriolis_round_off is not None
+        else np.zeros(n_modes),
+        dtype=float,
+    )
     out = _frequency_checks(case, "in_plane", omega, round_off, ref, method="fem_coriolis")
     out += _shift_checks(case, solution, omega, round_off, cont.omega, change, plain)
     return out
 
 
-def _shift_checks(case: Case, solution: ModalSolution, omega: np.ndarray,
-                  round_off: np.ndarray, reference: np.ndarray, change: float,
-                  plain: Reference | str) -> list[Check | NotVerified]:
+def _shift_checks(
+    case: Case,
+    solution: ModalSolution,
+    omega: np.ndarray,
+    round_off: np.ndarray,
+    reference: np.ndarray,
+    change: float,
+    plain: Reference | str,
+) -> list[Check | NotVerified]:
     """The Coriolis shift omega_coriolis - omega, FEM against continuum (same meshes'
     discretisation errors largely cancel in the FEM's difference)."""
     tol = case.tolerances
@@ -390,7 +511,7 @@ def _shift_checks(case: Case, solution: ModalSolution, omega: np.ndarray,
             out.append(NotVerified(name, plain))
             continue
         if reference[i] == 0.0 or plain.omega[i] == 0.0:
-            continue          # a rigid mode: no shift, covered by the frequency check
+            continue  # a rigid mode: no shift, covered by the frequency check
         shift_ref = float(reference[i] - plain.omega[i])
         shift_fem = float(omega[i] - fem_plain.omega[i])
         solvers = ROUND_OFF_FACTOR * (round_off[i] + fem_plain.round_off[i]) * omega[i]
@@ -400,17 +521,24 @@ def _shift_checks(case: Case, solution: ModalSolution, omega: np.ndarray,
             out.append(NotVerified(name, "no Coriolis shift in the reference (Omega = 0)"))
             continue
         allowance = np.sqrt(TOLERANCE) + (solvers + references) / size
-        out.append(make_check(
-            name, "verification", shift_fem, shift_ref, allowance, tol,
-            error_model=f"relative to the shift ({size / omega[i]:.2g} of omega): "
-                        f"discretisation sqrt({TOLERANCE:g}) (a functional of the mode "
-                        f"shape) + round-off of both solvers and references "
-                        f"{(solvers + references) / size:.2g}"))
+        out.append(
+            make_check(
+                name,
+                "verification",
+                shift_fem,
+                shift_ref,
+                allowance,
+                tol,
+                error_model=f"relative to the shift ({size / omega[i]:.2g} of omega): "
+                f"discretisation sqrt({TOLERANCE:g}) (a functional of the mode "
+                f"shape) + round-off of both solvers and references "
+                f"{(solvers + references) / size:.2g}",
+            )
+        )
     return out
 
 
-def _equilibrium_checks(case: Case, solution: ModalSolution, reference: Equilibrium
-                        ) -> list[Check]:
+def _equilibrium_checks(case: Case, solution: ModalSolution, reference: Equilibrium) -> list[Check]:
     """The FEM statics against the integrated equilibrium (``fem_tether.tension``).
 
     Both end tensions are compared relative to the largest tension (stated as
@@ -427,20 +555,48 @@ def _equilibrium_checks(case: Case, solution: ModalSolution, reference: Equilibr
     scale = float(max(np.max(np.abs(fem.tension)), np.max(np.abs(reference.tension))))
     gross = _gross_body_force(case, reference)
     allowance = TOLERANCE + 64.0 * _EPS * gross / scale
-    model = (f"discretisation target {TOLERANCE:g} of max T plus 64 eps x the body force "
-             f"before cancellation ({gross:.3g} N) / max T = {scale:.3g} N")
-    checks = [make_check("modal.equilibrium.root_tension.vs_integrated", "verification",
-                         fem.tension[0], reference.root_tension, allowance, tol,
-                         error_model=model, scale=scale)]
+    model = (
+        f"discretisation target {TOLERANCE:g} of max T plus 64 eps x the body force "
+        f"before cancellation ({gross:.3g} N) / max T = {scale:.3g} N"
+    )
+    checks = [
+        make_check(
+            "modal.equilibrium.root_tension.vs_integrated",
+            "verification",
+            fem.tension[0],
+            reference.root_tension,
+            allowance,
+            tol,
+            error_model=model,
+            scale=scale,
+        )
+    ]
     if reference.tip_tension > 0.0:
-        checks.append(make_check("modal.equilibrium.tip_tension.vs_integrated",
-                                 "verification", fem.tension[-1], reference.tip_tension,
-                                 allowance, tol, error_model=model, scale=scale))
-    checks.append(make_check("modal.equilibrium.tip_holding_force", "verification",
-                             fem.tip_reaction / scale, 0.0, HOLDING_TOLERANCE, tol,
-                             scale=1.0,
-                             error_model="transverse holding force of the statics / max T; "
-                                         "the Newton tolerance 1e-12 on a straight line"))
+        checks.append(
+            make_check(
+                "modal.equilibrium.tip_tension.vs_integrated",
+                "verification",
+                fem.tension[-1],
+                reference.tip_tension,
+                allowance,
+                tol,
+                error_model=model,
+                scale=scale,
+            )
+        )
+    checks.append(
+        make_check(
+            "modal.equilibrium.tip_holding_force",
+            "verification",
+            fem.tip_reaction / scale,
+            0.0,
+            HOLDING_TOLERANCE,
+            tol,
+            scale=1.0,
+            error_model="transverse holding force of the statics / max T; "
+            "the Newton tolerance 1e-12 on a straight line",
+        )
+    )
     return checks
 
 
@@ -462,13 +618,17 @@ def _gross_body_force(case: Case, reference: Equilibrium) -> float:
 def _plane_fragment(solution: ModalSolution, plane: str) -> dict:
     modes = getattr(solution, plane)
     labels = plane_labels(plane, modes.omega, modes.s, modes.shapes)
-    fem = {"omega": [float(w) for w in modes.omega],
-           "labels": [label.to_dict() for label in labels],
-           "dofs": int(solution.dofs),
-           "elements": int(solution.elements),
-           "order": int(solution.order),
-           "shapes": {"s": [float(s) for s in modes.s],
-                      "modes": [[float(v) for v in shape] for shape in modes.shapes]}}
+    fem = {
+        "omega": [float(w) for w in modes.omega],
+        "labels": [label.to_dict() for label in labels],
+        "dofs": int(solution.dofs),
+        "elements": int(solution.elements),
+        "order": int(solution.order),
+        "shapes": {
+            "s": [float(s) for s in modes.s],
+            "modes": [[float(v) for v in shape] for shape in modes.shapes],
+        },
+    }
     if solution.error_estimate is not None:
         # a-posteriori estimate of the max relative error (fem_tether.fem.accuracy)
         fem["error_estimate"] = float(solution.error_estimate[plane])
@@ -480,7 +640,8 @@ def results_fragment(solution: ModalSolution) -> dict:
     fragment = {plane: _plane_fragment(solution, plane) for plane in PLANES}
     if solution.in_plane_coriolis is not None:
         fragment["in_plane"]["fem_coriolis"] = {
-            "omega": [float(w) for w in solution.in_plane_coriolis]}
+            "omega": [float(w) for w in solution.in_plane_coriolis]
+        }
     return {"modal": fragment}
 
 
@@ -496,13 +657,12 @@ def verify(case: Case, solution: ModalSolution) -> list[Check | NotVerified]:
         ref = _reference(case, plane, n_modes, stations, eq)
         references[plane] = ref
         if isinstance(ref, str):
-            items += [NotVerified(f"modal.{plane}.fem.omega_{i + 1}", ref)
-                      for i in range(n_modes)]
-            items += [NotVerified(f"modal.{plane}.fem.shape_{i + 1}", ref)
-                      for i in range(n_modes)]
+            items += [NotVerified(f"modal.{plane}.fem.omega_{i + 1}", ref) for i in range(n_modes)]
+            items += [NotVerified(f"modal.{plane}.fem.shape_{i + 1}", ref) for i in range(n_modes)]
             continue
-        round_off = np.asarray(modes.round_off if modes.round_off is not None
-                               else np.zeros(n_modes), dtype=float)
+        round_off = np.asarray(
+            modes.round_off if modes.round_off is not None else np.zeros(n_modes), dtype=float
+        )
         items += _frequency_checks(case, plane, modes.omega, round_off, ref)
         items += _shape_checks(case, plane, modes, ref, solution.order)
     items += _legendre_checks(case, solution)
@@ -511,10 +671,14 @@ def verify(case: Case, solution: ModalSolution) -> list[Check | NotVerified]:
         if case.tether.uniform:
             items += _coriolis_checks(case, solution, eq, references["in_plane"])
         else:
-            items += [NotVerified(f"modal.in_plane.fem_coriolis.omega_{i + 1}.vs_continuum",
-                                  "the continuum Coriolis solver does not take sections or "
-                                  "point masses yet (no independent reference)")
-                      for i in range(len(solution.in_plane_coriolis))]
+            items += [
+                NotVerified(
+                    f"modal.in_plane.fem_coriolis.omega_{i + 1}.vs_continuum",
+                    "the continuum Coriolis solver does not take sections or "
+                    "point masses yet (no independent reference)",
+                )
+                for i in range(len(solution.in_plane_coriolis))
+            ]
     items += _equilibrium_checks(case, solution, eq)
     return items
 
@@ -536,9 +700,13 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     start = time.perf_counter()
     solution = solve_to_tolerance(case)
     elapsed = time.perf_counter() - start
-    return AnalysisOutput(name="modal", results=results_fragment(solution),
-                          checks=tuple(verify(case, solution)), timing=elapsed,
-                          data=solution)
+    return AnalysisOutput(
+        name="modal",
+        results=results_fragment(solution),
+        checks=tuple(verify(case, solution)),
+        timing=elapsed,
+        data=solution,
+    )
 
 
 __all__ = ["Reference", "results_fragment", "run", "verify"]

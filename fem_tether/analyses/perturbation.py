@@ -116,14 +116,14 @@ def _rate(case: Case) -> float:
     return float(pt._orbit_rate(case.tether, model))
 
 
-def _normalised_worst(closed: np.ndarray, quadrature: np.ndarray, magnitude: np.ndarray
-                      ) -> float:
+def _normalised_worst(closed: np.ndarray, quadrature: np.ndarray, magnitude: np.ndarray) -> float:
     """max |closed - quadrature| / magnitude over the entries (the round-off unit)."""
     return float(np.max(np.abs(closed - quadrature) / magnitude))
 
 
-def _amplitude_scale(m: np.ndarray, n: int, closed_magnitude: np.ndarray,
-                     delta_magnitude: float) -> np.ndarray:
+def _amplitude_scale(
+    m: np.ndarray, n: int, closed_magnitude: np.ndarray, delta_magnitude: float
+) -> np.ndarray:
     """Round-off scale of a_m (mode n) from both sides [-].
 
     Closed form: the size of its terms (``closed_magnitude``). Quadrature: a_m =
@@ -133,9 +133,13 @@ def _amplitude_scale(m: np.ndarray, n: int, closed_magnitude: np.ndarray,
     return np.maximum(np.abs(closed_magnitude), delta_magnitude * m * n / np.abs(n**2 - m**2))
 
 
-def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
-                        rate: float, paper: pt.PerturbationSolution
-                        ) -> list[Check | NotVerified]:
+def _closed_form_checks(
+    case: Case,
+    plane: str,
+    sol: pt.PerturbationSolution,
+    rate: float,
+    paper: pt.PerturbationSolution,
+) -> list[Check | NotVerified]:
     """Closed forms (eqs. 14, 15, 20, 22, corrected) against quadrature of their integrals.
 
     Kind: ``verification``. The two sides are not two evaluations of the same formula:
@@ -165,25 +169,40 @@ def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
         closed_b = pt.rotating_b(n, mu, plane)
         conditioning = 1.0 + sol.string_eigenvalue / np.abs(sol.omega_reference_squared)
         for i, k in enumerate(n):
-            checks.append(make_check(
-                f"perturbation.{plane}.b_{k}.eq15_vs_quadrature", "verification",
-                closed_b[i], sol.b[i], unit * conditioning[i], tol,
-                error_model=f"round-off of both sides: {ROUND_OFF_UNITS} eps x the "
-                            f"conditioning 1 + lambda*_n/|omega*_n^2| = "
-                            f"{conditioning[i]:.3g} (omega*_n^2 = lambda*_n - q_0)"))
+            checks.append(
+                make_check(
+                    f"perturbation.{plane}.b_{k}.eq15_vs_quadrature",
+                    "verification",
+                    closed_b[i],
+                    sol.b[i],
+                    unit * conditioning[i],
+                    tol,
+                    error_model=f"round-off of both sides: {ROUND_OFF_UNITS} eps x the "
+                    f"conditioning 1 + lambda*_n/|omega*_n^2| = "
+                    f"{conditioning[i]:.3g} (omega*_n^2 = lambda*_n - q_0)",
+                )
+            )
         m = np.arange(1, sol.amplitude.shape[1] + 1)
         worst = 0.0
         for i, k in enumerate(n):
             other = m != k
             closed = pt.rotating_a(m[other], k, mu)
-            scale = _amplitude_scale(m[other], k, closed, 0.5 * mu)   # max delta = mu/2
+            scale = _amplitude_scale(m[other], k, closed, 0.5 * mu)  # max delta = mu/2
             worst = max(worst, _normalised_worst(closed, sol.amplitude[i, other], scale))
-        checks.append(make_check(
-            f"perturbation.{plane}.a_m.eq14_vs_quadrature", "verification", worst, 0.0,
-            unit, tol, scale=1.0,
-            error_model=f"max over m, n of |closed - quadrature| / S_mn, S_mn = max(|a_m|, "
-                        f"max|delta| m n/|n^2 - m^2|) the size of the terms of both sides; "
-                        f"tolerance {ROUND_OFF_UNITS} eps"))
+        checks.append(
+            make_check(
+                f"perturbation.{plane}.a_m.eq14_vs_quadrature",
+                "verification",
+                worst,
+                0.0,
+                unit,
+                tol,
+                scale=1.0,
+                error_model=f"max over m, n of |closed - quadrature| / S_mn, S_mn = max(|a_m|, "
+                f"max|delta| m n/|n^2 - m^2|) the size of the terms of both sides; "
+                f"tolerance {ROUND_OFF_UNITS} eps",
+            )
+        )
         return checks
     # gravity gradient: eqs. (20) and (22) hold for eq. (17) expanded to O((l/r_1)^2)
     mu = tether.mass / model.lower_mass
@@ -193,28 +212,45 @@ def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
     names = [f"perturbation.beta_{k}.eq20_vs_quadrature" for k in n]
     names += ["perturbation.a_m.eq22_vs_quadrature", "perturbation.beta_1.eq20_vs_exact_tension"]
     if abs(gap) <= 4.0 * _EPS:
-        reason = (f"c = Omega^2 r_1^3/GM = 1 (1 - c = {gap:.3g}, within the round-off of c): "
-                  "Omega is the circular-orbit rate of M_1 itself, so F_1 = M_1 (GM/r_1^2)"
-                  "(1 - c) of eq. (18) vanishes; eqs. (17)-(22) expand about T_0 = F_1 and "
-                  "beta_n, a_m ~ 1/(1 - c) have no finite value (the limit is infinite); "
-                  "the closed forms are not evaluated")
+        reason = (
+            f"c = Omega^2 r_1^3/GM = 1 (1 - c = {gap:.3g}, within the round-off of c): "
+            "Omega is the circular-orbit rate of M_1 itself, so F_1 = M_1 (GM/r_1^2)"
+            "(1 - c) of eq. (18) vanishes; eqs. (17)-(22) expand about T_0 = F_1 and "
+            "beta_n, a_m ~ 1/(1 - c) have no finite value (the limit is infinite); "
+            "the closed forms are not evaluated"
+        )
         return [NotVerified(name, reason) for name in names]
-    cubic = pt.solve_perturbation(pt.gravity_gradient_cubic_problem(
-        mu, big_l, c, length=tether.length, one_minus_c=gap), len(n))
+    cubic = pt.solve_perturbation(
+        pt.gravity_gradient_cubic_problem(mu, big_l, c, length=tether.length, one_minus_c=gap),
+        len(n),
+    )
     closed_beta = pt.gravity_gradient_beta(n, mu, big_l, c, gap)
     delta_size = pt.gravity_gradient_cubic_magnitude(mu, big_l, c, gap)
-    beta_size = np.maximum(pt.gravity_gradient_beta_magnitude(n, mu, big_l, c, gap),
-                           delta_size)
+    beta_size = np.maximum(pt.gravity_gradient_beta_magnitude(n, mu, big_l, c, gap), delta_size)
     for i in range(len(n)):
-        checks.append(make_check(
-            names[i], "verification", closed_beta[i], cubic.beta[i], unit, tol,
-            scale=float(beta_size[i]),
-            error_model=f"round-off of both sides: {ROUND_OFF_UNITS} eps of the size of the "
-                        f"terms that cancel (scale), which carries 1/|1 - c| = "
-                        f"{1.0 / abs(gap):.3g}"))
-    f_1 = lower_force(model, rate)                                          # eq. (18)
-    kw = dict(gm=model.gm, tether_mass=tether.mass, lower_force=f_1, length=tether.length,
-              lower_radius=model.lower_radius, rate=rate)
+        checks.append(
+            make_check(
+                names[i],
+                "verification",
+                closed_beta[i],
+                cubic.beta[i],
+                unit,
+                tol,
+                scale=float(beta_size[i]),
+                error_model=f"round-off of both sides: {ROUND_OFF_UNITS} eps of the size of the "
+                f"terms that cancel (scale), which carries 1/|1 - c| = "
+                f"{1.0 / abs(gap):.3g}",
+            )
+        )
+    f_1 = lower_force(model, rate)  # eq. (18)
+    kw = dict(
+        gm=model.gm,
+        tether_mass=tether.mass,
+        lower_force=f_1,
+        length=tether.length,
+        lower_radius=model.lower_radius,
+        rate=rate,
+    )
     m = np.arange(1, cubic.amplitude.shape[1] + 1)
     worst = 0.0
     # a_m depends on delta only (not on T_0, rho_0), so the dimensionless cubic problem's
@@ -224,16 +260,28 @@ def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
         integral = pt.gravity_gradient_amplitude_integral(m[other], k, **kw)
         closed = pt.gravity_gradient_a(m[other], k, integral, tether.length)
         size = pt.gravity_gradient_a(
-            m[other], k, pt.gravity_gradient_amplitude_integral_magnitude(m[other], k, **kw),
-            tether.length)
+            m[other],
+            k,
+            pt.gravity_gradient_amplitude_integral_magnitude(m[other], k, **kw),
+            tether.length,
+        )
         scale = _amplitude_scale(m[other], k, size, delta_size)
         worst = max(worst, _normalised_worst(closed, cubic.amplitude[i, other], scale))
-    checks.append(make_check(
-        names[-2], "verification", worst, 0.0, unit, tol, scale=1.0,
-        error_model=f"max over m, n of |closed - quadrature| / S_mn, S_mn the size of the "
-                    f"terms of both sides (eq. 22's first group cancels to mu/l from terms "
-                    f"~ mu/(l |1 - c|), 1/|1 - c| = {1.0 / abs(gap):.3g}); tolerance "
-                    f"{ROUND_OFF_UNITS} eps"))
+    checks.append(
+        make_check(
+            names[-2],
+            "verification",
+            worst,
+            0.0,
+            unit,
+            tol,
+            scale=1.0,
+            error_model=f"max over m, n of |closed - quadrature| / S_mn, S_mn the size of the "
+            f"terms of both sides (eq. 22's first group cancels to mu/l from terms "
+            f"~ mu/(l |1 - c|), 1/|1 - c| = {1.0 / abs(gap):.3g}); tolerance "
+            f"{ROUND_OFF_UNITS} eps",
+        )
+    )
     # truncation of eq. (17) behind eqs. (20)/(22): comparison with an a-priori bound.
     # beta_n is a weighted mean of delta (weights 2 cos^2(n pi xi) >= 0), so it moves by at
     # most max|delta change|: the dropped tail of 1/r_1 - 1/r, -mu/(1 - c) L^3 xi^4/(1 + L xi)
@@ -241,15 +289,22 @@ def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
     # M_1 (T_0 = T(r_1) = F_1 + H instead of F_1: delta changes by H/(F_1 + H) of itself).
     # Out of plane ``paper`` is the exact-tension problem with the paper's q = 0.
     holding = paper.problem.reference.tension - f_1
-    bound = (abs(mu / gap) * big_l**3
-             + abs(holding / paper.problem.reference.tension) * delta_size)
-    checks.append(make_check(
-        names[-1], "comparison", closed_beta[0], paper.beta[0],
-        bound / delta_size + unit, tol, scale=delta_size,
-        error_model="a-priori bound on beta_1 from the dropped terms of eq. (17): the tail "
-                    "mu L^3/|1 - c| of the expansion in x/r_1 and the holding force "
-                    f"H/T(r_1) = {holding / paper.problem.reference.tension:.3g} at this rate "
-                    "(beta is a weighted mean of delta); scale: max|delta|"))
+    bound = abs(mu / gap) * big_l**3 + abs(holding / paper.problem.reference.tension) * delta_size
+    checks.append(
+        make_check(
+            names[-1],
+            "comparison",
+            closed_beta[0],
+            paper.beta[0],
+            bound / delta_size + unit,
+            tol,
+            scale=delta_size,
+            error_model="a-priori bound on beta_1 from the dropped terms of eq. (17): the tail "
+            "mu L^3/|1 - c| of the expansion in x/r_1 and the holding force "
+            f"H/T(r_1) = {holding / paper.problem.reference.tension:.3g} at this rate "
+            "(beta is a weighted mean of delta); scale: max|delta|",
+        )
+    )
     return checks
 
 
@@ -258,8 +313,9 @@ def _closed_form_checks(case: Case, plane: str, sol: pt.PerturbationSolution,
 SERIES_RATIO_LIMIT = 0.5
 
 
-def _fem_checks(case: Case, plane: str, sol: pt.PerturbationSolution, fem_omega: np.ndarray,
-                stretch: float) -> list[Check | NotVerified]:
+def _fem_checks(
+    case: Case, plane: str, sol: pt.PerturbationSolution, fem_omega: np.ndarray, stretch: float
+) -> list[Check | NotVerified]:
     """First and second order against the FEM, with an a-priori expected difference.
 
     Kind ``comparison``: the theory is approximate. Expected size (never the difference
@@ -279,22 +335,28 @@ def _fem_checks(case: Case, plane: str, sol: pt.PerturbationSolution, fem_omega:
     bending = pt.bending_ratio(case.tether, case.tension, sol.modes.size)
     ratio = sol.next_order_ratio()
     for i, k in enumerate(sol.modes):
-        names = (f"perturbation.{plane}.omega_{k}.fem_vs_first_order",
-                 f"perturbation.{plane}.omega_{k}.fem_vs_second_order")
+        names = (
+            f"perturbation.{plane}.omega_{k}.fem_vs_first_order",
+            f"perturbation.{plane}.omega_{k}.fem_vs_second_order",
+        )
         reason = None
         if i >= len(fem_omega) or fem_omega[i] == 0.0:
             reason = "no FEM frequency of this mode to compare with (rigid or not computed)"
         elif not (np.isfinite(first[i]) and np.isfinite(second[i])) or reference_sq[i] <= 0.0:
-            continue   # not reported (the method does not apply to this plane or mode)
+            continue  # not reported (the method does not apply to this plane or mode)
         elif sol.b3 is None:
             reason = "no third-order estimate (mass gradient eps != 0): no error model"
         elif bending[i] > pt.BENDING_LIMIT:
-            reason = (f"outside the string theory's range: bending against tension stiffness "
-                      f"EI (n pi/l)^2/T_min = {bending[i]:.3g} > {pt.BENDING_LIMIT:g}")
+            reason = (
+                f"outside the string theory's range: bending against tension stiffness "
+                f"EI (n pi/l)^2/T_min = {bending[i]:.3g} > {pt.BENDING_LIMIT:g}"
+            )
         elif not ratio[i] <= SERIES_RATIO_LIMIT and not (sol.b2[i] == 0.0 == sol.b3[i]):
-            reason = (f"outside the theory's range: the third-order term is {ratio[i]:.3g} x "
-                      f"the second (above {SERIES_RATIO_LIMIT:g}), the series in the tension "
-                      "gradient does not converge fast enough to bound its error")
+            reason = (
+                f"outside the theory's range: the third-order term is {ratio[i]:.3g} x "
+                f"the second (above {SERIES_RATIO_LIMIT:g}), the series in the tension "
+                "gradient does not converge fast enough to bound its error"
+            )
         if reason is not None:
             checks += [NotVerified(name, reason) for name in names]
             continue
@@ -303,14 +365,23 @@ def _fem_checks(case: Case, plane: str, sol: pt.PerturbationSolution, fem_omega:
         tail_3 = abs(sol.b3[i]) * reference_sq[i] / (1.0 - r)
         errors = ((next_2 + tail_3) / (2.0 * first[i] ** 2), tail_3 / (2.0 * second[i] ** 2))
         known = 2.0 * stretch + 0.5 * bending[i]
-        for name, value, error, order in zip(names, (first[i], second[i]), errors,
-                                             ("b2 + b3/(1 - r)", "b3/(1 - r)"), strict=True):
-            checks.append(make_check(
-                name, "comparison", value, fem_omega[i], SAFETY * error + known, tol,
-                error_model=f"{SAFETY:g} x the next orders {order} (r = |b3/b2| = {r:.3g}) "
-                            f"= {error:.3g} in omega, + stretch 2 max T/EA = "
-                            f"{2.0 * stretch:.3g} + bending EI k^2/(2 T_min) = "
-                            f"{0.5 * bending[i]:.3g}"))
+        for name, value, error, order in zip(
+            names, (first[i], second[i]), errors, ("b2 + b3/(1 - r)", "b3/(1 - r)"), strict=True
+        ):
+            checks.append(
+                make_check(
+                    name,
+                    "comparison",
+                    value,
+                    fem_omega[i],
+                    SAFETY * error + known,
+                    tol,
+                    error_model=f"{SAFETY:g} x the next orders {order} (r = |b3/b2| = {r:.3g}) "
+                    f"= {error:.3g} in omega, + stretch 2 max T/EA = "
+                    f"{2.0 * stretch:.3g} + bending EI k^2/(2 T_min) = "
+                    f"{0.5 * bending[i]:.3g}",
+                )
+            )
     return checks
 
 
@@ -319,8 +390,9 @@ def _fem_checks(case: Case, plane: str, sol: pt.PerturbationSolution, fem_omega:
 RITZ_BASES = (48, 96)
 
 
-def _paper_checks(case: Case, plane: str, paper: pt.PerturbationSolution
-                  ) -> list[Check | NotVerified]:
+def _paper_checks(
+    case: Case, plane: str, paper: pt.PerturbationSolution
+) -> list[Check | NotVerified]:
     """``perturbation_paper`` (eq. 1 as written, no gravity stiffness) against the
     Rayleigh-Ritz solution of that same model in the sine basis (all orders, converged).
 
@@ -341,18 +413,30 @@ def _paper_checks(case: Case, plane: str, paper: pt.PerturbationSolution
         if not np.isfinite(first) or fine[i] <= 0.0:
             continue
         if paper.b3 is None or not (ratio[i] <= SERIES_RATIO_LIMIT):
-            out.append(NotVerified(name, "outside the theory's range: the third-order term "
-                                         f"is {ratio[i]:.3g} x the second"))
+            out.append(
+                NotVerified(
+                    name,
+                    "outside the theory's range: the third-order term "
+                    f"is {ratio[i]:.3g} x the second",
+                )
+            )
             continue
         r = float(ratio[i]) if paper.b2[i] != 0.0 else 0.0
         w2 = paper.omega_reference_squared[i]
         error = (abs(paper.b2[i]) * w2 + abs(paper.b3[i]) * w2 / (1.0 - r)) / (2.0 * first**2)
-        out.append(make_check(
-            name, "comparison", first, float(np.sqrt(fine[i])),
-            SAFETY * error + truncation[i], tol,
-            error_model=f"{SAFETY:g} x the next orders b2 + b3/(1 - r) (r = {r:.3g}) = "
-                        f"{error:.3g} + the Ritz truncation {truncation[i]:.2g} (bases "
-                        f"{RITZ_BASES[0]}, {RITZ_BASES[1]}, error ~ basis^-3)"))
+        out.append(
+            make_check(
+                name,
+                "comparison",
+                first,
+                float(np.sqrt(fine[i])),
+                SAFETY * error + truncation[i],
+                tol,
+                error_model=f"{SAFETY:g} x the next orders b2 + b3/(1 - r) (r = {r:.3g}) = "
+                f"{error:.3g} + the Ritz truncation {truncation[i]:.2g} (bases "
+                f"{RITZ_BASES[0]}, {RITZ_BASES[1]}, error ~ basis^-3)",
+            )
+        )
     return out
 
 
@@ -362,14 +446,19 @@ def _fem_modes(previous: Mapping[str, Any], plane: str):
     modes = getattr(data, plane, None)
     if modes is None:
         return None, None, None
-    return (np.asarray(modes.omega, dtype=float), np.asarray(modes.s, dtype=float),
-            np.asarray(modes.shapes, dtype=float))
+    return (
+        np.asarray(modes.omega, dtype=float),
+        np.asarray(modes.s, dtype=float),
+        np.asarray(modes.shapes, dtype=float),
+    )
 
 
 def _fragment(sol: pt.PerturbationSolution, second: bool) -> dict:
     omega = sol.omega_second if second else sol.omega_first
-    return {"omega": [float(w) for w in omega],
-            "b": [float(v) for v in (sol.b + sol.b2 if second else sol.b)]}
+    return {
+        "omega": [float(w) for w in omega],
+        "b": [float(v) for v in (sol.b + sol.b2 if second else sol.b)],
+    }
 
 
 def applies(case: Case) -> bool:
@@ -397,22 +486,35 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     """
     model = case.tension
     if not isinstance(model, RotatingTension | GravityGradientTension):
-        raise CaseError(f"{case.source or case.name}: analyses: 'perturbation' applies to the "
-                        f"rotating and gravity_gradient tension models, not {model.model!r}")
+        raise CaseError(
+            f"{case.source or case.name}: analyses: 'perturbation' applies to the "
+            f"rotating and gravity_gradient tension models, not {model.model!r}"
+        )
     start = time.perf_counter()
-    outside = pt.bending_outside_range(case.tether, model, case.solver.modes) \
-        if applies(case) else None
+    outside = (
+        pt.bending_outside_range(case.tether, model, case.solver.modes) if applies(case) else None
+    )
     if outside is not None:
         # asked for explicitly, such a case is refused at validation (fem_tether.cases);
         # from the default list it is left out here, with the reason
-        return AnalysisOutput(name="perturbation", results={}, checks=(),
-                              timing=time.perf_counter() - start, data=None,
-                              notes=(f"left out: {outside}",))
+        return AnalysisOutput(
+            name="perturbation",
+            results={},
+            checks=(),
+            timing=time.perf_counter() - start,
+            data=None,
+            notes=(f"left out: {outside}",),
+        )
     if not applies(case):
         # the paper's reference (a string held at both ends, T_0 = M_E L Omega^2) does not
         # exist for a free tip: the method is left out (contract), nothing is reported
-        return AnalysisOutput(name="perturbation", results={}, checks=(),
-                              timing=time.perf_counter() - start, data=None)
+        return AnalysisOutput(
+            name="perturbation",
+            results={},
+            checks=(),
+            timing=time.perf_counter() - start,
+            data=None,
+        )
     if not case.tether.uniform:
         return _run_profile(case, previous, start)
     n_modes = case.solver.modes
@@ -425,8 +527,9 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     else:
         t_inext = inextensible_tension(tether, model, stations, rate=rate)
     stretch = float(np.max(np.abs(t_inext)) / tether.axial_stiffness)
-    mass_ratio = tether.mass / (model.end_mass if isinstance(model, RotatingTension)
-                                else model.lower_mass)
+    mass_ratio = tether.mass / (
+        model.end_mass if isinstance(model, RotatingTension) else model.lower_mass
+    )
     results: dict = {"modal": {}}
     checks: list[Check] = []
     planes = {}
@@ -435,22 +538,28 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
         problem = pt.case_problem(tether, model, plane, gravity_stiffness=True)
         consistent = pt.solve_perturbation(problem, n_modes)
         if isinstance(model, GravityGradientTension):
-            paper = pt.solve_perturbation(pt.case_problem(tether, model, plane,
-                                                          gravity_stiffness=False), n_modes)
+            paper = pt.solve_perturbation(
+                pt.case_problem(tether, model, plane, gravity_stiffness=False), n_modes
+            )
         else:
             paper = consistent
         max_delta = max(max_delta, float(np.max(np.abs(problem.tension_gradient(stations)))))
-        shapes = np.array([pt.normalise_shape(x, consistent.shape(k, x))
-                           for k in consistent.modes])
+        shapes = np.array([pt.normalise_shape(x, consistent.shape(k, x)) for k in consistent.modes])
         fem_omega, fem_s, fem_shapes = _fem_modes(previous, plane)
-        planes[plane] = PlanePerturbation(plane, consistent, paper, x, shapes,
-                                          fem_omega, fem_s, fem_shapes)
+        planes[plane] = PlanePerturbation(
+            plane, consistent, paper, x, shapes, fem_omega, fem_s, fem_shapes
+        )
         entry = {}
         if np.all(consistent.omega_reference_squared > 0.0):
-            entry = {key: _fragment(sol, second) for key, sol, second in (
-                ("perturbation", consistent, False), ("perturbation_2nd", consistent, True),
-                ("perturbation_paper", paper, False))
-                if (key != "perturbation_paper" or paper is not consistent)}
+            entry = {
+                key: _fragment(sol, second)
+                for key, sol, second in (
+                    ("perturbation", consistent, False),
+                    ("perturbation_2nd", consistent, True),
+                    ("perturbation_paper", paper, False),
+                )
+                if (key != "perturbation_paper" or paper is not consistent)
+            }
             entry = {k: v for k, v in entry.items() if np.all(np.isfinite(v["omega"]))}
         if entry:
             results["modal"][plane] = entry
@@ -461,18 +570,27 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
         if data.fem_omega is not None:
             checks += _fem_checks(case, plane, data.consistent, data.fem_omega, stretch)
         elif reported:
-            checks += [NotVerified(f"modal.{plane}.{key}.omega",
-                                   "no FEM frequencies in this run (analysis 'modal' not run "
-                                   "before 'perturbation'): nothing to compare the theory with")
-                       for key in ("perturbation", "perturbation_2nd")]
-        if reported and data.paper is not data.consistent \
-                and "perturbation_paper" in results["modal"][plane]:
+            checks += [
+                NotVerified(
+                    f"modal.{plane}.{key}.omega",
+                    "no FEM frequencies in this run (analysis 'modal' not run "
+                    "before 'perturbation'): nothing to compare the theory with",
+                )
+                for key in ("perturbation", "perturbation_2nd")
+            ]
+        if (
+            reported
+            and data.paper is not data.consistent
+            and "perturbation_paper" in results["modal"][plane]
+        ):
             checks += _paper_checks(case, plane, data.paper)
     timing = time.perf_counter() - start
-    data = PerturbationAnalysis(planes=planes, mass_ratio=float(mass_ratio), rate=rate,
-                                max_delta=max_delta, stretch=stretch)
-    return AnalysisOutput(name="perturbation", results=results, checks=tuple(checks),
-                          timing=timing, data=data)
+    data = PerturbationAnalysis(
+        planes=planes, mass_ratio=float(mass_ratio), rate=rate, max_delta=max_delta, stretch=stretch
+    )
+    return AnalysisOutput(
+        name="perturbation", results=results, checks=tuple(checks), timing=timing, data=data
+    )
 
 
 #: Sine modes in the sums of a non-uniform tether's perturbation series: a section end
@@ -480,8 +598,9 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
 PROFILE_BASIS = 200
 
 
-def _run_profile(case: Case, previous: Mapping[str, AnalysisOutput], start: float
-                 ) -> AnalysisOutput:
+def _run_profile(
+    case: Case, previous: Mapping[str, AnalysisOutput], start: float
+) -> AnalysisOutput:
     """A tether with sections, tapers, EA(s) or point masses: the general theory (eqs.
     2-12, first and second order) with its actual delta(s) and eps(s) about the uniform
     mean (``perturbation.profile_problem``), compared mode by mode with the FEM.
@@ -508,34 +627,48 @@ def _run_profile(case: Case, previous: Mapping[str, AnalysisOutput], start: floa
     max_delta = 0.0
     for plane in pt.PLANES:
         problem = pt.profile_problem(tether, model, plane, eq)
-        sol = pt.solve_perturbation(problem, n_modes, basis=max(PROFILE_BASIS, 4 * n_modes),
-                                    numeric_third_order=True)
-        max_delta = max(max_delta, float(np.max(np.abs(problem.tension_gradient(
-            stations[1:-1])))))
+        sol = pt.solve_perturbation(
+            problem, n_modes, basis=max(PROFILE_BASIS, 4 * n_modes), numeric_third_order=True
+        )
+        max_delta = max(max_delta, float(np.max(np.abs(problem.tension_gradient(stations[1:-1])))))
         shapes = np.array([pt.normalise_shape(x, sol.shape(k, x)) for k in sol.modes])
         fem_omega, fem_s, fem_shapes = _fem_modes(previous, plane)
-        planes[plane] = PlanePerturbation(plane, sol, sol, x, shapes, fem_omega, fem_s,
-                                          fem_shapes)
+        planes[plane] = PlanePerturbation(plane, sol, sol, x, shapes, fem_omega, fem_s, fem_shapes)
         entry = {}
         if np.all(sol.omega_reference_squared > 0.0):
-            entry = {key: _fragment(sol, second) for key, second in (
-                ("perturbation", False), ("perturbation_2nd", True))}
+            entry = {
+                key: _fragment(sol, second)
+                for key, second in (("perturbation", False), ("perturbation_2nd", True))
+            }
             entry = {k: v for k, v in entry.items() if np.all(np.isfinite(v["omega"]))}
         if entry:
             results["modal"][plane] = entry
             if fem_omega is not None:
                 # the same stretched equation as the FEM: no stretch term (0)
-                checks += _series_range(plane, sol, _fem_checks(case, plane, sol,
-                                                                fem_omega, 0.0))
+                checks += _series_range(plane, sol, _fem_checks(case, plane, sol, fem_omega, 0.0))
             else:
-                checks += [NotVerified(f"modal.{plane}.{key}.omega",
-                                       "no FEM frequencies in this run (analysis 'modal' "
-                                       "not run before 'perturbation')")
-                           for key in ("perturbation", "perturbation_2nd")]
-    data = PerturbationAnalysis(planes=planes, mass_ratio=float(mass_ratio), rate=eq.rate,
-                                max_delta=max_delta, stretch=stretch)
-    return AnalysisOutput(name="perturbation", results=results, checks=tuple(checks),
-                          timing=time.perf_counter() - start, data=data)
+                checks += [
+                    NotVerified(
+                        f"modal.{plane}.{key}.omega",
+                        "no FEM frequencies in this run (analysis 'modal' "
+                        "not run before 'perturbation')",
+                    )
+                    for key in ("perturbation", "perturbation_2nd")
+                ]
+    data = PerturbationAnalysis(
+        planes=planes,
+        mass_ratio=float(mass_ratio),
+        rate=eq.rate,
+        max_delta=max_delta,
+        stretch=stretch,
+    )
+    return AnalysisOutput(
+        name="perturbation",
+        results=results,
+        checks=tuple(checks),
+        timing=time.perf_counter() - start,
+        data=data,
+    )
 
 
 #: Largest gradient max(|delta|, |eps|) the series in the gradients is taken to bound
@@ -544,22 +677,33 @@ def _run_profile(case: Case, previous: Mapping[str, AnalysisOutput], start: floa
 GRADIENT_LIMIT = 0.5
 
 
-def _series_range(plane: str, sol: pt.PerturbationSolution,
-                  checks: list[Check | NotVerified]) -> list[Check | NotVerified]:
+def _series_range(
+    plane: str, sol: pt.PerturbationSolution, checks: list[Check | NotVerified]
+) -> list[Check | NotVerified]:
     """A non-uniform tether's gradients need not be small (a 2:1 taper gives delta ~ 1):
     where max(|delta|, |eps|) > GRADIENT_LIMIT the geometric tail of :func:`_fem_checks`
     does not bound the series, and the comparisons are outside the theory's range
     (NotVerified with the size)."""
     problem = sol.problem
     s = np.linspace(0.0, problem.reference.length, 2001)[1:-1]
-    size = max(float(np.max(np.abs(problem.tension_gradient(s)))),
-               float(np.max(np.abs(problem.mass_gradient(s)))))
+    size = max(
+        float(np.max(np.abs(problem.tension_gradient(s)))),
+        float(np.max(np.abs(problem.mass_gradient(s)))),
+    )
     if size <= GRADIENT_LIMIT:
         return checks
-    return [NotVerified(check.name, (
-        f"outside the theory's range: the gradients max(|delta|, |eps|) = {size:.2g} of "
-        f"this tether exceed {GRADIENT_LIMIT:g}, the series in them has no error bound"))
-        if isinstance(check, Check) else check for check in checks]
+    return [
+        NotVerified(
+            check.name,
+            (
+                f"outside the theory's range: the gradients max(|delta|, |eps|) = {size:.2g} of "
+                f"this tether exceed {GRADIENT_LIMIT:g}, the series in them has no error bound"
+            ),
+        )
+        if isinstance(check, Check)
+        else check
+        for check in checks
+    ]
 
 
 def _sections(tether):

@@ -105,8 +105,9 @@ class StabilityData:
 
 def chart_to_json(chart: StabilityChart) -> dict:
     """JSON-ready chart; divergent points (inf) become None."""
-    grid = [[None if not math.isfinite(x) else float(x) for x in row]
-            for row in chart.max_multiplier]
+    grid = [
+        [None if not math.isfinite(x) else float(x) for x in row] for row in chart.max_multiplier
+    ]
     return {
         "frequency_ratio": chart.frequency_ratio.tolist(),
         "amplitude": chart.amplitude.tolist(),
@@ -124,8 +125,15 @@ def _steady_result(model: GalerkinModel, omega1: float) -> FloquetResult:
     mult = np.exp(np.linalg.eigvals(a) * period)
     mult = mult[np.argsort(-np.abs(mult), kind="stable")]
     max_abs = float(np.abs(mult[0]))
-    return FloquetResult(mult, max_abs, bool(max_abs <= 1.0 + MARGINAL), period,
-                         math.log(max_abs) / period, expm(a * period), 0)
+    return FloquetResult(
+        mult,
+        max_abs,
+        bool(max_abs <= 1.0 + MARGINAL),
+        period,
+        math.log(max_abs) / period,
+        expm(a * period),
+        0,
+    )
 
 
 def _steady_check(model: GalerkinModel, res: FloquetResult, tol) -> Check | NotVerified:
@@ -144,23 +152,44 @@ def _steady_check(model: GalerkinModel, res: FloquetResult, tol) -> Check | NotV
     norm = float(np.linalg.norm(a, 2))
     roundoff = 100.0 * EPS * norm * res.period
     if params.damping_ratio == 0.0:
-        return make_check(name, "verification", res.max_abs, reference, roundoff, tol,
-                          error_model=("undamped: every exact multiplier has modulus 1 (the "
-                                       "gyroscopic matrix is skew); round-off of the 2N "
-                                       f"eigenvalues 100 eps ||A|| T = {roundoff:.2g}"))
+        return make_check(
+            name,
+            "verification",
+            res.max_abs,
+            reference,
+            roundoff,
+            tol,
+            error_model=(
+                "undamped: every exact multiplier has modulus 1 (the "
+                "gyroscopic matrix is skew); round-off of the 2N "
+                f"eigenvalues 100 eps ||A|| T = {roundoff:.2g}"
+            ),
+        )
     mode = int(np.argmax(s.real)) + 1
     if model.modes < 2 or mode != 1:
-        return NotVerified(name, f"the largest multiplier belongs to Galerkin mode {mode} of "
-                                 f"N = {model.modes}; the decay-rate truncation bound is "
-                                 "measured for mode 1 with N >= 2 only; the exact string's "
-                                 f"multipliers all have modulus {reference:.6g}")
+        return NotVerified(
+            name,
+            f"the largest multiplier belongs to Galerkin mode {mode} of "
+            f"N = {model.modes}; the decay-rate truncation bound is "
+            "measured for mode 1 with N >= 2 only; the exact string's "
+            f"multipliers all have modulus {reference:.6g}",
+        )
     bound = frequency_truncation_bound(params, model.modes, mode, part="decay")
     tolerance = bound * abs(exact_s.real) * res.period + roundoff
-    return make_check(name, "verification", res.max_abs, reference, tolerance, tol,
-                      error_model=(f"a-priori truncation bound of the decay rate {bound:.3g} "
-                                   f"(mode {mode}, N = {model.modes}) x |Re s| T = "
-                                   f"{abs(exact_s.real) * res.period:.3g} + round-off "
-                                   f"{roundoff:.2g}"))
+    return make_check(
+        name,
+        "verification",
+        res.max_abs,
+        reference,
+        tolerance,
+        tol,
+        error_model=(
+            f"a-priori truncation bound of the decay rate {bound:.3g} "
+            f"(mode {mode}, N = {model.modes}) x |Re s| T = "
+            f"{abs(exact_s.real) * res.period:.3g} + round-off "
+            f"{roundoff:.2g}"
+        ),
+    )
 
 
 def _dop853_check(model: GalerkinModel, res: FloquetResult, tol) -> tuple[list, list]:
@@ -169,21 +198,33 @@ def _dop853_check(model: GalerkinModel, res: FloquetResult, tol) -> tuple[list, 
     try:
         ref = floquet_multipliers(model, method="DOP853")
     except SolveError as exc:
-        return [], [f"the DOP853 reference of the Floquet multipliers could not be computed "
-                    f"(diagnostic, the RK4 result is kept): {exc}"]
-    rk4 = rk4_monodromy_error(model, params.pulsation_amplitude, params.pulsation_frequency,
-                              res.steps)
+        return [], [
+            f"the DOP853 reference of the Floquet multipliers could not be computed "
+            f"(diagnostic, the RK4 result is kept): {exc}"
+        ]
+    rk4 = rk4_monodromy_error(
+        model, params.pulsation_amplitude, params.pulsation_frequency, res.steps
+    )
     kappa = multiplier_condition(res.monodromy)
     norm = float(np.linalg.norm(res.monodromy, 2))
     dop = 1e-11 * res.steps
     tolerance = kappa * norm * (rk4 + dop) / res.max_abs
-    return [make_check(
-        "stability.floquet.max_multiplier.vs_dop853", "consistency", res.max_abs, ref.max_abs,
-        tolerance, tol,
-        error_model=(f"RK4 error model steps (h rho)^5 / 120 = {rk4:.2g} ({res.steps} steps) + "
-                     f"DOP853 rtol 1e-11 x steps = {dop:.2g}, times ||Phi|| / |mu| = "
-                     f"{norm / res.max_abs:.3g} and the multiplier's condition number "
-                     f"{kappa:.3g}"))], []
+    return [
+        make_check(
+            "stability.floquet.max_multiplier.vs_dop853",
+            "consistency",
+            res.max_abs,
+            ref.max_abs,
+            tolerance,
+            tol,
+            error_model=(
+                f"RK4 error model steps (h rho)^5 / 120 = {rk4:.2g} ({res.steps} steps) + "
+                f"DOP853 rtol 1e-11 x steps = {dop:.2g}, times ||Phi|| / |mu| = "
+                f"{norm / res.max_abs:.3g} and the multiplier's condition number "
+                f"{kappa:.3g}"
+            ),
+        )
+    ], []
 
 
 #: Target eps of the one-mode Mathieu verification, and the largest pulsation amplitude used.
@@ -214,23 +255,35 @@ def _mathieu_check(model: GalerkinModel, tol) -> Check | NotVerified:
     except ValueError as exc:
         return NotVerified(name, f"no one-mode Mathieu limit: {exc}")
     if mu <= 0.0 or limit.epsilon < 1e-4:
-        return NotVerified(name, f"the modulation eps = {limit.epsilon:.2g} reachable below "
-                                 "divergence is too small to measure a growth rate")
+        return NotVerified(
+            name,
+            f"the modulation eps = {limit.epsilon:.2g} reachable below "
+            "divergence is too small to measure a growth rate",
+        )
     one = GalerkinModel.from_params(params, 1)
     res = floquet_multipliers(one, pulsation_amplitude=mu, pulsation_frequency=limit.frequency)
     rk4 = rk4_monodromy_error(one, mu, limit.frequency, res.steps) / (limit.growth * res.period)
     second = 0.5 * limit.epsilon**2 + 0.15 * limit.epsilon * mu
     return make_check(
-        name, "verification", res.exponent, limit.exponent, second + rk4, tol,
+        name,
+        "verification",
+        res.exponent,
+        limit.exponent,
+        second + rk4,
+        tol,
         scale=limit.growth,
-        error_model=(f"second-order Mathieu terms 0.5 eps^2 + 0.15 eps mu = {second:.2g} "
-                     f"(eps = {limit.epsilon:.3g}, mu = {mu:.3g}, measured <= 0.1 eps^2 + 0.033 "
-                     f"eps mu) + RK4 error {rk4:.2g}, relative to the first-order growth "
-                     f"{limit.growth:.4g} 1/s at lambda = {limit.frequency:.5g} rad/s"))
+        error_model=(
+            f"second-order Mathieu terms 0.5 eps^2 + 0.15 eps mu = {second:.2g} "
+            f"(eps = {limit.epsilon:.3g}, mu = {mu:.3g}, measured <= 0.1 eps^2 + 0.033 "
+            f"eps mu) + RK4 error {rk4:.2g}, relative to the first-order growth "
+            f"{limit.growth:.4g} 1/s at lambda = {limit.frequency:.5g} rad/s"
+        ),
+    )
 
 
-def _transient_comparison(params: FlowParameters, res: FloquetResult, tr_out, omega1: float,
-                          tol) -> Check | NotVerified | None:
+def _transient_comparison(
+    params: FlowParameters, res: FloquetResult, tr_out, omega1: float, tol
+) -> Check | NotVerified | None:
     """The Floquet exponent against the transient's fitted growth rate, if it is linear."""
     name = "stability.floquet.exponent.vs_transient"
     if tr_out is None or tr_out.data is None:
@@ -240,40 +293,60 @@ def _transient_comparison(params: FlowParameters, res: FloquetResult, tr_out, om
         return NotVerified(name, "the transient's growth-rate fit could not be computed")
     hist = tr_out.data.history
     sel = (hist.t >= growth.window[0]) & (hist.t <= growth.window[1])
-    amplitude = math.hypot(float(np.max(np.abs(hist.midspan[sel]))),
-                           float(np.max(np.abs(hist.midspan_out[sel]))))
+    amplitude = math.hypot(
+        float(np.max(np.abs(hist.midspan[sel]))), float(np.max(np.abs(hist.midspan_out[sel])))
+    )
     shift = stretching_frequency_shift(params, amplitude)
     if shift * omega1 > 0.1 * abs(res.exponent):
-        return NotVerified(name, (
-            f"the transient is not linear in its fit window: the stretching shift "
-            f"{shift:.3g} (3 EA pi^2 A^2 F / (32 L^2 (T - rho_F c^2)), A = {amplitude:.3g} m) "
-            f"detunes omega_1 by {shift * omega1:.3g} rad/s, more than 0.1 |exponent| = "
-            f"{0.1 * abs(res.exponent):.3g} 1/s"))
+        return NotVerified(
+            name,
+            (
+                f"the transient is not linear in its fit window: the stretching shift "
+                f"{shift:.3g} (3 EA pi^2 A^2 F / (32 L^2 (T - rho_F c^2)), A = {amplitude:.3g} m) "
+                f"detunes omega_1 by {shift * omega1:.3g} rad/s, more than 0.1 |exponent| = "
+                f"{0.1 * abs(res.exponent):.3g} 1/s"
+            ),
+        )
     t0, t1 = growth.window
     contamination = _floquet_contamination(res, hist)
     if contamination is None:
-        return NotVerified(name, "the release does not excite the largest Floquet mode at "
-                                 "midspan: no growth rate to compare")
+        return NotVerified(
+            name,
+            "the release does not excite the largest Floquet mode at "
+            "midspan: no growth rate to compare",
+        )
     ratio_t0 = contamination(t0)
     if ratio_t0 >= 0.5:
-        return NotVerified(name, (
-            f"the other Floquet modes still hold {ratio_t0:.2g} of the largest one's midspan "
-            f"amplitude at the start of the fit window ({t0:.4g} s): the envelope's slope "
-            "is not the largest exponent there (a longer record separates them)"))
+        return NotVerified(
+            name,
+            (
+                f"the other Floquet modes still hold {ratio_t0:.2g} of the largest one's midspan "
+                f"amplitude at the start of the fit window ({t0:.4g} s): the envelope's slope "
+                "is not the largest exponent there (a longer record separates them)"
+            ),
+        )
     # a contamination ratio R bends or beats the log-envelope by up to log((1+R)/(1-R))
     # ~ 2R: LSQ slope of a bounded error e over the window <= 3 e / window
     mixing = 3.0 * math.log((1.0 + ratio_t0) / (1.0 - ratio_t0)) / (t1 - t0)
     wobble = 6.0 * growth.residual / (t1 - t0)  # LSQ slope of a bounded wobble 2 x RMS
     tolerance = (mixing + wobble + shift * omega1) / abs(res.exponent)
-    return make_check(name, "comparison", res.exponent, growth.rate, tolerance, tol,
-                      error_model=(
-                          f"the other Floquet modes at {ratio_t0:.2g} of the largest at the "
-                          f"window start {t0:.4g} s (projection of the release on the "
-                          f"monodromy's eigenvectors): 3 log((1+R)/(1-R)) / window = "
-                          f"{mixing:.2g} 1/s, the envelope's wobble 6 x residual / window: "
-                          f"{wobble:.2g} 1/s, the stretching detuning {shift * omega1:.2g} "
-                          f"rad/s (<= 0.1 |exponent|, guard), over |exponent| = "
-                          f"{abs(res.exponent):.3g} 1/s"))
+    return make_check(
+        name,
+        "comparison",
+        res.exponent,
+        growth.rate,
+        tolerance,
+        tol,
+        error_model=(
+            f"the other Floquet modes at {ratio_t0:.2g} of the largest at the "
+            f"window start {t0:.4g} s (projection of the release on the "
+            f"monodromy's eigenvectors): 3 log((1+R)/(1-R)) / window = "
+            f"{mixing:.2g} 1/s, the envelope's wobble 6 x residual / window: "
+            f"{wobble:.2g} 1/s, the stretching detuning {shift * omega1:.2g} "
+            f"rad/s (<= 0.1 |exponent|, guard), over |exponent| = "
+            f"{abs(res.exponent):.3g} 1/s"
+        ),
+    )
 
 
 def _floquet_contamination(res: FloquetResult, hist):
@@ -286,8 +359,10 @@ def _floquet_contamination(res: FloquetResult, hist):
     """
     n = hist.modes
     y0 = hist.coordinates[:, 0]
-    planes = (np.concatenate([y0[:n], y0[2 * n:3 * n]]),
-              np.concatenate([y0[n:2 * n], y0[3 * n:]]))
+    planes = (
+        np.concatenate([y0[:n], y0[2 * n : 3 * n]]),
+        np.concatenate([y0[n : 2 * n], y0[3 * n :]]),
+    )
     state = max(planes, key=lambda y: float(np.linalg.norm(y)))
     mult, vecs = np.linalg.eig(res.monodromy)
     coef = np.linalg.solve(vecs, state)
@@ -317,9 +392,16 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     tol = case.tolerances
     items: list = []
     notes: list[str] = []
-    omega1_exact = float(fluid_string_omega(1, params.length, params.tension,
-                                            params.tether_mass_per_length,
-                                            params.fluid_mass_per_length, params.velocity))
+    omega1_exact = float(
+        fluid_string_omega(
+            1,
+            params.length,
+            params.tension,
+            params.tether_mass_per_length,
+            params.fluid_mass_per_length,
+            params.velocity,
+        )
+    )
     if steady:
         res = _steady_result(model, omega1_exact)
         items.append(_steady_check(model, res, tol))
@@ -330,33 +412,43 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
         items += checks
         notes += dop_notes
         items.append(_mathieu_check(model, tol))
-        items.append(NotVerified(
-            "stability.max_floquet_multiplier",
-            "pulsating flow: no independent reference for the N-mode multipliers; RK4 is "
-            "checked against DOP853 (consistency) and the one-mode reduction against the "
-            "first-order Mathieu tongue (verification)"))
+        items.append(
+            NotVerified(
+                "stability.max_floquet_multiplier",
+                "pulsating flow: no independent reference for the N-mode multipliers; RK4 is "
+                "checked against DOP853 (consistency) and the one-mode reduction against the "
+                "first-order Mathieu tongue (verification)",
+            )
+        )
         ratio = params.pulsation_frequency / omega1_exact
     chart = None
     try:
         lo, hi, n = CHART_RATIOS
         mu_lo, mu_hi, n_mu = CHART_AMPLITUDES
-        chart_model = GalerkinModel.from_params(replace(params, pulsation_amplitude=0.0),
-                                                min(model.modes, CHART_MODES))
-        chart = stability_chart(chart_model, frequency_ratios=np.linspace(lo, hi, n),
-                                amplitudes=np.linspace(mu_lo, mu_hi, n_mu))
+        chart_model = GalerkinModel.from_params(
+            replace(params, pulsation_amplitude=0.0), min(model.modes, CHART_MODES)
+        )
+        chart = stability_chart(
+            chart_model,
+            frequency_ratios=np.linspace(lo, hi, n),
+            amplitudes=np.linspace(mu_lo, mu_hi, n_mu),
+        )
     except SolveError as exc:
         notes.append(f"the stability chart could not be computed (diagnostic): {exc}")
     elapsed = time.perf_counter() - t0
     if not steady:
-        comparison = _transient_comparison(params, res, previous.get("transient"),
-                                           omega1_exact, tol)
+        comparison = _transient_comparison(
+            params, res, previous.get("transient"), omega1_exact, tol
+        )
         if comparison is not None:
             items.append(comparison)
     ei = case.tether.bending_stiffness
     if ei > 0.0:
-        notes.append(f"the Galerkin model of eq. (27) leaves out the bending stiffness EI = "
-                     f"{ei:g} N m^2: omega_1 is {100 * bending_frequency_shift(params, ei):.3g} % "
-                     "low, and the multipliers and the chart are those of the string")
+        notes.append(
+            f"the Galerkin model of eq. (27) leaves out the bending stiffness EI = "
+            f"{ei:g} N m^2: omega_1 is {100 * bending_frequency_shift(params, ei):.3g} % "
+            "low, and the multipliers and the chart are those of the string"
+        )
     results = {
         "stability": {
             "max_floquet_multiplier": res.max_abs,
@@ -375,13 +467,21 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     }
     if chart is not None:
         results["stability"]["chart"] = chart_to_json(chart)
-        items.append(NotVerified(
-            "stability.chart",
-            f"each point is the same RK4 monodromy as the case's point with at most "
-            f"{CHART_MODES} modes per plane; no independent reference over the grid"))
+        items.append(
+            NotVerified(
+                "stability.chart",
+                f"each point is the same RK4 monodromy as the case's point with at most "
+                f"{CHART_MODES} modes per plane; no independent reference over the grid",
+            )
+        )
     if steady:  # no pulsation: no pulsation frequency and no RK4 period integration
         for key in ("rk4_steps", "frequency_ratio"):
             results["stability"].pop(key)
-    return AnalysisOutput(name="stability", results=results, checks=tuple(items),
-                          timing=elapsed, data=StabilityData(res, chart, ratio),
-                          notes=tuple(notes))
+    return AnalysisOutput(
+        name="stability",
+        results=results,
+        checks=tuple(items),
+        timing=elapsed,
+        data=StabilityData(res, chart, ratio),
+        notes=tuple(notes),
+    )

@@ -108,75 +108,120 @@ def _steady_frequency_checks(params: FlowParameters, omega: np.ndarray, tol) -> 
     n = omega.size
     items: list = []
     if n == 1:
-        items.append(NotVerified(
-            "transient.galerkin.steady_omega",
-            "one mode per plane: the Galerkin frequency is eq. (30) itself (the gyroscopic "
-            "coupling needs N >= 2), checked as transient.galerkin.omega_1.one_mode_vs_eq30; "
-            "no truncation bound against the exact string"))
+        items.append(
+            NotVerified(
+                "transient.galerkin.steady_omega",
+                "one mode per plane: the Galerkin frequency is eq. (30) itself (the gyroscopic "
+                "coupling needs N >= 2), checked as transient.galerkin.omega_1.one_mode_vs_eq30; "
+                "no truncation bound against the exact string",
+            )
+        )
         return items
     k_max = max(1, n // 4)
     gamma = params.gyroscopic_parameter
     for k in range(1, k_max + 1):
-        reference = float(exact.fluid_string_omega(
-            k, params.length, params.tension, params.tether_mass_per_length,
-            params.fluid_mass_per_length, params.velocity))
+        reference = float(
+            exact.fluid_string_omega(
+                k,
+                params.length,
+                params.tension,
+                params.tether_mass_per_length,
+                params.fluid_mass_per_length,
+                params.velocity,
+            )
+        )
         bound = frequency_truncation_bound(params, n, k)
         roundoff = 100.0 * EPS * (omega[-1] / omega[k - 1]) ** 2
-        items.append(make_check(
-            f"transient.galerkin.steady_omega_{k}.vs_exact", "verification",
-            float(omega[k - 1]), reference, bound + roundoff, tol,
-            error_model=(f"a-priori truncation bound of the sine basis against the exact "
-                         f"gyroscopic string, S 16 k^2 gamma^2 / (3 pi^2 N^3) = {bound:.3g} "
-                         f"(gamma = {gamma:.4g}, N = {n}, measured safety S; "
-                         "tests/galerkin_truncation_constant.py) + round-off of the 2N "
-                         f"eigenproblem 100 eps (omega_N / omega_k)^2 = {roundoff:.2g}")))
+        items.append(
+            make_check(
+                f"transient.galerkin.steady_omega_{k}.vs_exact",
+                "verification",
+                float(omega[k - 1]),
+                reference,
+                bound + roundoff,
+                tol,
+                error_model=(
+                    f"a-priori truncation bound of the sine basis against the exact "
+                    f"gyroscopic string, S 16 k^2 gamma^2 / (3 pi^2 N^3) = {bound:.3g} "
+                    f"(gamma = {gamma:.4g}, N = {n}, measured safety S; "
+                    "tests/galerkin_truncation_constant.py) + round-off of the 2N "
+                    f"eigenproblem 100 eps (omega_N / omega_k)^2 = {roundoff:.2g}"
+                ),
+            )
+        )
     if n > k_max:
-        items.append(NotVerified(
-            f"transient.galerkin.steady_omega_{k_max + 1}-{n}",
-            f"the a-priori truncation bound is measured for modes k <= max(1, N // 4) = "
-            f"{k_max} only (the asymptotic regime needs N >> k)"))
+        items.append(
+            NotVerified(
+                f"transient.galerkin.steady_omega_{k_max + 1}-{n}",
+                f"the a-priori truncation bound is measured for modes k <= max(1, N // 4) = "
+                f"{k_max} only (the asymptotic regime needs N >> k)",
+            )
+        )
     return items
 
 
 def _one_mode_check(params: FlowParameters, tol) -> Check | NotVerified:
     """N = 1: the model's frequency is the closed form of eq. (30)."""
     value = float(steady_flow_omega(params, 1)[0])
-    reference = float(exact.fluid_string_omega_no_gyro(
-        1, params.length, params.tension, params.tether_mass_per_length,
-        params.fluid_mass_per_length, params.velocity))
+    reference = float(
+        exact.fluid_string_omega_no_gyro(
+            1,
+            params.length,
+            params.tension,
+            params.tether_mass_per_length,
+            params.fluid_mass_per_length,
+            params.velocity,
+        )
+    )
     conditioning = params.tension / params.effective_tension
     return make_check(
-        "transient.galerkin.omega_1.one_mode_vs_eq30", "verification", value, reference,
-        100.0 * EPS * conditioning, tol,
-        error_model=("round-off: 100 eps times the cancellation T / (T - rho_F c_0^2) = "
-                     f"{conditioning:.3g} (2 x 2 eigenproblem against the closed form)"))
+        "transient.galerkin.omega_1.one_mode_vs_eq30",
+        "verification",
+        value,
+        reference,
+        100.0 * EPS * conditioning,
+        tol,
+        error_model=(
+            "round-off: 100 eps times the cancellation T / (T - rho_F c_0^2) = "
+            f"{conditioning:.3g} (2 x 2 eigenproblem against the closed form)"
+        ),
+    )
 
 
-def _integrator_phase_error(case: Case, tr: GalerkinTransient, omega: float,
-                            amplitude: float) -> tuple[float, str]:
+def _integrator_phase_error(
+    case: Case, tr: GalerkinTransient, omega: float, amplitude: float
+) -> tuple[float, str]:
     """Relative frequency error of the integration over the record, and its statement."""
     span = omega * (tr.t[-1] - tr.t[0])
     if tr.method == "rk4":
         h = (tr.t[-1] - tr.t[0]) / tr.steps
         per_step = (omega * h) ** 5 / 120.0 + 10.0 * EPS
-        return tr.steps * per_step / span, (f"RK4 phase error steps (omega_1 h)^5 / 120 "
-                                            f"+ 10 eps per step over {span:.3g} rad")
+        return tr.steps * per_step / span, (
+            f"RK4 phase error steps (omega_1 h)^5 / 120 + 10 eps per step over {span:.3g} rad"
+        )
     rtol, atol = case.transient.rtol, case.transient.atol
     scale = omega * amplitude
     per_step = rtol + atol / scale
-    return tr.steps * per_step / span, (f"{tr.method} phase error <= steps (rtol + atol / "
-                                        f"(omega_1 A)) over {span:.3g} rad")
+    return tr.steps * per_step / span, (
+        f"{tr.method} phase error <= steps (rtol + atol / (omega_1 A)) over {span:.3g} rad"
+    )
 
 
-def _history_frequency_checks(case: Case, params: FlowParameters, tr: GalerkinTransient,
-                              tol) -> tuple[list, dict]:
+def _history_frequency_checks(
+    case: Case, params: FlowParameters, tr: GalerkinTransient, tol
+) -> tuple[list, dict]:
     """Steady flow: the history's frequency against the exact string and the model."""
     amplitude = release_amplitude(case)
     name = "transient.galerkin.omega_1"
     if amplitude == 0.0:
-        return [NotVerified(name, "released from rest at zero deflection in both planes "
-                                  "(initial_midspan = initial_midspan_out = 0): nothing "
-                                  "moves, no frequency to measure")], {}
+        return [
+            NotVerified(
+                name,
+                "released from rest at zero deflection in both planes "
+                "(initial_midspan = initial_midspan_out = 0): nothing "
+                "moves, no frequency to measure",
+            )
+        ], {}
     model = GalerkinModel.from_params(params, tr.modes)
     try:
         phase = modal_phase_frequency(model, tr.t, tr.coordinates)
@@ -196,32 +241,61 @@ def _history_frequency_checks(case: Case, params: FlowParameters, tr: GalerkinTr
     model_err = backbone_shift_error(params, shift_max) * shift_max
     wobble = 3.0 * shift_max / span  # LSQ slope of a bounded phase error e: <= 3 e / T
     integ, integ_text = _integrator_phase_error(case, tr, phase.eigenvalue.imag, amplitude)
-    common = (f"backbone model {model_err:.2g} (shift {shift:.3g} from the Duffing backbone "
-              f"with the gyroscopic shape factor, measured error "
-              f"{backbone_shift_error(params, shift_max):.2g} of the shift) + estimator "
-              f"{wobble:.2g} (LSQ phase slope 3 e / span, phase wobble e <= shift, measured "
-              f"<= 0.69 shift, over {span:.3g} rad) + "
-              f"integration {integ:.2g} ({integ_text})")
+    common = (
+        f"backbone model {model_err:.2g} (shift {shift:.3g} from the Duffing backbone "
+        f"with the gyroscopic shape factor, measured error "
+        f"{backbone_shift_error(params, shift_max):.2g} of the shift) + estimator "
+        f"{wobble:.2g} (LSQ phase slope 3 e / span, phase wobble e <= shift, measured "
+        f"<= 0.69 shift, over {span:.3g} rad) + "
+        f"integration {integ:.2g} ({integ_text})"
+    )
     items: list = []
     reference = exact_s.imag * weighted
     if tr.modes >= 2:
         bound = frequency_truncation_bound(params, tr.modes, 1)
         tolerance = bound + model_err + wobble + integ
         error_model = f"truncation bound {bound:.3g} + " + common
-        check = make_check(f"{name}.vs_exact", "verification", phase.omega, reference,
-                           tolerance, tol, error_model=error_model)
+        check = make_check(
+            f"{name}.vs_exact",
+            "verification",
+            phase.omega,
+            reference,
+            tolerance,
+            tol,
+            error_model=error_model,
+        )
         items.append(check)
         if isinstance(check, NotVerified):
-            items.append(make_check(f"{name}.vs_backbone", "comparison", phase.omega,
-                                    reference, tolerance, tol, error_model=error_model))
+            items.append(
+                make_check(
+                    f"{name}.vs_backbone",
+                    "comparison",
+                    phase.omega,
+                    reference,
+                    tolerance,
+                    tol,
+                    error_model=error_model,
+                )
+            )
     else:
-        items.append(NotVerified(f"{name}.vs_exact",
-                                 "one mode per plane: no truncation bound against the exact "
-                                 "string (the one-mode model is eq. (30))"))
-    items.append(make_check(f"{name}.vs_model", "consistency", phase.omega,
-                            phase.eigenvalue.imag * weighted, model_err + wobble + integ, tol,
-                            error_model="the model's own linear eigenvalue x backbone: "
-                            + common))
+        items.append(
+            NotVerified(
+                f"{name}.vs_exact",
+                "one mode per plane: no truncation bound against the exact "
+                "string (the one-mode model is eq. (30))",
+            )
+        )
+    items.append(
+        make_check(
+            f"{name}.vs_model",
+            "consistency",
+            phase.omega,
+            phase.eigenvalue.imag * weighted,
+            model_err + wobble + integ,
+            tol,
+            error_model="the model's own linear eigenvalue x backbone: " + common,
+        )
+    )
     return items, {"omega1_history": phase.omega, "amplitude_shift": shift}
 
 
@@ -231,27 +305,33 @@ def _energy_check(case: Case, params: FlowParameters, tr: GalerkinTransient, tol
     model = GalerkinModel.from_params(params, tr.modes)
     h = model.energy(tr.coordinates)
     if not h[0] > 0.0:
-        return NotVerified(name, "released from rest at zero deflection in both planes: the "
-                                 "invariant is 0 by construction, its drift says nothing")
+        return NotVerified(
+            name,
+            "released from rest at zero deflection in both planes: the "
+            "invariant is 0 by construction, its drift says nothing",
+        )
     drift = float(np.max(np.abs(h - h[0])) / h[0])
     if tr.method == "rk4":
         hstep = (tr.t[-1] - tr.t[0]) / tr.steps
         omega_n = float(np.max(np.abs(np.linalg.eigvals(linear_steady_matrix(model)))))
         per_step = (omega_n * hstep) ** 6 / 72.0 + 10.0 * EPS
         tolerance = tr.steps * per_step
-        text = (f"RK4: {tr.steps} steps x ((omega_N h)^6 / 72 + 10 eps) (energy error of "
-                f"RK4 on the fastest mode, omega_N = {omega_n:.4g} rad/s the spectral radius "
-                "of the linear model, plus round-off)")
+        text = (
+            f"RK4: {tr.steps} steps x ((omega_N h)^6 / 72 + 10 eps) (energy error of "
+            f"RK4 on the fastest mode, omega_N = {omega_n:.4g} rad/s the spectral radius "
+            "of the linear model, plus round-off)"
+        )
     else:
         rtol, atol = case.transient.rtol, case.transient.atol
         omega1 = string_eigenvalue(params, 1).imag  # the state's velocity scale
         scale = omega1 * release_amplitude(case)
         tolerance = 2.0 * tr.steps * (rtol + atol / scale)
-        text = (f"{tr.method}: {tr.steps} accepted steps x 2 (rtol + atol / (omega_1 A)) "
-                "(local error per step within the error control, energy quadratic in the "
-                "state, accumulated linearly)")
-    return make_check(name, "consistency", drift, 0.0, tolerance, tol, scale=1.0,
-                      error_model=text)
+        text = (
+            f"{tr.method}: {tr.steps} accepted steps x 2 (rtol + atol / (omega_1 A)) "
+            "(local error per step within the error control, energy quadratic in the "
+            "state, accumulated linearly)"
+        )
+    return make_check(name, "consistency", drift, 0.0, tolerance, tol, scale=1.0, error_model=text)
 
 
 def _bending(case: Case, params: FlowParameters, omega: np.ndarray, tol) -> tuple[list, list]:
@@ -261,41 +341,70 @@ def _bending(case: Case, params: FlowParameters, omega: np.ndarray, tol) -> tupl
         return [], []
     omega = np.zeros(0) if omega is None else omega
     shift = bending_frequency_shift(params, ei)
-    beam = float(exact.pinned_beam_string_omega(1, params.length, params.tension,
-                                                params.mass_per_length, ei))
-    string = float(exact.taut_string_omega(1, params.length, params.tension,
-                                           params.mass_per_length))
-    note = (f"the Galerkin model of eq. (27) leaves out the bending stiffness EI = {ei:g} N m^2 "
-            f"(a string): omega_1 is {100 * shift:.3g} % low at c_0 = {params.velocity:g} m/s "
-            f"({100 * (beam / string - 1):.3g} % at rest, the exact pinned beam with tension); "
-            "the transient and stability results are those of the string")
+    beam = float(
+        exact.pinned_beam_string_omega(1, params.length, params.tension, params.mass_per_length, ei)
+    )
+    string = float(
+        exact.taut_string_omega(1, params.length, params.tension, params.mass_per_length)
+    )
+    note = (
+        f"the Galerkin model of eq. (27) leaves out the bending stiffness EI = {ei:g} N m^2 "
+        f"(a string): omega_1 is {100 * shift:.3g} % low at c_0 = {params.velocity:g} m/s "
+        f"({100 * (beam / string - 1):.3g} % at rest, the exact pinned beam with tension); "
+        "the transient and stability results are those of the string"
+    )
     items: list = []
     if omega.size >= 2:
-        exact1 = float(exact.fluid_string_omega(1, params.length, params.tension,
-                                                params.tether_mass_per_length,
-                                                params.fluid_mass_per_length, params.velocity))
+        exact1 = float(
+            exact.fluid_string_omega(
+                1,
+                params.length,
+                params.tension,
+                params.tether_mass_per_length,
+                params.fluid_mass_per_length,
+                params.velocity,
+            )
+        )
         bound = frequency_truncation_bound(params, omega.size, 1)
         g2 = params.gyroscopic_parameter**2
-        layer = shift * 8.0 * g2 * math.sqrt(ei / params.effective_tension) / (
-            params.length * ((1.0 + g2) ** 2 + 4.0 * g2))
-        items.append(make_check(
-            "transient.galerkin.omega_1.vs_pinned_beam", "comparison", float(omega[0]),
-            exact1 * (1.0 + shift), shift + shift**2 + 3.0 * layer + bound, tol,
-            error_model=(f"expected size: the left-out bending effect {shift:.3g} (first "
-                         "order in EI on the exact gyroscopic mode; at c_0 = 0 the pinned "
-                         f"beam with tension) + its second order {shift**2:.2g} + 3 x the "
-                         f"end boundary layer {layer:.2g} + truncation {bound:.2g}")))
+        layer = (
+            shift
+            * 8.0
+            * g2
+            * math.sqrt(ei / params.effective_tension)
+            / (params.length * ((1.0 + g2) ** 2 + 4.0 * g2))
+        )
+        items.append(
+            make_check(
+                "transient.galerkin.omega_1.vs_pinned_beam",
+                "comparison",
+                float(omega[0]),
+                exact1 * (1.0 + shift),
+                shift + shift**2 + 3.0 * layer + bound,
+                tol,
+                error_model=(
+                    f"expected size: the left-out bending effect {shift:.3g} (first "
+                    "order in EI on the exact gyroscopic mode; at c_0 = 0 the pinned "
+                    f"beam with tension) + its second order {shift**2:.2g} + 3 x the "
+                    f"end boundary layer {layer:.2g} + truncation {bound:.2g}"
+                ),
+            )
+        )
     return [note], items
 
 
-def _checks(case: Case, params: FlowParameters, tr: GalerkinTransient,
-            omega: np.ndarray | None) -> tuple[list, dict]:
+def _checks(
+    case: Case, params: FlowParameters, tr: GalerkinTransient, omega: np.ndarray | None
+) -> tuple[list, dict]:
     tol = case.tolerances
     extra: dict = {}
     if omega is None:
-        items: list = [NotVerified("transient.galerkin.steady_omega",
-                                   "the steady-flow eigenproblem of the model failed (see "
-                                   "notes)")]
+        items: list = [
+            NotVerified(
+                "transient.galerkin.steady_omega",
+                "the steady-flow eigenproblem of the model failed (see notes)",
+            )
+        ]
     else:
         items = _steady_frequency_checks(params, omega, tol)
         items.append(_one_mode_check(params, tol))
@@ -305,13 +414,20 @@ def _checks(case: Case, params: FlowParameters, tr: GalerkinTransient,
         if params.damping_ratio == 0.0:
             items.append(_energy_check(case, params, tr, tol))
         else:
-            items.append(NotVerified("transient.galerkin.energy.drift",
-                                     "damped: the energy-like invariant is not conserved"))
+            items.append(
+                NotVerified(
+                    "transient.galerkin.energy.drift",
+                    "damped: the energy-like invariant is not conserved",
+                )
+            )
     else:
-        items.append(NotVerified(
-            "transient.galerkin.midspan",
-            "pulsating flow: no independent reference for the history; its growth rate is "
-            "compared with the Floquet exponent (stability analysis) when that runs"))
+        items.append(
+            NotVerified(
+                "transient.galerkin.midspan",
+                "pulsating flow: no independent reference for the history; its growth rate is "
+                "compared with the Floquet exponent (stability analysis) when that runs",
+            )
+        )
     return items, extra
 
 
@@ -339,11 +455,13 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
         notes.append(
             f"warning: the c_dot term makes the local tension T + rho_F c_dot (x - l/2) "
             f"negative (min {local.tension:.4g} N at an end): the tether goes slack there "
-            "and the model (taut line) does not apply")
+            "and the model (taut line) does not apply"
+        )
     if local.effective <= 0.0:
         notes.append(
             f"warning: the local effective tension T - rho_F c^2 - rho_F c_dot (l/2 - x) "
-            f"becomes negative (min {local.effective:.4g} N): locally divergent")
+            f"becomes negative (min {local.effective:.4g} N): locally divergent"
+        )
     items, extra = _checks(case, params, tr, omega)
     bending_notes, bending_items = _bending(case, params, omega, case.tolerances)
     analysis_notes += bending_notes
@@ -370,10 +488,13 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
         galerkin["growth_rate"] = growth.rate
         galerkin["growth_window"] = list(growth.window)
         galerkin["growth_fit_residual"] = growth.residual
-        items.append(NotVerified(
-            "transient.galerkin.growth_rate",
-            "a diagnostic fit of the envelope; compared (not verified) with the Floquet "
-            "exponent by the stability analysis of a pulsating flow"))
+        items.append(
+            NotVerified(
+                "transient.galerkin.growth_rate",
+                "a diagnostic fit of the envelope; compared (not verified) with the Floquet "
+                "exponent by the stability analysis of a pulsating flow",
+            )
+        )
     return AnalysisOutput(
         name="transient",
         results={"transient": {"galerkin": galerkin}},

@@ -70,7 +70,6 @@ class CableMap:
     length_factor: float
 
 
-
 def cable_map(case: Case, convention: Convention = "contract") -> CableMap:
     """Map a ``uniform`` case onto Exudyn ANCF cable data.
 
@@ -101,19 +100,33 @@ def cable_map(case: Case, convention: Convention = "contract") -> CableMap:
     if convention == "contract":
         e = tension / ea
         return CableMap(
-            convention, tether.length * (1.0 + e), tether.mass_per_length / (1.0 + e),
+            convention,
+            tether.length * (1.0 + e),
+            tether.mass_per_length / (1.0 + e),
             # EI: the element's curvature is taken along the stretched reference
             # xi = (1 + e) s, so w_xixi = w_ss/(1 + e)^2 and d xi = (1 + e) ds; the same
             # bending energy 1/2 EI int w_ss^2 ds needs EI (1 + e)^3 (checked against the
             # pinned tensioned beam, tests/test_exudyn.py).
-            rho_f / (1.0 + e), ea * (1.0 + e), tether.bending_stiffness * (1.0 + e) ** 3,
+            rho_f / (1.0 + e),
+            ea * (1.0 + e),
+            tether.bending_stiffness * (1.0 + e) ** 3,
             -e / (1.0 + e),
-            tension, 1.0 + e, 1.0 + e,
+            tension,
+            1.0 + e,
+            1.0 + e,
         )
     if convention == "galerkin":
         return CableMap(
-            convention, tether.length, tether.mass_per_length, rho_f, ea,
-            tether.bending_stiffness, -tension / ea, tension, 1.0, 1.0,
+            convention,
+            tether.length,
+            tether.mass_per_length,
+            rho_f,
+            ea,
+            tether.bending_stiffness,
+            -tension / ea,
+            tension,
+            1.0,
+            1.0,
         )
     raise ValueError(f"unknown convention {convention!r}; use 'contract' or 'galerkin'")
 
@@ -229,8 +242,12 @@ def build_uniform(
     if fluid is not None:
         c0 = flow(0.0) * cmap.speed_factor if flow is not None else 0.0
         ale_node = mbs.AddNode(
-            NodeGenericODE2(numberOfODE2Coordinates=1, referenceCoordinates=[0.0],
-                            initialCoordinates=[0.0], initialCoordinates_t=[c0])
+            NodeGenericODE2(
+                numberOfODE2Coordinates=1,
+                referenceCoordinates=[0.0],
+                initialCoordinates=[0.0],
+                initialCoordinates_t=[c0],
+            )
         )
     for i in range(elements):
         common = dict(
@@ -242,16 +259,21 @@ def build_uniform(
         if fluid is not None:
             total = cmap.mass_per_length + cmap.fluid_mass_per_length
             obj = ObjectALEANCFCable2D(
-                massPerLength=total, movingMassFactor=cmap.fluid_mass_per_length / total,
-                useCouplingTerms=True, addALEvariation=True,
-                nodeNumbers=[nodes[i], nodes[i + 1], ale_node], **common,
+                massPerLength=total,
+                movingMassFactor=cmap.fluid_mass_per_length / total,
+                useCouplingTerms=True,
+                addALEvariation=True,
+                nodeNumbers=[nodes[i], nodes[i + 1], ale_node],
+                **common,
             )
         elif dim == 2:
-            obj = ObjectANCFCable2D(massPerLength=cmap.mass_per_length,
-                                    nodeNumbers=[nodes[i], nodes[i + 1]], **common)
+            obj = ObjectANCFCable2D(
+                massPerLength=cmap.mass_per_length, nodeNumbers=[nodes[i], nodes[i + 1]], **common
+            )
         else:
-            obj = ObjectANCFCable(massPerLength=cmap.mass_per_length,
-                                  nodeNumbers=[nodes[i], nodes[i + 1]], **common)
+            obj = ObjectANCFCable(
+                massPerLength=cmap.mass_per_length, nodeNumbers=[nodes[i], nodes[i + 1]], **common
+            )
         mbs.AddObject(obj)
 
     constrained = []
@@ -273,8 +295,9 @@ def build_uniform(
             else:
                 mbs.AddObject(ObjectMassPoint(mass=mass, nodeNumber=node))
             marker = mbs.AddMarker(MarkerNodePosition(nodeNumber=node))
-            mbs.AddLoad(LoadForceVector(markerNumber=marker,
-                                        loadVector=[sign * cmap.tension, 0.0, 0.0]))
+            mbs.AddLoad(
+                LoadForceVector(markerNumber=marker, loadVector=[sign * cmap.tension, 0.0, 0.0])
+            )
 
     if ale_node is not None:
         m_ale = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ale_node, coordinate=0))
@@ -283,8 +306,11 @@ def build_uniform(
         def speed(mbs_, t, item, offset):  # noqa: ARG001 (Exudyn signature)
             return factor * flow(t)
 
-        mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, m_ale], velocityLevel=True,
-                                           offsetUserFunction_t=speed))
+        mbs.AddObject(
+            CoordinateConstraint(
+                markerNumbers=[m_ground, m_ale], velocityLevel=True, offsetUserFunction_t=speed
+            )
+        )
 
     if damping > 0.0:
         n_node = 2 * dim
@@ -296,8 +322,11 @@ def build_uniform(
             d[sl, sl] += per_element
         d *= damping
         zero = np.zeros((size, size))
-        mbs.AddObject(ObjectGenericODE2(nodeNumbers=list(nodes), massMatrix=zero,
-                                        stiffnessMatrix=zero, dampingMatrix=d))
+        mbs.AddObject(
+            ObjectGenericODE2(
+                nodeNumbers=list(nodes), massMatrix=zero, stiffnessMatrix=zero, dampingMatrix=d
+            )
+        )
     with quiet():
         mbs.Assemble()
     return CableModel(sc, mbs, nodes, dim, ale_node, constrained, s)
@@ -344,7 +373,6 @@ def transverse_indices(model: CableModel, plane: Plane) -> tuple[list[int], list
             if idx not in held:
                 keep.append(idx)
     return keep, positions
-
 
 
 def flow_speed(fluid: Fluid):

@@ -95,8 +95,9 @@ def set_newton_increment_test(ss, amplitude: float, length: float) -> float:
     float [m]
         The increment tolerance.
     """
-    tolerance = max(NEWTON_INCREMENT * float(amplitude),
-                    100.0 * float(np.finfo(float).eps) * float(length))
+    tolerance = max(
+        NEWTON_INCREMENT * float(amplitude), 100.0 * float(np.finfo(float).eps) * float(length)
+    )
     newton = ss.timeIntegration.newton
     newton.residualMode = 1
     newton.relativeTolerance = tolerance
@@ -104,17 +105,23 @@ def set_newton_increment_test(ss, amplitude: float, length: float) -> float:
     return tolerance
 
 
-
 def hermite_element_mass(length: float, mass_per_length: float) -> np.ndarray:
     """Consistent mass [kg, kg m, kg m^2] of one scalar cubic Hermite element, dofs
     (w0, w0', w1, w1'), of length ``length`` [m] and ``mass_per_length`` [kg/m]."""
     le = length
-    return mass_per_length * le / 420.0 * np.array([
-        [156.0, 22.0 * le, 54.0, -13.0 * le],
-        [22.0 * le, 4.0 * le**2, 13.0 * le, -3.0 * le**2],
-        [54.0, 13.0 * le, 156.0, -22.0 * le],
-        [-13.0 * le, -3.0 * le**2, -22.0 * le, 4.0 * le**2],
-    ])
+    return (
+        mass_per_length
+        * le
+        / 420.0
+        * np.array(
+            [
+                [156.0, 22.0 * le, 54.0, -13.0 * le],
+                [22.0 * le, 4.0 * le**2, 13.0 * le, -3.0 * le**2],
+                [54.0, 13.0 * le, 156.0, -22.0 * le],
+                [-13.0 * le, -3.0 * le**2, -22.0 * le, 4.0 * le**2],
+            ]
+        )
+    )
 
 
 def hermite_density_correction(length: float, deviation) -> np.ndarray:
@@ -139,6 +146,12 @@ def hermite_density_correction(length: float, deviation) -> np.ndarray:
     xi = 0.5 * (gx + 1.0)
     wq = 0.5 * gw * length * np.asarray(deviation(xi), float)
     le = length
-    shape = np.array([1 - 3 * xi**2 + 2 * xi**3, le * (xi - 2 * xi**2 + xi**3),
-                      3 * xi**2 - 2 * xi**3, le * (-xi**2 + xi**3)])
+    shape = np.array(
+        [
+            1 - 3 * xi**2 + 2 * xi**3,
+            le * (xi - 2 * xi**2 + xi**3),
+            3 * xi**2 - 2 * xi**3,
+            le * (-(xi**2) + xi**3),
+        ]
+    )
     return (shape * wq) @ shape.T

@@ -25,7 +25,7 @@ def _scalar_hermite_mass(elements: int, length: float, mass_per_length: float) -
     h = hermite_element_mass(le, mass_per_length)
     m = np.zeros((2 * elements + 2, 2 * elements + 2))
     for i in range(elements):
-        m[2 * i:2 * i + 4, 2 * i:2 * i + 4] += h
+        m[2 * i : 2 * i + 4, 2 * i : 2 * i + 4] += h
     return m
 
 
@@ -68,8 +68,9 @@ class RotatingFrameModes:
     spectrum_top: dict = field(default_factory=dict)
 
 
-def rotating_frame_modes(case: Case, *, elements: int | None = None,
-                         n_modes: int | None = None) -> RotatingFrameModes:
+def rotating_frame_modes(
+    case: Case, *, elements: int | None = None, n_modes: int | None = None
+) -> RotatingFrameModes:
     """Linearised modes of a ``rotating`` case with Exudyn ANCF cables in the rotating frame.
 
     Exudyn has no rotating frame for cables, but the rotating-frame body forces of a
@@ -106,8 +107,9 @@ def rotating_frame_modes(case: Case, *, elements: int | None = None,
         return _rotating_sectioned(case, elements, n_modes)
     length, om = tether.length, model.spin_rate
     s = np.linspace(0.0, length, elements + 1)
-    eq = exact.rotating_stretched_equilibrium(s, length, tether.mass_per_length,
-                                              tether.axial_stiffness, om, model.end_mass)
+    eq = exact.rotating_stretched_equilibrium(
+        s, length, tether.mass_per_length, tether.axial_stiffness, om, model.end_mass
+    )
     # rotating-frame body forces on all cable coordinates (6 per node: pos, slope)
     scalar = _scalar_hermite_mass(elements, length, tether.mass_per_length)
     scalar[-2, -2] += model.end_mass  # the tip mass point (position dof of the last node)
@@ -125,10 +127,20 @@ def rotating_frame_modes(case: Case, *, elements: int | None = None,
     # residual floor: round-off of the axial forces ~ EA * 1e-16 per unit strain
     tolerance = max(1e-9 * float(np.max(eq.tension)), 1e-12 * tether.axial_stiffness)
     return _frame_modes(
-        tether, elements, q_start, tip_fixed=model.boundary == "fixed",
-        tip_mass=model.end_mass, scalar_mass=scalar, spin_rate=om,
-        stiffness=-om**2 * m_xy, force=om**2 * m_xy @ q_ref, absolute_tolerance=tolerance,
-        what="rotating", n_modes=n_modes, moved_from=None)
+        tether,
+        elements,
+        q_start,
+        tip_fixed=model.boundary == "fixed",
+        tip_mass=model.end_mass,
+        scalar_mass=scalar,
+        spin_rate=om,
+        stiffness=-(om**2) * m_xy,
+        force=om**2 * m_xy @ q_ref,
+        absolute_tolerance=tolerance,
+        what="rotating",
+        n_modes=n_modes,
+        moved_from=None,
+    )
 
 
 @dataclass(frozen=True)
@@ -166,8 +178,9 @@ def _sectioned_layout(tether: Tether, elements: int) -> _Layout:
     return _Layout(s, twins, connect)
 
 
-def _layout_mass(layout: _Layout, tether: Tether, rho: np.ndarray, masses: dict
-                 ) -> tuple[np.ndarray, np.ndarray]:
+def _layout_mass(
+    layout: _Layout, tether: Tether, rho: np.ndarray, masses: dict
+) -> tuple[np.ndarray, np.ndarray]:
     """Consistent scalar Hermite mass over the layout's nodes (dofs 2 j + d): (the whole,
     the taper's correction). The cables carry the element means rho[e]; the correction
     is the within-element remainder rho(s) - rho[e]
@@ -181,7 +194,8 @@ def _layout_mass(layout: _Layout, tether: Tether, rho: np.ndarray, masses: dict
         a, le = float(layout.s[e]), float(layout.s[e + 1] - layout.s[e])
         h = hermite_element_mass(le, float(rho[e]))
         c = hermite_density_correction(
-            le, lambda xi, a=a, le=le, r=float(rho[e]): mass_per_length_at(tether, a + xi * le) - r)
+            le, lambda xi, a=a, le=le, r=float(rho[e]): mass_per_length_at(tether, a + xi * le) - r
+        )
         dofs = [2 * left, 2 * left + 1, 2 * right, 2 * right + 1]
         m[np.ix_(dofs, dofs)] += h + c
         correction[np.ix_(dofs, dofs)] += c
@@ -212,8 +226,7 @@ def _rotating_sectioned(case: Case, elements: int, n_modes: int) -> RotatingFram
     rho = mass_per_length_at(tether, mid)
     ea = axial_stiffness_at(tether, mid)
     ei = bending_stiffness_at(tether, mid)
-    masses = {int(np.argmin(np.abs(s - pm.position))): float(pm.mass)
-              for pm in tether.point_masses}
+    masses = {int(np.argmin(np.abs(s - pm.position))): float(pm.mass) for pm in tether.point_masses}
     if model.end_mass > 0.0:
         masses[s.size - 1] = masses.get(s.size - 1, 0.0) + float(model.end_mass)
     scalar, correction = _layout_mass(layout, tether, rho, masses)
@@ -222,8 +235,12 @@ def _rotating_sectioned(case: Case, elements: int, n_modes: int) -> RotatingFram
     # the state on each side of a point mass (the tension jumps there): primary nodes
     # take the left value (the element on their left), twins the right one
     tiny = 1e-9 * tether.length
-    side = np.concatenate([np.clip(s - tiny, 0.0, tether.length),
-                           np.clip(node_s[s.size:] + tiny, 0.0, tether.length)])
+    side = np.concatenate(
+        [
+            np.clip(s - tiny, 0.0, tether.length),
+            np.clip(node_s[s.size :] + tiny, 0.0, tether.length),
+        ]
+    )
     side[0] = 0.0
     strain = eq.tension_at(side) / axial_stiffness_at(tether, side)
     size = 6 * layout.size
@@ -241,21 +258,38 @@ def _rotating_sectioned(case: Case, elements: int, n_modes: int) -> RotatingFram
     # (1e-12 EA stalled at 96 elements on a 20 km tether)
     tolerance = max(1e-9 * float(np.max(eq.tension_at(s))), 1e-10 * float(np.max(ea)))
     return _frame_modes(
-        tether, elements, q_start, tip_fixed=model.boundary == "fixed",
-        tip_mass=model.end_mass, scalar_mass=scalar, spin_rate=om,
-        stiffness=-om**2 * m_xy, force=om**2 * m_xy @ q_ref, absolute_tolerance=tolerance,
-        what="rotating", n_modes=n_modes, moved_from=None,
-        sectioned=(layout, rho, ea, ei, masses, correction))
+        tether,
+        elements,
+        q_start,
+        tip_fixed=model.boundary == "fixed",
+        tip_mass=model.end_mass,
+        scalar_mass=scalar,
+        spin_rate=om,
+        stiffness=-(om**2) * m_xy,
+        force=om**2 * m_xy @ q_ref,
+        absolute_tolerance=tolerance,
+        what="rotating",
+        n_modes=n_modes,
+        moved_from=None,
+        sectioned=(layout, rho, ea, ei, masses, correction),
+    )
 
 
 def _hermite(xi: np.ndarray, le: float) -> np.ndarray:
     """Cubic Hermite shape functions (w0, w0', w1, w1') at xi in [0, 1]; shape (4, n)."""
-    return np.array([1 - 3 * xi**2 + 2 * xi**3, le * (xi - 2 * xi**2 + xi**3),
-                     3 * xi**2 - 2 * xi**3, le * (-xi**2 + xi**3)])
+    return np.array(
+        [
+            1 - 3 * xi**2 + 2 * xi**3,
+            le * (xi - 2 * xi**2 + xi**3),
+            3 * xi**2 - 2 * xi**3,
+            le * (-(xi**2) + xi**3),
+        ]
+    )
 
 
-def orbit_frame_modes(case: Case, *, elements: int | None = None,
-                      n_modes: int | None = None, quadrature: int = 8) -> RotatingFrameModes:
+def orbit_frame_modes(
+    case: Case, *, elements: int | None = None, n_modes: int | None = None, quadrature: int = 8
+) -> RotatingFrameModes:
     """Linearised modes of a ``gravity_gradient`` case, Exudyn cables in the orbit frame.
 
     The orbit frame turns at Omega about z with the local vertical along x (origin at
@@ -338,9 +372,20 @@ def orbit_frame_modes(case: Case, *, elements: int | None = None,
     tolerance = max(1e-9 * float(np.max(t_nodes)), 1e-10 * ea)
     # F(q) = f(q_eq) + J (q - q_eq): stiffness -J, constant force f(q_eq) - J q_eq
     return _frame_modes(
-        tether, elements, q_eq, tip_fixed=True, tip_mass=model.upper_mass,
-        scalar_mass=scalar_mass, spin_rate=om, stiffness=-jac, force=f_eq - jac @ q_eq,
-        absolute_tolerance=tolerance, what="orbiting", n_modes=n_modes, moved_from=q_eq)
+        tether,
+        elements,
+        q_eq,
+        tip_fixed=True,
+        tip_mass=model.upper_mass,
+        scalar_mass=scalar_mass,
+        spin_rate=om,
+        stiffness=-jac,
+        force=f_eq - jac @ q_eq,
+        absolute_tolerance=tolerance,
+        what="orbiting",
+        n_modes=n_modes,
+        moved_from=q_eq,
+    )
 
 
 def _frame_index(elements: int) -> np.ndarray:
@@ -352,11 +397,23 @@ def _frame_index(elements: int) -> np.ndarray:
     return np.array([6 * (a // 2) + 3 * (a % 2) for a in range(2 * elements + 2)])
 
 
-def _frame_modes(tether: Tether, elements: int, q_start: np.ndarray, *, tip_fixed: bool,
-                 tip_mass: float, scalar_mass: np.ndarray, spin_rate: float,
-                 stiffness: np.ndarray, force: np.ndarray, absolute_tolerance: float,
-                 what: str, n_modes: int,
-                 moved_from: np.ndarray | None, sectioned=None) -> RotatingFrameModes:
+def _frame_modes(
+    tether: Tether,
+    elements: int,
+    q_start: np.ndarray,
+    *,
+    tip_fixed: bool,
+    tip_mass: float,
+    scalar_mass: np.ndarray,
+    spin_rate: float,
+    stiffness: np.ndarray,
+    force: np.ndarray,
+    absolute_tolerance: float,
+    what: str,
+    n_modes: int,
+    moved_from: np.ndarray | None,
+    sectioned=None,
+) -> RotatingFrameModes:
     """Exudyn cables in a turning frame: static equilibrium, linearised modes.
 
     Shared by :func:`rotating_frame_modes` and :func:`orbit_frame_modes`. The cables lie
@@ -390,28 +447,45 @@ def _frame_modes(tether: Tether, elements: int, q_start: np.ndarray, *, tip_fixe
         le = length / elements
         node_s = s
         connect = [(i, i + 1) for i in range(elements)]
-        cables = [(le, tether.mass_per_length, tether.bending_stiffness,
-                   tether.axial_stiffness)] * elements
+        cables = [
+            (le, tether.mass_per_length, tether.bending_stiffness, tether.axial_stiffness)
+        ] * elements
         point_masses = {elements: tip_mass} if tip_mass > 0.0 else {}
     else:
         layout, rho, ea, ei, point_masses, correction = sectioned
         s, node_s, connect = layout.s, layout.node_s(), layout.connect
-        cables = [(float(s[e + 1] - s[e]), float(rho[e]), float(ei[e]), float(ea[e]))
-                  for e in range(s.size - 1)]
-    nodes = [mbs.AddNode(NodePointSlope1(
-        referenceCoordinates=[node_s[i], 0.0, 0.0, 1.0, 0.0, 0.0],
-        initialCoordinates=list(q_start[6 * i:6 * i + 6]))) for i in range(node_s.size)]
+        cables = [
+            (float(s[e + 1] - s[e]), float(rho[e]), float(ei[e]), float(ea[e]))
+            for e in range(s.size - 1)
+        ]
+    nodes = [
+        mbs.AddNode(
+            NodePointSlope1(
+                referenceCoordinates=[node_s[i], 0.0, 0.0, 1.0, 0.0, 0.0],
+                initialCoordinates=list(q_start[6 * i : 6 * i + 6]),
+            )
+        )
+        for i in range(node_s.size)
+    ]
     if sectioned is not None:
         for primary, twin in layout.twins.items():
             ties[nodes[twin]] = nodes[primary]
             for c in range(3):
-                markers = [mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=c))
-                           for n in (nodes[primary], nodes[twin])]
+                markers = [
+                    mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=c))
+                    for n in (nodes[primary], nodes[twin])
+                ]
                 mbs.AddObject(CoordinateConstraint(markerNumbers=markers))
     for (left, right), (le, rho_e, ei_e, ea_e) in zip(connect, cables, strict=True):
-        mbs.AddObject(ObjectANCFCable(
-            length=le, massPerLength=rho_e, bendingStiffness=ei_e, axialStiffness=ea_e,
-            nodeNumbers=[nodes[left], nodes[right]]))
+        mbs.AddObject(
+            ObjectANCFCable(
+                length=le,
+                massPerLength=rho_e,
+                bendingStiffness=ei_e,
+                axialStiffness=ea_e,
+                nodeNumbers=[nodes[left], nodes[right]],
+            )
+        )
     tip = nodes[s.size - 1]
     held = [(nodes[0], c) for c in range(3)]
     if tip_fixed:
@@ -433,9 +507,15 @@ def _frame_modes(tether: Tether, elements: int, q_start: np.ndarray, *, tip_fixe
     if sectioned is not None:  # the tapers' within-element density (the cables hold means)
         for k in range(3):
             extra_mass[np.ix_(idx + k, idx + k)] = correction
-    mbs.AddObject(ObjectGenericODE2(
-        nodeNumbers=list(nodes), massMatrix=extra_mass,
-        stiffnessMatrix=stiffness, dampingMatrix=gyro, forceVector=list(force)))
+    mbs.AddObject(
+        ObjectGenericODE2(
+            nodeNumbers=list(nodes),
+            massMatrix=extra_mass,
+            stiffnessMatrix=stiffness,
+            dampingMatrix=gyro,
+            forceVector=list(force),
+        )
+    )
     ss = settings()
     ss.staticSolver.newton.relativeTolerance = 1e-10
     ss.staticSolver.newton.absoluteTolerance = absolute_tolerance
@@ -497,8 +577,7 @@ def _gyroscopic_eigen(m, g, k, axial, zero_threshold, band=None):
     if band is None:
         mu, vec = scipy.linalg.eigh(1j * a)
     else:
-        mu, vec = scipy.linalg.eigh(1j * a, subset_by_value=(-band, 0.5 * band),
-                                    driver="evr")
+        mu, vec = scipy.linalg.eigh(1j * a, subset_by_value=(-band, 0.5 * band), driver="evr")
     omega_all = -mu
     zero = omega_all**2 <= zero_threshold
     n_zero = int(np.count_nonzero(zero)) // 2
@@ -509,8 +588,9 @@ def _gyroscopic_eigen(m, g, k, axial, zero_threshold, band=None):
     return omega_all[pick], axial_energy, total, n_zero
 
 
-def _frame_eigen(mbs, nodes, held, m, k, d, n_modes, elements, moved, ties=None
-                 ) -> RotatingFrameModes:
+def _frame_eigen(
+    mbs, nodes, held, m, k, d, n_modes, elements, moved, ties=None
+) -> RotatingFrameModes:
     """Per-plane (no Coriolis) and Coriolis-coupled in-plane frequencies.
 
     The coupled problem has axial and transverse modes; each is classified by the
@@ -521,12 +601,16 @@ def _frame_eigen(mbs, nodes, held, m, k, d, n_modes, elements, moved, ties=None
     held_idx = {start[n] + c for n, c in held}
     ties = ties or {}
     # a twin's position coordinate is its primary's (q_full = P q on the rows below)
-    tied = {start[twin] + c: start[primary] + c for twin, primary in ties.items()
-            for c in range(3)}
+    tied = {start[twin] + c: start[primary] + c for twin, primary in ties.items() for c in range(3)}
 
     def block(components):
-        return [start[n] + off + c for n in nodes for off in (0, 3) for c in components
-                if start[n] + off + c not in held_idx and start[n] + off + c not in tied]
+        return [
+            start[n] + off + c
+            for n in nodes
+            for off in (0, 3)
+            for c in components
+            if start[n] + off + c not in held_idx and start[n] + off + c not in tied
+        ]
 
     def project(keep):
         """Rows of the full system and the projection P onto ``keep``."""
@@ -546,7 +630,7 @@ def _frame_eigen(mbs, nodes, held, m, k, d, n_modes, elements, moved, ties=None
     def undamped(keep, name):
         kk = sub(k, keep)
         w2 = scipy.linalg.eigh(0.5 * (kk + kk.T), sub(m, keep), eigvals_only=True)
-        w2[np.abs(w2) < RIGID_BODY_THRESHOLD * np.abs(w2[:max(n_modes, 2)]).max()] = 0.0
+        w2[np.abs(w2) < RIGID_BODY_THRESHOLD * np.abs(w2[: max(n_modes, 2)]).max()] = 0.0
         if np.any(w2 < 0.0):
             raise SolveError(f"Exudyn frame model unstable: omega^2 = {w2.min():.4g}")
         tops[name] = float(np.sqrt(np.max(w2)))
@@ -556,8 +640,9 @@ def _frame_eigen(mbs, nodes, held, m, k, d, n_modes, elements, moved, ties=None
     out_of_plane = undamped(block([2]), "out_of_plane")
     axial_keep = block([0])
     kk = sub(k, axial_keep)
-    axial_all = np.sqrt(np.abs(scipy.linalg.eigh(0.5 * (kk + kk.T), sub(m, axial_keep),
-                                                 eigvals_only=True)))
+    axial_all = np.sqrt(
+        np.abs(scipy.linalg.eigh(0.5 * (kk + kk.T), sub(m, axial_keep), eigvals_only=True))
+    )
     keep = block([0, 1])
     is_axial_coordinate = np.isin(keep, axial_keep)
     mm = sub(m, keep)
@@ -576,23 +661,37 @@ def _frame_eigen(mbs, nodes, held, m, k, d, n_modes, elements, moved, ties=None
     while True:  # widen until n_modes transverse modes lie in the band
         # rigid: below the contract's threshold, or below the round-off of the
         # mass-normalised stiffness, eps times its largest eigenvalue (the axial one)
-        zero_threshold = max(RIGID_BODY_THRESHOLD * float(np.max(in_plane)) ** 2,
-                             100.0 * np.finfo(float).eps * tops["in_plane_coriolis"] ** 2)
+        zero_threshold = max(
+            RIGID_BODY_THRESHOLD * float(np.max(in_plane)) ** 2,
+            100.0 * np.finfo(float).eps * tops["in_plane_coriolis"] ** 2,
+        )
         omega, axial_energy, total, n_zero = _gyroscopic_eigen(
-            mm, sub(d, keep), kc, is_axial_coordinate, zero_threshold, band)
+            mm, sub(d, keep), kc, is_axial_coordinate, zero_threshold, band
+        )
         axial_mode = axial_energy > AXIAL_ENERGY_FRACTION * total
-        if n_zero + int(np.count_nonzero(~axial_mode)) >= n_modes or \
-                band > 4.0 * tops["in_plane_coriolis"]:
+        if (
+            n_zero + int(np.count_nonzero(~axial_mode)) >= n_modes
+            or band > 4.0 * tops["in_plane_coriolis"]
+        ):
             break
         band *= 2.0
     order = np.argsort(omega)
     omega, axial_mode = omega[order], axial_mode[order]
     coriolis = np.concatenate([np.zeros(n_zero), omega[~axial_mode]])[:n_modes]
     if coriolis.size < n_modes:
-        raise SolveError(f"Exudyn frame model: only {coriolis.size} transverse in-plane modes "
-                         f"of the {n_modes} asked; refine the mesh")
+        raise SolveError(
+            f"Exudyn frame model: only {coriolis.size} transverse in-plane modes "
+            f"of the {n_modes} asked; refine the mesh"
+        )
     axial_omega = omega[axial_mode]
     coupled_axial = axial_omega[axial_omega < coriolis[-1]]
-    return RotatingFrameModes(in_plane, out_of_plane, coriolis, elements, moved,
-                              coupled_axial, np.sort(axial_all)[:max(1, coupled_axial.size)],
-                              tops)
+    return RotatingFrameModes(
+        in_plane,
+        out_of_plane,
+        coriolis,
+        elements,
+        moved,
+        coupled_axial,
+        np.sort(axial_all)[: max(1, coupled_axial.size)],
+        tops,
+    )

@@ -46,11 +46,19 @@ class HarmonicSteadyState:
     wall: float
 
 
-def point_force_steady_state(case, omega: float, force_position: float,
-                             response_position: float, *, damping: float,
-                             elements: int = 20, steps_per_period: int = 200,
-                             duration: float = 300.0, fit_periods: int = 20,
-                             force: float = 1e-3) -> HarmonicSteadyState:
+def point_force_steady_state(
+    case,
+    omega: float,
+    force_position: float,
+    response_position: float,
+    *,
+    damping: float,
+    elements: int = 20,
+    steps_per_period: int = 200,
+    duration: float = 300.0,
+    fit_periods: int = 20,
+    force: float = 1e-3,
+) -> HarmonicSteadyState:
     """Integrate the driven cable and fit its steady harmonic at one node.
 
     Parameters
@@ -90,11 +98,19 @@ def point_force_steady_state(case, omega: float, force_position: float,
     def load(mbs_, t, vector):  # noqa: ARG001 (Exudyn signature)
         return [0.0, force * math.cos(omega * t), 0.0]
 
-    mbs.AddLoad(LoadForceVector(markerNumber=marker, loadVector=[0.0, 0.0, 0.0],
-                                loadVectorUserFunction=load))
-    sensor = mbs.AddSensor(SensorNode(nodeNumber=model.nodes[nodes[1]], storeInternal=True,
-                                      writeToFile=False,
-                                      outputVariableType=exu.OutputVariableType.Displacement))
+    mbs.AddLoad(
+        LoadForceVector(
+            markerNumber=marker, loadVector=[0.0, 0.0, 0.0], loadVectorUserFunction=load
+        )
+    )
+    sensor = mbs.AddSensor(
+        SensorNode(
+            nodeNumber=model.nodes[nodes[1]],
+            storeInternal=True,
+            writeToFile=False,
+            outputVariableType=exu.OutputVariableType.Displacement,
+        )
+    )
     period = 2.0 * math.pi / omega
     steps = int(math.ceil(duration / period * steps_per_period))
     h = duration / steps
@@ -124,5 +140,11 @@ def point_force_steady_state(case, omega: float, force_position: float,
     keep = t >= fit_start - 1e-9 * duration
     basis = np.column_stack([np.cos(omega * t[keep]), np.sin(omega * t[keep])])
     coef, _, _, _ = np.linalg.lstsq(basis, w[keep], rcond=None)
-    return HarmonicSteadyState(omega, complex(coef[0] - 1j * coef[1]) / force,
-                               math.exp(-0.5 * damping * fit_start), elements, steps, wall)
+    return HarmonicSteadyState(
+        omega,
+        complex(coef[0] - 1j * coef[1]) / force,
+        math.exp(-0.5 * damping * fit_start),
+        elements,
+        steps,
+        wall,
+    )

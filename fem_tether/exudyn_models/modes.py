@@ -50,7 +50,6 @@ class ExudynModes:
     spectrum_top: float = 0.0
 
 
-
 def linearized_modes(
     case: Case,
     plane: Plane = "in_plane",
@@ -97,8 +96,9 @@ def linearized_modes(
         dim = 2 if plane == "in_plane" else 3
     if not case.tether.uniform:  # sections, tapers, point masses: per-element data
         if convention != "contract" or case.fluid is not None:
-            raise SolveError("a non-uniform tether is modelled in the contract convention, "
-                             "without fluid")
+            raise SolveError(
+                "a non-uniform tether is modelled in the contract convention, without fluid"
+            )
         model = build_sectioned(case, elements, dim)
     else:
         model = _build(case, convention, dim, elements)
@@ -117,8 +117,7 @@ def _build(case: Case, convention: Convention, dim: int, elements: int):
     return build_uniform(case, cmap, elements, dim, flow=flow)
 
 
-def _modes(case: Case, model, plane: Plane, dim: int, elements: int, n_modes: int
-           ) -> ExudynModes:
+def _modes(case: Case, model, plane: Plane, dim: int, elements: int, n_modes: int) -> ExudynModes:
     with quiet():
         m, k, d = model.mbs.ComputeLinearizedSystem(settings())
     keep, positions = transverse_indices(model, plane)
@@ -132,19 +131,27 @@ def _modes(case: Case, model, plane: Plane, dim: int, elements: int, n_modes: in
         keep.append(twin_start + dim + plane_comp)
         tied[twin_start + plane_comp] = start + plane_comp
     all_nodes = list(model.nodes) + list(model.twins.values())
-    others = [model.mbs.GetNodeODE2Index(node) + j for node in all_nodes
-              for j in range(2 * dim) if j % dim != plane_comp]
+    others = [
+        model.mbs.GetNodeODE2Index(node) + j
+        for node in all_nodes
+        for j in range(2 * dim)
+        if j % dim != plane_comp
+    ]
     rows = keep + list(tied)
     column = {g: i for i, g in enumerate(keep)}
     p = np.zeros((len(rows), len(keep)))
     for r, g in enumerate(rows):
         p[r, column[tied.get(g, g)]] = 1.0
     scale = max(np.abs(k[np.ix_(keep, keep)]).max(), 1.0)
-    coupling = max(np.abs(k[np.ix_(rows, others)]).max(initial=0.0),
-                   np.abs(d[np.ix_(rows, others)]).max(initial=0.0))
+    coupling = max(
+        np.abs(k[np.ix_(rows, others)]).max(initial=0.0),
+        np.abs(d[np.ix_(rows, others)]).max(initial=0.0),
+    )
     if coupling > 1e-9 * scale:
-        raise SolveError(f"transverse/axial coupling {coupling:.3g} in the linearised Exudyn "
-                         "model: the reference is not a straight equilibrium")
+        raise SolveError(
+            f"transverse/axial coupling {coupling:.3g} in the linearised Exudyn "
+            "model: the reference is not a straight equilibrium"
+        )
     m = {"m": m, "k": k, "d": d}
     mm, kk, dd = (p.T @ m[x][np.ix_(rows, rows)] @ p for x in ("m", "k", "d"))
     gyroscopic = case.fluid is not None and np.abs(dd).max() > 0.0
@@ -156,12 +163,14 @@ def _modes(case: Case, model, plane: Plane, dim: int, elements: int, n_modes: in
         order = np.argsort(np.abs(lam.imag))
         lam, vec = lam[order], vec[:n, order]
         if np.max(np.abs(lam.real)) > 1e-6 * np.max(np.abs(lam.imag)):
-            raise SolveError("Exudyn fluid line: eigenvalues with a real part (flutter or "
-                             "divergence) at the steady speed")
+            raise SolveError(
+                "Exudyn fluid line: eigenvalues with a real part (flutter or "
+                "divergence) at the steady speed"
+            )
         # rigid-body modes: lambda = 0 pairs (omega^2 below the contract's threshold,
         # relative to the largest reported omega^2, not to the discrete spectrum's top)
         # (at least two modes: a single reported rigid mode is not its own scale)
-        reported = np.abs(lam[:2 * max(n_modes, 2)]).max()
+        reported = np.abs(lam[: 2 * max(n_modes, 2)]).max()
         zero = np.abs(lam) <= math.sqrt(RIGID_BODY_THRESHOLD) * reported
         pick = (lam.imag > 0.0) & ~zero
         omega_all = lam.imag[pick]
@@ -175,7 +184,7 @@ def _modes(case: Case, model, plane: Plane, dim: int, elements: int, n_modes: in
         w2, vec = scipy.linalg.eigh(kk, mm)
         # relative to the largest reported omega^2 (contract), not the spectrum's top
         # (at least two modes: a single reported rigid mode is not its own scale)
-        w2[np.abs(w2) < RIGID_BODY_THRESHOLD * np.abs(w2[:max(n_modes, 2)]).max()] = 0.0
+        w2[np.abs(w2) < RIGID_BODY_THRESHOLD * np.abs(w2[: max(n_modes, 2)]).max()] = 0.0
         if np.any(w2 < 0.0):
             raise SolveError(f"Exudyn model unstable: omega^2 = {w2.min():.4g} rad^2/s^2")
         omega_all = np.sqrt(w2)
@@ -186,10 +195,20 @@ def _modes(case: Case, model, plane: Plane, dim: int, elements: int, n_modes: in
     local = {g: i for i, g in enumerate(keep)}
     for v in vectors[:n_modes]:
         w = np.array([v[local[p]] if p in local else 0.0 for p in positions])
-        w = np.real(w * np.exp(-1j * np.angle(w[np.argmax(np.abs(w))]))) if np.iscomplexobj(w) \
+        w = (
+            np.real(w * np.exp(-1j * np.angle(w[np.argmax(np.abs(w))])))
+            if np.iscomplexobj(w)
             else w
+        )
         peak = np.abs(w).max()
         shapes.append(w / peak if peak > 0 else w)
-    return ExudynModes(plane, np.asarray(omega), model.s, np.asarray(shapes),
-                       len(model.nodes) - 1,
-                       len(keep), bool(gyroscopic), float(top))
+    return ExudynModes(
+        plane,
+        np.asarray(omega),
+        model.s,
+        np.asarray(shapes),
+        len(model.nodes) - 1,
+        len(keep),
+        bool(gyroscopic),
+        float(top),
+    )

@@ -50,7 +50,6 @@ class RotatingTransient:
     newton_tolerance: float = 0.0
 
 
-
 def simulate_rotating(
     case: Case,
     *,
@@ -137,11 +136,11 @@ def simulate_rotating(
     length = tether.length
     om = model.spin_rate
     s = np.linspace(0.0, length, elements + 1)
-    eq = exact.rotating_stretched_equilibrium(s, length, tether.mass_per_length,
-                                              tether.axial_stiffness, om, model.end_mass)
+    eq = exact.rotating_stretched_equilibrium(
+        s, length, tether.mass_per_length, tether.axial_stiffness, om, model.end_mass
+    )
     if amplitude is None:
-        amplitude = linear_amplitude(tether.axial_stiffness, float(np.mean(eq.tension)),
-                                     length)
+        amplitude = linear_amplitude(tether.axial_stiffness, float(np.mean(eq.tension)), length)
     x = eq.position
     slope_x = 1.0 + eq.tension / tether.axial_stiffness
     k = np.arange(1, n_shape + 1)
@@ -161,17 +160,33 @@ def simulate_rotating(
     for i in range(elements + 1):
         # positions (X, Y, Z) = (x, y, y); slopes (x', y', y'); at rest in the rotating
         # frame: velocity Omega e_z x r, slope velocity Omega e_z x r'
-        nodes.append(mbs.AddNode(NodePointSlope1(
-            referenceCoordinates=[s[i], 0.0, 0.0, 1.0, 0.0, 0.0],
-            initialCoordinates=[x[i] - s[i], y[i], y[i], slope_x[i] - 1.0, dy[i], dy[i]],
-            initialVelocities=[-om * y[i], om * x[i], 0.0, -om * dy[i], om * slope_x[i], 0.0],
-        )))
+        nodes.append(
+            mbs.AddNode(
+                NodePointSlope1(
+                    referenceCoordinates=[s[i], 0.0, 0.0, 1.0, 0.0, 0.0],
+                    initialCoordinates=[x[i] - s[i], y[i], y[i], slope_x[i] - 1.0, dy[i], dy[i]],
+                    initialVelocities=[
+                        -om * y[i],
+                        om * x[i],
+                        0.0,
+                        -om * dy[i],
+                        om * slope_x[i],
+                        0.0,
+                    ],
+                )
+            )
+        )
     le = length / elements
     for i in range(elements):
-        mbs.AddObject(ObjectANCFCable(
-            length=le, massPerLength=tether.mass_per_length,
-            bendingStiffness=tether.bending_stiffness, axialStiffness=tether.axial_stiffness,
-            nodeNumbers=[nodes[i], nodes[i + 1]]))
+        mbs.AddObject(
+            ObjectANCFCable(
+                length=le,
+                massPerLength=tether.mass_per_length,
+                bendingStiffness=tether.bending_stiffness,
+                axialStiffness=tether.axial_stiffness,
+                nodeNumbers=[nodes[i], nodes[i + 1]],
+            )
+        )
     for coordinate in range(3):
         marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[0], coordinate=coordinate))
         mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
@@ -195,13 +210,23 @@ def simulate_rotating(
 
         m_ground_all = mbs.AddMarker(MarkerNodeCoordinates(nodeNumber=ground))
         m_tip_all = mbs.AddMarker(MarkerNodeCoordinates(nodeNumber=tip))
-        mbs.AddObject(ObjectConnectorCoordinateVector(
-            markerNumbers=[m_ground_all, m_tip_all], scalingMarker0=np.zeros((1, 6)),
-            constraintUserFunction=radial, jacobianUserFunction=radial_jacobian))
+        mbs.AddObject(
+            ObjectConnectorCoordinateVector(
+                markerNumbers=[m_ground_all, m_tip_all],
+                scalingMarker0=np.zeros((1, 6)),
+                constraintUserFunction=radial,
+                jacobianUserFunction=radial_jacobian,
+            )
+        )
     i_station = int(round(station * elements))
-    sensor = mbs.AddSensor(SensorNode(nodeNumber=nodes[i_station], storeInternal=True,
-                                      writeToFile=False,
-                                      outputVariableType=exu.OutputVariableType.Position))
+    sensor = mbs.AddSensor(
+        SensorNode(
+            nodeNumber=nodes[i_station],
+            storeInternal=True,
+            writeToFile=False,
+            outputVariableType=exu.OutputVariableType.Position,
+        )
+    )
     n_steps = int(round(duration / step_size))
     step_size = duration / n_steps
     ss = settings(output_dir)
@@ -224,10 +249,21 @@ def simulate_rotating(
             ok = False
     wall = time.perf_counter() - start
     if not ok:
-        raise ConvergenceError(f"Exudyn rotating-tether integration failed (h = {step_size:g} s,"
-                               f" {elements} elements)")
+        raise ConvergenceError(
+            f"Exudyn rotating-tether integration failed (h = {step_size:g} s, {elements} elements)"
+        )
     data = mbs.GetSensorStoredData(sensor)
     t = data[:, 0]
     v = -np.sin(om * t) * data[:, 1] + np.cos(om * t) * data[:, 2]
-    return RotatingTransient(t, v, data[:, 3], float(s[i_station]), step_size, elements, wall,
-                             float(spectral_radius), float(amplitude), newton_tolerance)
+    return RotatingTransient(
+        t,
+        v,
+        data[:, 3],
+        float(s[i_station]),
+        step_size,
+        elements,
+        wall,
+        float(spectral_radius),
+        float(amplitude),
+        newton_tolerance,
+    )

@@ -86,9 +86,11 @@ def sectioned_mesh(case: Case, elements: int) -> SectionedMesh:
 
     tether, model = case.tether, case.tension
     if model.model != "uniform" or model.boundary != "fixed":
-        raise SolveError("the sectioned Exudyn cable needs a uniform tension with both ends "
-                         f"held, got tension.model = {model.model!r}, boundary = "
-                         f"{model.boundary!r}")
+        raise SolveError(
+            "the sectioned Exudyn cable needs a uniform tension with both ends "
+            f"held, got tension.model = {model.model!r}, boundary = "
+            f"{model.boundary!r}"
+        )
     tension = float(model.value)
     s = _aligned_boundaries(tether, elements)
     mid = 0.5 * (s[:-1] + s[1:])
@@ -105,8 +107,9 @@ def sectioned_mesh(case: Case, elements: int) -> SectionedMesh:
         if abs(s[node] - pm.position) > 1e-12 * tether.length:
             raise SolveError(f"point mass at s = {pm.position} m is not on a mesh node")
         masses.append((node, float(pm.mass)))
-    return SectionedMesh(s, x, rho / (1.0 + e), ea * (1.0 + e), -e / (1.0 + e),
-                         ei * (1.0 + e) ** 3, tuple(masses))
+    return SectionedMesh(
+        s, x, rho / (1.0 + e), ea * (1.0 + e), -e / (1.0 + e), ei * (1.0 + e) ** 3, tuple(masses)
+    )
 
 
 def build_sectioned(case: Case, elements: int, dim: int):
@@ -143,6 +146,7 @@ def build_sectioned(case: Case, elements: int, dim: int):
     mbs = sc.AddSystem()
     ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+
     def add_node(xi):
         if dim == 2:
             return mbs.AddNode(NodePoint2DSlope1(referenceCoordinates=[xi, 0.0, 1.0, 0.0]))
@@ -154,18 +158,23 @@ def build_sectioned(case: Case, elements: int, dim: int):
         twin = add_node(mesh.x[index])
         twins[nodes[index]] = twin
         for coordinate in range(dim):
-            markers = [mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=coordinate))
-                       for n in (nodes[index], twin)]
+            markers = [
+                mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=coordinate))
+                for n in (nodes[index], twin)
+            ]
             mbs.AddObject(CoordinateConstraint(markerNumbers=markers))
     cable = ObjectANCFCable2D if dim == 2 else ObjectANCFCable
     for i in range(len(nodes) - 1):
-        mbs.AddObject(cable(
-            length=float(mesh.x[i + 1] - mesh.x[i]),
-            massPerLength=float(mesh.mass_per_length[i]),
-            bendingStiffness=float(mesh.bending_stiffness[i]),
-            axialStiffness=float(mesh.axial_stiffness[i]),
-            referenceAxialStrain=float(mesh.reference_axial_strain[i]),
-            nodeNumbers=[twins.get(nodes[i], nodes[i]), nodes[i + 1]]))
+        mbs.AddObject(
+            cable(
+                length=float(mesh.x[i + 1] - mesh.x[i]),
+                massPerLength=float(mesh.mass_per_length[i]),
+                bendingStiffness=float(mesh.bending_stiffness[i]),
+                axialStiffness=float(mesh.axial_stiffness[i]),
+                referenceAxialStrain=float(mesh.reference_axial_strain[i]),
+                nodeNumbers=[twins.get(nodes[i], nodes[i]), nodes[i + 1]],
+            )
+        )
     # the tapers' within-element density (the cables hold the element means), as the
     # consistent mass of one ObjectGenericODE2 on the cable coordinates
     all_nodes = nodes + list(twins.values())
@@ -177,24 +186,28 @@ def build_sectioned(case: Case, elements: int, dim: int):
         stretch = float((mesh.x[i + 1] - mesh.x[i]) / le)
         c = hermite_density_correction(
             float(mesh.x[i + 1] - mesh.x[i]),
-            lambda xi, a=a, le=le, st=stretch, mean=float(mesh.mass_per_length[i]):
-                mass_per_length_at(case.tether, a + xi * le) / st - mean)
+            lambda xi, a=a, le=le, st=stretch, mean=float(mesh.mass_per_length[i]): (
+                mass_per_length_at(case.tether, a + xi * le) / st - mean
+            ),
+        )
         left, right = order[twins.get(nodes[i], nodes[i])], order[nodes[i + 1]]
         dofs = [left * per, left * per + dim, right * per, right * per + dim]
         for k in range(dim):
             extra[np.ix_([d + k for d in dofs], [d + k for d in dofs])] += c
     if np.any(extra):
         zero = np.zeros_like(extra)
-        mbs.AddObject(ObjectGenericODE2(nodeNumbers=all_nodes, massMatrix=extra,
-                                        stiffnessMatrix=zero, dampingMatrix=zero))
+        mbs.AddObject(
+            ObjectGenericODE2(
+                nodeNumbers=all_nodes, massMatrix=extra, stiffnessMatrix=zero, dampingMatrix=zero
+            )
+        )
     point = ObjectMassPoint2D if dim == 2 else ObjectMassPoint
     for node, mass in mesh.point_masses:
         mbs.AddObject(point(mass=mass, nodeNumber=nodes[node]))
     constrained = []
     for node in (nodes[0], nodes[-1]):
         for coordinate in range(dim):
-            marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node,
-                                                        coordinate=coordinate))
+            marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate))
             mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
             constrained.append((node, coordinate))
     with quiet():

@@ -103,8 +103,11 @@ def simulate_uniform(
     tr = case.transient
     duration = duration if duration is not None else tr.duration
     a = initial_midspan if initial_midspan is not None else (tr.initial_midspan if tr else 0.0)
-    a_out = initial_midspan_out if initial_midspan_out is not None else (
-        tr.initial_midspan_out if tr else 0.0)
+    a_out = (
+        initial_midspan_out
+        if initial_midspan_out is not None
+        else (tr.initial_midspan_out if tr else 0.0)
+    )
     samples = samples or (tr.samples if tr else 2000)
     elements = elements or case.exudyn.elements
     if dim is None:
@@ -120,11 +123,25 @@ def simulate_uniform(
     step_size = duration / n_steps
     cmap = cable_map(case, convention)
     flow = flow_speed(case.fluid) if case.fluid is not None else None
-    model = build_uniform(case, cmap, elements, dim, flow=flow, initial_midspan=a,
-                           initial_midspan_out=a_out, damping=damping_coefficient(case))
+    model = build_uniform(
+        case,
+        cmap,
+        elements,
+        dim,
+        flow=flow,
+        initial_midspan=a,
+        initial_midspan_out=a_out,
+        damping=damping_coefficient(case),
+    )
     mid = model.nodes[elements // 2]
-    sensor = model.mbs.AddSensor(SensorNode(nodeNumber=mid, storeInternal=True, writeToFile=False,
-                                            outputVariableType=exu.OutputVariableType.Displacement))
+    sensor = model.mbs.AddSensor(
+        SensorNode(
+            nodeNumber=mid,
+            storeInternal=True,
+            writeToFile=False,
+            outputVariableType=exu.OutputVariableType.Displacement,
+        )
+    )
     ss = settings(output_dir)
     ss.timeIntegration.numberOfSteps = n_steps
     ss.timeIntegration.endTime = duration
@@ -132,8 +149,7 @@ def simulate_uniform(
     ss.timeIntegration.newton.useModifiedNewton = True
     # fixed steps: a Newton failure must raise, not crawl on with tiny steps
     ss.timeIntegration.adaptiveStep = False
-    newton_tolerance = set_newton_increment_test(ss, max(abs(a), abs(a_out)),
-                                                 cmap.reference_length)
+    newton_tolerance = set_newton_increment_test(ss, max(abs(a), abs(a_out)), cmap.reference_length)
     ss.solution.sensors.writePeriod = step_size
     start = time.perf_counter()
     with quiet():
@@ -144,8 +160,9 @@ def simulate_uniform(
             ok = False
     wall = time.perf_counter() - start
     if not ok:
-        raise ConvergenceError(f"Exudyn time integration failed (h = {step_size:g} s, "
-                               f"{elements} elements)")
+        raise ConvergenceError(
+            f"Exudyn time integration failed (h = {step_size:g} s, {elements} elements)"
+        )
     data = model.mbs.GetSensorStoredData(sensor)
     t_grid = np.linspace(0.0, duration, samples)
     step_of = np.rint(data[:, 0] / step_size).astype(int)
@@ -154,8 +171,9 @@ def simulate_uniform(
         raise SolveError("Exudyn sensor history does not hold every output step")
     midspan = data[rows, 2]
     midspan_out = data[rows, 3] if dim == 3 else np.zeros(samples)
-    return ExudynTransient(t_grid, midspan, midspan_out, step_size, elements, wall,
-                           newton_tolerance)
+    return ExudynTransient(
+        t_grid, midspan, midspan_out, step_size, elements, wall, newton_tolerance
+    )
 
 
 #: Largest amplitude-dependent (stretching) frequency shift accepted for a "linear"
@@ -166,8 +184,9 @@ def simulate_uniform(
 LINEAR_SHIFT = 1e-8
 
 
-def stretching_shift(axial_stiffness: float, tension: float, length: float,
-                     amplitude: float) -> float:
+def stretching_shift(
+    axial_stiffness: float, tension: float, length: float, amplitude: float
+) -> float:
     """Relative frequency shift of a taut string released from a sin(pi s/L) [-].
 
     The stretch of the deflected string raises the tension uniformly (quasi-static
@@ -206,6 +225,5 @@ def duffing_shift(shift: float) -> float:
 def linear_amplitude(axial_stiffness: float, tension: float, length: float) -> float:
     """Perturbation amplitude [m] of a linear release: 1e-4 L, or less so that
     :func:`stretching_shift` stays at :data:`LINEAR_SHIFT` (EA/T above ~0.3)."""
-    limit = length * math.sqrt(32.0 * LINEAR_SHIFT * tension
-                               / (3.0 * math.pi**2 * axial_stiffness))
+    limit = length * math.sqrt(32.0 * LINEAR_SHIFT * tension / (3.0 * math.pi**2 * axial_stiffness))
     return min(1e-4 * length, limit)

@@ -11,5 +11,12 @@ from fem_tether.fem.accuracy import solve_to_tolerance
 from fem_tether.fem.setup import FemProblem, fem_problem
 from fem_tether.fem.solve import FemEquilibrium, ModalSolution, PlaneModes, solve_modal
 
-__all__ = ["FemEquilibrium", "FemProblem", "ModalSolution", "PlaneModes", "fem_problem",
-           "solve_modal", "solve_to_tolerance"]
+__all__ = [
+    "FemEquilibrium",
+    "FemProblem",
+    "ModalSolution",
+    "PlaneModes",
+    "fem_problem",
+    "solve_modal",
+    "solve_to_tolerance",
+]

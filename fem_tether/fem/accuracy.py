@@ -36,8 +36,10 @@ def error_estimate(coarse: ModalSolution, fine: ModalSolution) -> dict[str, floa
     """
     ratio = coarse.elements / fine.elements
     if ratio >= 1.0:
-        raise ValueError(f"the check mesh ({fine.elements} elements) must be finer than "
-                         f"the mesh checked ({coarse.elements})")
+        raise ValueError(
+            f"the check mesh ({fine.elements} elements) must be finer than "
+            f"the mesh checked ({coarse.elements})"
+        )
     rate = 1.0 - ratio ** (2 * coarse.order)
     out = {}
     for plane in PLANES:
@@ -49,8 +51,7 @@ def error_estimate(coarse: ModalSolution, fine: ModalSolution) -> dict[str, floa
     return out
 
 
-def solve_to_tolerance(case: Case, *, max_refinements: int = MAX_REFINEMENTS
-                       ) -> ModalSolution:
+def solve_to_tolerance(case: Case, *, max_refinements: int = MAX_REFINEMENTS) -> ModalSolution:
     """:func:`fem_tether.fem.solve.solve_modal` on the a-priori mesh of
     ``case.solver.tolerance``, checked (and refined) a-posteriori.
 

@@ -92,8 +92,7 @@ class HermiteMesh:
         scale[:, 1] = scale[:, 3] = h / 2
         return reference * scale * ((2.0 / h) ** derivative)[:, None]
 
-    def quadrature(self, points: int | None = None) -> tuple[np.ndarray, np.ndarray,
-                                                            np.ndarray]:
+    def quadrature(self, points: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Gauss points xi (nq,), weights w h_e/2 (elements, nq), material s (elements, nq)."""
         nq = self.degree + 3 if points is None else points
         xi, w = gauss_rule(nq)
@@ -134,14 +133,19 @@ class HermiteMesh:
         local = self.basis(element, xi, derivative)
         out = np.zeros((stations.size, self.n_dofs))
         dofs = self.element_dofs()[element]
-        np.add.at(out, (np.repeat(np.arange(stations.size), self.degree + 1), dofs.ravel()),
-                  local.ravel())
+        np.add.at(
+            out, (np.repeat(np.arange(stations.size), self.degree + 1), dofs.ravel()), local.ravel()
+        )
         return out
 
 
-def beam_matrices(mesh: HermiteMesh, mass_per_length: float, bending_stiffness: float,
-                  tension_coefficient: np.ndarray, load_gradient: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray]:
+def beam_matrices(
+    mesh: HermiteMesh,
+    mass_per_length: float,
+    bending_stiffness: float,
+    tension_coefficient: np.ndarray,
+    load_gradient: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """Stiffness and mass of one transverse plane (point masses not included).
 
     Parameters
@@ -162,8 +166,10 @@ def beam_matrices(mesh: HermiteMesh, mass_per_length: float, bending_stiffness: 
     mass : ndarray [kg]
     """
     ones = np.ones_like(tension_coefficient)
-    stiffness = (mesh.weighted(1, 1, tension_coefficient)
-                 + mesh.weighted(2, 2, bending_stiffness * ones)
-                 - mesh.weighted(0, 0, mass_per_length * load_gradient))
+    stiffness = (
+        mesh.weighted(1, 1, tension_coefficient)
+        + mesh.weighted(2, 2, bending_stiffness * ones)
+        - mesh.weighted(0, 0, mass_per_length * load_gradient)
+    )
     mass = mesh.weighted(0, 0, mass_per_length * ones)
     return stiffness, mass

@@ -73,8 +73,9 @@ class CentrifugalField:
     def gradient(self, position: np.ndarray) -> np.ndarray:
         """db/dx = Omega^2 diag(1, 1, 0) [1/s^2], shape (..., d, d)."""
         d = position.shape[-1]
-        return np.broadcast_to(self.spin_rate**2 * _planar_projector(d),
-                               position.shape[:-1] + (d, d)).copy()
+        return np.broadcast_to(
+            self.spin_rate**2 * _planar_projector(d), position.shape[:-1] + (d, d)
+        ).copy()
 
     def magnitude(self, position: np.ndarray) -> np.ndarray:
         """|b| [m/s^2] (a single term: nothing cancels)."""

@@ -24,8 +24,9 @@ from fem_tether.fem.eigen import (
 )
 
 
-def uncoupled_spectra(k_aa: np.ndarray, m_aa: np.ndarray, k_nn: np.ndarray,
-                      m_nn: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def uncoupled_spectra(
+    k_aa: np.ndarray, m_aa: np.ndarray, k_nn: np.ndarray, m_nn: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Whole generalized spectra omega^2 [rad^2/s^2] (ascending) of the axial and the
     transverse block, computed once (one ``eigh`` per block, values only).
 
@@ -34,13 +35,24 @@ def uncoupled_spectra(k_aa: np.ndarray, m_aa: np.ndarray, k_nn: np.ndarray,
     (:func:`coriolis_round_off`); at these sizes one full values-only solve per block
     costs less than the separate subset solves it replaces.
     """
-    return tuple(scipy.linalg.eigh(kb, mb, eigvals_only=True, check_finite=False)
-                 for kb, mb in ((k_aa, m_aa), (k_nn, m_nn)))
+    return tuple(
+        scipy.linalg.eigh(kb, mb, eigvals_only=True, check_finite=False)
+        for kb, mb in ((k_aa, m_aa), (k_nn, m_nn))
+    )
 
 
-def coriolis_frequencies(rate: float, k_aa: np.ndarray, m_aa: np.ndarray, k_nn: np.ndarray,
-                         m_nn: np.ndarray, m_an: np.ndarray, k_an: np.ndarray,
-                         n_modes: int, *, spectra: tuple | None = None) -> np.ndarray:
+def coriolis_frequencies(
+    rate: float,
+    k_aa: np.ndarray,
+    m_aa: np.ndarray,
+    k_nn: np.ndarray,
+    m_nn: np.ndarray,
+    m_an: np.ndarray,
+    k_an: np.ndarray,
+    n_modes: int,
+    *,
+    spectra: tuple | None = None,
+) -> np.ndarray:
     """Lowest ``n_modes`` transverse frequencies of the Coriolis-coupled in-plane problem.
 
     Parameters
@@ -71,7 +83,7 @@ def coriolis_frequencies(rate: float, k_aa: np.ndarray, m_aa: np.ndarray, k_nn: 
     g = 2.0 * rate * np.block([[np.zeros((na, na)), -m_an], [m_an.T, np.zeros((nn, nn))]])
     what = "in-plane Coriolis eigenproblem"
     # rigid-mode scale: the next transverse eigenvalue of the uncoupled problem
-    scale = float(np.max(np.abs(spectra[1][:min(k_nn.shape[0], n_modes + 1)])))
+    scale = float(np.max(np.abs(spectra[1][: min(k_nn.shape[0], n_modes + 1)])))
     fast = _by_ordering(m, g, k, spectra, n_modes, what)
     if fast is not None:
         return clean_rigid(fast, what, scale)
@@ -83,14 +95,23 @@ def coriolis_frequencies(rate: float, k_aa: np.ndarray, m_aa: np.ndarray, k_nn: 
             break
         count *= 2
     if omega_squared.size < n_modes:
-        raise SolveError(f"{what}: only {omega_squared.size} transverse modes found of the "
-                         f"{n_modes} asked; refine the mesh")
+        raise SolveError(
+            f"{what}: only {omega_squared.size} transverse modes found of the "
+            f"{n_modes} asked; refine the mesh"
+        )
     return clean_rigid(omega_squared, what, scale)
 
 
-def coriolis_round_off(omega: np.ndarray, rate: float, k_aa: np.ndarray, m_aa: np.ndarray,
-                       k_nn: np.ndarray, m_nn: np.ndarray, *, spectra: tuple | None = None
-                       ) -> np.ndarray:
+def coriolis_round_off(
+    omega: np.ndarray,
+    rate: float,
+    k_aa: np.ndarray,
+    m_aa: np.ndarray,
+    k_nn: np.ndarray,
+    m_nn: np.ndarray,
+    *,
+    spectra: tuple | None = None,
+) -> np.ndarray:
     """Relative round-off of the Coriolis frequencies: eps omega_max / omega [-].
 
     Both solvers (``gyroscopic_frequencies`` and ``gyroscopic_modes``) work on the
@@ -120,7 +141,7 @@ def _by_ordering(m, g, k, spectra, n_modes: int, what: str) -> np.ndarray | None
     """
     labels, uncoupled = [], []
     for label, spectrum in enumerate(spectra):
-        values = spectrum[:min(spectrum.size, n_modes + 4)]
+        values = spectrum[: min(spectrum.size, n_modes + 4)]
         uncoupled.append(values)
         labels.append(np.full(values.size, label))
     order = np.argsort(np.concatenate(uncoupled))

@@ -69,12 +69,14 @@ def clean_rigid(omega_squared: np.ndarray, what: str, scale: float = 0.0) -> np.
     if np.any(negative):
         raise SolveError(
             f"{what}: the equilibrium is unstable, omega^2 = {omega_squared[negative][0]:.6g} "
-            f"rad^2/s^2 < 0 (a divergence mode)")
+            f"rad^2/s^2 < 0 (a divergence mode)"
+        )
     return np.where(rigid, 0.0, np.sqrt(np.abs(omega_squared)))
 
 
-def symmetric_modes(stiffness: np.ndarray, mass: np.ndarray, n_modes: int,
-                    what: str = "eigenproblem") -> Eigenpairs:
+def symmetric_modes(
+    stiffness: np.ndarray, mass: np.ndarray, n_modes: int, what: str = "eigenproblem"
+) -> Eigenpairs:
     """Lowest ``n_modes`` of K phi = omega^2 M phi (K symmetric, M positive definite).
 
     Parameters
@@ -87,18 +89,21 @@ def symmetric_modes(stiffness: np.ndarray, mass: np.ndarray, n_modes: int,
     """
     n = stiffness.shape[0]
     if n_modes > n:
-        raise SolveError(f"{what}: {n_modes} modes asked but the mesh has only {n} DOFs; "
-                         f"use more elements or a higher order")
+        raise SolveError(
+            f"{what}: {n_modes} modes asked but the mesh has only {n} DOFs; "
+            f"use more elements or a higher order"
+        )
     k = 0.5 * (stiffness + stiffness.T)
-    count = min(n, n_modes + 1)          # one more: the rigid-mode scale (clean_rigid)
+    count = min(n, n_modes + 1)  # one more: the rigid-mode scale (clean_rigid)
     try:
         values, vectors = scipy.linalg.eigh(k, mass, subset_by_index=[0, count - 1])
         largest = scipy.linalg.eigh(k, mass, eigvals_only=True, subset_by_index=[n - 1, n - 1])
     except np.linalg.LinAlgError as exc:
         raise ConvergenceError(f"{what}: eigh failed ({exc})") from exc
     omega = clean_rigid(values[:n_modes], what, scale=float(np.max(np.abs(values))))
-    return Eigenpairs(omega, vectors[:, :n_modes], values[:n_modes],
-                      symmetric_round_off(omega, float(largest[0])))
+    return Eigenpairs(
+        omega, vectors[:, :n_modes], values[:n_modes], symmetric_round_off(omega, float(largest[0]))
+    )
 
 
 def symmetric_round_off(omega: np.ndarray, largest_omega_squared: float) -> np.ndarray:
@@ -108,15 +113,19 @@ def symmetric_round_off(omega: np.ndarray, largest_omega_squared: float) -> np.n
     stability of the symmetric-definite solver); inf for rigid modes."""
     omega = np.asarray(omega, dtype=float)
     with np.errstate(divide="ignore"):
-        return np.where(omega > 0.0, _EPS * abs(largest_omega_squared)
-                        / (2.0 * np.where(omega > 0.0, omega, 1.0) ** 2), np.inf)
+        return np.where(
+            omega > 0.0,
+            _EPS * abs(largest_omega_squared) / (2.0 * np.where(omega > 0.0, omega, 1.0) ** 2),
+            np.inf,
+        )
 
 
 def gyroscopic_round_off(omega: np.ndarray, largest_omega: float) -> np.ndarray:
     """Relative round-off of omega from the Hermitian skew form: eps omega_max / omega."""
     omega = np.asarray(omega, dtype=float)
-    return np.where(omega > 0.0, _EPS * abs(largest_omega)
-                    / np.where(omega > 0.0, omega, 1.0), np.inf)
+    return np.where(
+        omega > 0.0, _EPS * abs(largest_omega) / np.where(omega > 0.0, omega, 1.0), np.inf
+    )
 
 
 def _positive_definite_factor(matrix: np.ndarray) -> np.ndarray | None:
@@ -148,9 +157,11 @@ def _semidefinite_factor(stiffness: np.ndarray, what: str) -> np.ndarray:
     if rank < n:
         residual = np.max(np.abs(scaled - r @ r.T))
         if residual > 1e-9:
-            raise SolveError(f"{what}: the stiffness is not positive semidefinite "
-                             f"(residual {residual:.3g}) - the steady state is statically "
-                             f"unstable (divergence)")
+            raise SolveError(
+                f"{what}: the stiffness is not positive semidefinite "
+                f"(residual {residual:.3g}) - the steady state is statically "
+                f"unstable (divergence)"
+            )
     return d[:, None] * r
 
 
@@ -171,9 +182,13 @@ def _skew_form(mass, gyroscopic, stiffness, what):
     return skew, lm, rank
 
 
-def gyroscopic_modes(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.ndarray,
-                     what: str = "gyroscopic eigenproblem",
-                     count: int | None = None) -> Eigenpairs:
+def gyroscopic_modes(
+    mass: np.ndarray,
+    gyroscopic: np.ndarray,
+    stiffness: np.ndarray,
+    what: str = "gyroscopic eigenproblem",
+    count: int | None = None,
+) -> Eigenpairs:
     """Lowest frequencies and modes of M x'' + G x' + K x = 0 (module docstring).
 
     Parameters
@@ -203,14 +218,18 @@ def gyroscopic_modes(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.nda
     # ascending: r negatives, n - r zeros (rigid), r positives
     values, y = scipy.linalg.eigh(1j * skew, subset_by_index=[rank, rank + count - 1])
     values = np.abs(values)
-    largest = float(np.linalg.norm(skew, 2))                 # omega_max = ||S||_2
+    largest = float(np.linalg.norm(skew, 2))  # omega_max = ||S||_2
     x = scipy.linalg.solve_triangular(lm.T, y[rank:, :], lower=False)
     return Eigenpairs(values, x, values**2, gyroscopic_round_off(values, largest))
 
 
-def gyroscopic_frequencies(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: np.ndarray,
-                           count: int | None = None,
-                           what: str = "gyroscopic eigenproblem") -> np.ndarray:
+def gyroscopic_frequencies(
+    mass: np.ndarray,
+    gyroscopic: np.ndarray,
+    stiffness: np.ndarray,
+    count: int | None = None,
+    what: str = "gyroscopic eigenproblem",
+) -> np.ndarray:
     """Lowest frequencies of M x'' + G x' + K x = 0, values only (fast).
 
     The real skew S of the module docstring is reduced by orthogonal Householder
@@ -236,8 +255,9 @@ def gyroscopic_frequencies(mass: np.ndarray, gyroscopic: np.ndarray, stiffness: 
     skew, _, rank = _skew_form(mass, gyroscopic, stiffness, what)
     tridiagonal = scipy.linalg.hessenberg(skew, overwrite_a=True, check_finite=False)
     off = np.diag(tridiagonal, -1).copy()
-    values = scipy.linalg.eigvalsh_tridiagonal(np.zeros(skew.shape[0]), off, select="i",
-                                               select_range=(rank, rank + count - 1))
+    values = scipy.linalg.eigvalsh_tridiagonal(
+        np.zeros(skew.shape[0]), off, select="i", select_range=(rank, rank + count - 1)
+    )
     return np.abs(values)
 
 
@@ -258,13 +278,15 @@ def element_largest_eigenvalue(stiffness: np.ndarray, mass: np.ndarray) -> float
     """
     lower = np.linalg.cholesky(0.5 * (mass + np.swapaxes(mass, 1, 2)))
     inverse = np.linalg.inv(lower)
-    reduced = inverse @ (0.5 * (stiffness + np.swapaxes(stiffness, 1, 2))) \
-        @ np.swapaxes(inverse, 1, 2)
+    reduced = (
+        inverse @ (0.5 * (stiffness + np.swapaxes(stiffness, 1, 2))) @ np.swapaxes(inverse, 1, 2)
+    )
     return float(np.max(np.linalg.eigvalsh(reduced)[:, -1]))
 
 
-def sparse_symmetric_modes(stiffness, mass, n_modes: int, largest_bound: float,
-                           shift: float, what: str = "eigenproblem") -> Eigenpairs:
+def sparse_symmetric_modes(
+    stiffness, mass, n_modes: int, largest_bound: float, shift: float, what: str = "eigenproblem"
+) -> Eigenpairs:
     """Lowest ``n_modes`` of K phi = omega^2 M phi for sparse K, M (shift-invert Lanczos).
 
     ``scipy.sparse.linalg.eigsh`` in shift-invert mode about ``shift`` < 0 (below the
@@ -294,19 +316,28 @@ def sparse_symmetric_modes(stiffness, mass, n_modes: int, largest_bound: float,
     count = n_modes + 1
     try:
         values, vectors = scipy.sparse.linalg.eigsh(
-            k, k=count, M=m, sigma=shift, which="LM", tol=0.0, v0=np.ones(n),
-            ncv=min(n, max(2 * count + 1, 20)))
+            k,
+            k=count,
+            M=m,
+            sigma=shift,
+            which="LM",
+            tol=0.0,
+            v0=np.ones(n),
+            ncv=min(n, max(2 * count + 1, 20)),
+        )
     except (RuntimeError, scipy.sparse.linalg.ArpackError) as exc:
         raise ConvergenceError(f"{what}: sparse eigsh failed ({exc})") from exc
     order = np.argsort(values)
     values, vectors = values[order], vectors[:, order]
     omega = clean_rigid(values[:n_modes], what, scale=float(np.max(np.abs(values))))
-    return Eigenpairs(omega, vectors[:, :n_modes], values[:n_modes],
-                      symmetric_round_off(omega, largest_bound))
+    return Eigenpairs(
+        omega, vectors[:, :n_modes], values[:n_modes], symmetric_round_off(omega, largest_bound)
+    )
 
 
-def sparse_gyroscopic_modes(mass, gyroscopic, stiffness, count: int, shift: float,
-                            what: str = "gyroscopic eigenproblem") -> Eigenpairs:
+def sparse_gyroscopic_modes(
+    mass, gyroscopic, stiffness, count: int, shift: float, what: str = "gyroscopic eigenproblem"
+) -> Eigenpairs:
     """Lowest ``count`` frequencies of M x'' + G x' + K x = 0, sparse (shift-invert Arnoldi).
 
     Linearisation z = [x; lambda x]: A z = lambda B z, A = [[0, I], [-K, -G]],
@@ -350,12 +381,12 @@ def sparse_gyroscopic_modes(mass, gyroscopic, stiffness, count: int, shift: floa
         w1 = -lu.solve(np.asarray(v2 + coupling @ v1))
         return np.concatenate((w1, v1 + sigma * w1))
 
-    operator = scipy.sparse.linalg.LinearOperator((2 * n, 2 * n), matvec=apply,
-                                                  dtype=float)
+    operator = scipy.sparse.linalg.LinearOperator((2 * n, 2 * n), matvec=apply, dtype=float)
     k = min(2 * count + 2, 2 * n - 2)
     try:
-        theta, z = scipy.sparse.linalg.eigs(operator, k=k, which="LM", tol=0.0,
-                                            v0=np.ones(2 * n), ncv=min(2 * n, 2 * k + 1))
+        theta, z = scipy.sparse.linalg.eigs(
+            operator, k=k, which="LM", tol=0.0, v0=np.ones(2 * n), ncv=min(2 * n, 2 * k + 1)
+        )
     except (RuntimeError, scipy.sparse.linalg.ArpackError) as exc:
         raise ConvergenceError(f"{what}: sparse eigs failed ({exc})") from exc
     lam = sigma + 1.0 / theta

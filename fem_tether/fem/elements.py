@@ -44,8 +44,7 @@ class CableState:
     stretch: np.ndarray
 
 
-def strain_of(axis: np.ndarray, displacement_gradient: np.ndarray) -> tuple[np.ndarray,
-                                                                            np.ndarray]:
+def strain_of(axis: np.ndarray, displacement_gradient: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Engineering strain and stretch from u' (cancellation-free).
 
     Parameters
@@ -65,8 +64,9 @@ def strain_of(axis: np.ndarray, displacement_gradient: np.ndarray) -> tuple[np.n
     return numerator / (stretch + 1.0), stretch
 
 
-def cable_state(mesh: Mesh, axis: np.ndarray, axial_stiffness: float,
-                displacement: np.ndarray) -> CableState:
+def cable_state(
+    mesh: Mesh, axis: np.ndarray, axial_stiffness: float, displacement: np.ndarray
+) -> CableState:
     """Strain, tension and tangent at every Gauss point.
 
     Parameters
@@ -86,9 +86,13 @@ def cable_state(mesh: Mesh, axis: np.ndarray, axial_stiffness: float,
     return CableState(strain, axial_stiffness * strain, tangent, stretch)
 
 
-def internal_force_and_tangent(mesh: Mesh, axis: np.ndarray, axial_stiffness: float,
-                               displacement: np.ndarray, frame: np.ndarray | None = None
-                               ) -> tuple[np.ndarray, np.ndarray, CableState]:
+def internal_force_and_tangent(
+    mesh: Mesh,
+    axis: np.ndarray,
+    axial_stiffness: float,
+    displacement: np.ndarray,
+    frame: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, CableState]:
     """Element internal forces and tangent stiffness (material + geometric).
 
     Parameters
@@ -115,15 +119,19 @@ def internal_force_and_tangent(mesh: Mesh, axis: np.ndarray, axial_stiffness: fl
     t = state.tangent if frame is None else state.tangent @ frame
     tt = t[..., :, None] * t[..., None, :]
     geometric = (state.tension / state.stretch)[..., None, None]
-    ea = axial_stiffness if np.ndim(axial_stiffness) == 0 else \
-        np.asarray(axial_stiffness)[..., None, None]
+    ea = (
+        axial_stiffness
+        if np.ndim(axial_stiffness) == 0
+        else np.asarray(axial_stiffness)[..., None, None]
+    )
     material = ea * tt + geometric * (np.eye(d) - tt)  # (ne, nq, d, d)
     stiffness = _weighted_outer(w, dn, dn, material)
     return force, stiffness, state
 
 
-def _weighted_outer(w: np.ndarray, left: np.ndarray, right: np.ndarray,
-                    coefficient: np.ndarray) -> np.ndarray:
+def _weighted_outer(
+    w: np.ndarray, left: np.ndarray, right: np.ndarray, coefficient: np.ndarray
+) -> np.ndarray:
     """sum_q w[e,q] left[e,q,a] right[e,q,b] coefficient[e,q,i,j] -> (e, a, i, b, j).
 
     ``left`` and ``right`` may also be shared by all elements, shape (nq, p+1).
@@ -131,17 +139,22 @@ def _weighted_outer(w: np.ndarray, left: np.ndarray, right: np.ndarray,
     ne, nq, d, _ = coefficient.shape
     left = np.broadcast_to(left, (ne,) + left.shape[-2:])
     right = np.broadcast_to(right, (ne,) + right.shape[-2:])
-    basis = (w[:, :, None, None] * left[:, :, :, None] * right[:, :, None, :])
+    basis = w[:, :, None, None] * left[:, :, :, None] * right[:, :, None, :]
     basis = basis.reshape(ne, nq, -1)
     product = np.matmul(basis.transpose(0, 2, 1), coefficient.reshape(ne, nq, d * d))
     na, nb = left.shape[-1], right.shape[-1]
     return product.reshape(ne, na, nb, d, d).transpose(0, 1, 3, 2, 4)
 
 
-def body_load_and_stiffness(mesh: Mesh, mass_per_length: float, field, origin: np.ndarray,
-                            axis: np.ndarray, displacement: np.ndarray,
-                            frame: np.ndarray | None = None
-                            ) -> tuple[np.ndarray, np.ndarray]:
+def body_load_and_stiffness(
+    mesh: Mesh,
+    mass_per_length: float,
+    field,
+    origin: np.ndarray,
+    axis: np.ndarray,
+    displacement: np.ndarray,
+    frame: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Consistent body-force load int N rho b(x(s)) ds and its gradient.
 
     Parameters
@@ -225,8 +238,11 @@ def assemble_vector(mesh: Mesh, element_vectors: np.ndarray) -> np.ndarray:
     d = element_vectors.shape[-1]
     out = np.zeros((mesh.n_nodes, d))
     for i in range(d):
-        out[:, i] = np.bincount(mesh.connectivity.ravel(), weights=element_vectors[..., i].ravel(),
-                                minlength=mesh.n_nodes)
+        out[:, i] = np.bincount(
+            mesh.connectivity.ravel(),
+            weights=element_vectors[..., i].ravel(),
+            minlength=mesh.n_nodes,
+        )
     return out
 
 
@@ -234,11 +250,10 @@ def assemble_matrix(mesh: Mesh, element_matrices: np.ndarray) -> np.ndarray:
     """Sum element matrices (elements, p+1, d, p+1, d) into (n_nodes, d, n_nodes, d)."""
     ne, na, d = element_matrices.shape[:3]
     c = mesh.connectivity
-    rows = (c[:, :, None] * d + np.arange(d)[None, None, :])  # (ne, na, d)
+    rows = c[:, :, None] * d + np.arange(d)[None, None, :]  # (ne, na, d)
     rows = np.broadcast_to(rows[:, :, :, None, None], element_matrices.shape)
-    cols = (c[:, :, None] * d + np.arange(d)[None, None, :])
+    cols = c[:, :, None] * d + np.arange(d)[None, None, :]
     cols = np.broadcast_to(cols[:, None, None, :, :], element_matrices.shape)
     n = mesh.n_nodes * d
-    flat = np.bincount((rows * n + cols).ravel(), weights=element_matrices.ravel(),
-                       minlength=n * n)
+    flat = np.bincount((rows * n + cols).ravel(), weights=element_matrices.ravel(), minlength=n * n)
     return flat.reshape(mesh.n_nodes, d, mesh.n_nodes, d)

@@ -154,9 +154,14 @@ class HarmonicModel:
         return self.mesh.interpolation(s)
 
 
-def build_model(case: Case, *, n_modes: int | None = None, elements: int | None = None,
-                order: int | None = None, breakpoints: tuple[float, ...] = ()
-                ) -> HarmonicModel:
+def build_model(
+    case: Case,
+    *,
+    n_modes: int | None = None,
+    elements: int | None = None,
+    order: int | None = None,
+    breakpoints: tuple[float, ...] = (),
+) -> HarmonicModel:
     """Assemble the linearised FEM of ``case`` as the modal analysis does.
 
     The mesh is chosen by :func:`fem_tether.fem.solve.solve_modal`'s rules
@@ -183,51 +188,59 @@ def build_model(case: Case, *, n_modes: int | None = None, elements: int | None 
     order = case.solver.order if order is None else int(order)
     given = case.solver.elements if elements is None else int(elements)
     default_elements, order = fem_solve.default_mesh(
-        n_modes, order, fem_solve.fluid_wavenumber_factor(case))
+        n_modes, order, fem_solve.fluid_wavenumber_factor(case)
+    )
     count = default_elements if given is None else given
     if count * order + 1 > MAX_DENSE_NODES:
-        raise SolveError(f"the forced response needs a mesh of {count} elements of order "
-                         f"{order} (frequency_max resolved), above the dense FEM's "
-                         f"{MAX_DENSE_NODES} nodes: lower forced.frequency_max")
+        raise SolveError(
+            f"the forced response needs a mesh of {count} elements of order "
+            f"{order} (frequency_max resolved), above the dense FEM's "
+            f"{MAX_DENSE_NODES} nodes: lower forced.frequency_max"
+        )
     if given is None:
         boundaries = fem_setup.default_boundaries(case, count)
     else:
         boundaries = uniform_mesh(case.tether.length, count, order).boundaries
-    extra = [b for b in breakpoints
-             if np.min(np.abs(boundaries - b)) > 1e-9 * case.tether.length]
+    extra = [b for b in breakpoints if np.min(np.abs(boundaries - b)) > 1e-9 * case.tether.length]
     mesh = mesh_from_boundaries(np.sort(np.concatenate([boundaries, extra])), order)
     frame = fem_setup.axis_frame(0.0)
     from fem_tether.tension import equilibrium
 
     reference = equilibrium(case.tether, case.tension)
     setup = fem_setup.build_setup(case, mesh, frame, reference.rate)
-    statics = solve_statics(setup.model, fem_setup.initial_displacement(case, mesh,
-                                                                          setup.rate))
+    statics = solve_statics(setup.model, fem_setup.initial_displacement(case, mesh, setup.rate))
     fem_setup.check_tension(case, statics, mesh)
     stations = np.linspace(0.0, case.tether.length, fem_solve.STATIONS)
     values, slopes = mesh.interpolations(stations)
     scalar_mass = scalar_matrix(mesh, "mass")
-    mass = (case.tether.mass_per_length * scalar_mass
-            + fem_solve._point_mass_matrix(mesh.n_nodes, setup.point_masses))
+    mass = case.tether.mass_per_length * scalar_mass + fem_solve._point_mass_matrix(
+        mesh.n_nodes, setup.point_masses
+    )
     tangent = statics.tangent
     hermite = None
     if case.tether.bending_stiffness > 0.0:
         blocks = fem_solve._hermite_blocks(case, setup, statics, mesh, stations)
         hermite = HermiteMesh(mesh.boundaries, max(mesh.order + 1, 3))
     else:
-        blocks = fem_solve._lagrange_blocks(setup, mesh, tangent, mass, scalar_mass, values,
-                                            slopes, False)
+        blocks = fem_solve._lagrange_blocks(
+            setup, mesh, tangent, mass, scalar_mass, values, slopes, False
+        )
     planes = {}
     for name, block in blocks.items():
         coriolis = None
         if name == "in_plane" and loads.has_body_force(case.tension):
-            coriolis = CoriolisBlocks(np.array(tangent[:, AXIAL, :, AXIAL]), mass,
-                                      setup.eigen_free[:, AXIAL], block.cross_mass,
-                                      block.cross_stiffness, float(setup.rate))
-        planes[name] = PlaneSystem(0.5 * (block.stiffness + block.stiffness.T), block.mass,
-                                   block.free, 0, coriolis)
-    return HarmonicModel(planes, float(case.tether.length), mesh.elements, order, hermite,
-                         mesh)
+            coriolis = CoriolisBlocks(
+                np.array(tangent[:, AXIAL, :, AXIAL]),
+                mass,
+                setup.eigen_free[:, AXIAL],
+                block.cross_mass,
+                block.cross_stiffness,
+                float(setup.rate),
+            )
+        planes[name] = PlaneSystem(
+            0.5 * (block.stiffness + block.stiffness.T), block.mass, block.free, 0, coriolis
+        )
+    return HarmonicModel(planes, float(case.tether.length), mesh.elements, order, hermite, mesh)
 
 
 # --------------------------------------------------------------------------- modes
@@ -271,7 +284,7 @@ def modal_basis(stiffness: np.ndarray, mass: np.ndarray, reported: int) -> Modal
         values, vectors = scipy.linalg.eigh(stiffness, mass)
     except np.linalg.LinAlgError as exc:
         raise SolveError(f"harmonic model: eigh failed ({exc})") from exc
-    scale = float(np.max(np.abs(values[:min(values.size, reported + 1)])))
+    scale = float(np.max(np.abs(values[: min(values.size, reported + 1)])))
     rigid_mask = np.abs(values) < RIGID_FRACTION * scale
     if np.any(values[~rigid_mask] < 0.0):
         raise SolveError("harmonic model: a negative eigenvalue, the equilibrium is unstable")
@@ -338,14 +351,17 @@ def direct_response(system: DirectSystem, omega: np.ndarray) -> np.ndarray:
             work[lower:] = kb - (w * w) * mb + (1j * w) * gb
             _, _, solution, info = gbsv(lower, upper, work, rhs[order], overwrite_ab=True)
             if info != 0:  # info > 0: an exactly singular pivot, a resonance on the grid
-                raise SolveError(f"direct harmonic solve at omega = {w:.9g} rad/s: LAPACK "
-                                 f"gbsv info = {info} (an undamped resonance on the frequency "
-                                 "grid; move the grid or add tether.damping_ratio)")
+                raise SolveError(
+                    f"direct harmonic solve at omega = {w:.9g} rad/s: LAPACK "
+                    f"gbsv info = {info} (an undamped resonance on the frequency "
+                    "grid; move the grid or add tether.damping_ratio)"
+                )
             x[order] = solution
         else:
             z = k - (w * w) * m + (1j * w) * (g + c)
-            x = scipy.linalg.lu_solve(scipy.linalg.lu_factor(z, check_finite=False), rhs,
-                                      check_finite=False)
+            x = scipy.linalg.lu_solve(
+                scipy.linalg.lu_factor(z, check_finite=False), rhs, check_finite=False
+            )
         out[:, i] = system.rows @ x + system.offset
     return out
 
@@ -368,7 +384,7 @@ def _banded(*matrices: np.ndarray) -> tuple[np.ndarray, tuple[int, int], list]:
             if d >= 0:
                 ab[upper - d, d:] = diagonal
             else:
-                ab[upper - d, :n + d] = diagonal
+                ab[upper - d, : n + d] = diagonal
         stored.append(ab)
     return order, (lower, upper), stored
 
@@ -388,8 +404,7 @@ def harmonic_load(system: DirectSystem, omega: float) -> np.ndarray:
 def harmonic_state(system: DirectSystem, omega: float) -> np.ndarray:
     """The complex amplitude X of the free DOFs at ``omega`` (dense solve of (H1)/(H2))."""
     c = 0.0 if system.damping is None else system.damping
-    z = (system.stiffness - omega**2 * system.mass
-         + 1j * omega * (system.gyroscopic + c))
+    z = system.stiffness - omega**2 * system.mass + 1j * omega * (system.gyroscopic + c)
     return scipy.linalg.solve(z, harmonic_load(system, omega))
 
 
@@ -410,8 +425,9 @@ class TimeDomainFit:
     periods: int
 
 
-def time_domain_response(system: DirectSystem, omega: float, steps_per_period: int,
-                         periods: int) -> TimeDomainFit:
+def time_domain_response(
+    system: DirectSystem, omega: float, steps_per_period: int, periods: int
+) -> TimeDomainFit:
     """Integrate M u'' + (C + G) u' + K u = Re(F e^(i omega t)) in time and fit H.
 
     The trapezoidal rule (Newmark beta = 1/4, gamma = 1/2: unconditionally stable,
@@ -483,9 +499,19 @@ class ModalResponse:
     sigma: float
 
 
-def modal_response(stiffness: np.ndarray, mass: np.ndarray, basis: ModalBasis, modes: int,
-                   zeta: float, load: np.ndarray, rows: np.ndarray, offset: np.ndarray,
-                   omega: np.ndarray, *, support: np.ndarray | None = None) -> ModalResponse:
+def modal_response(
+    stiffness: np.ndarray,
+    mass: np.ndarray,
+    basis: ModalBasis,
+    modes: int,
+    zeta: float,
+    load: np.ndarray,
+    rows: np.ndarray,
+    offset: np.ndarray,
+    omega: np.ndarray,
+    *,
+    support: np.ndarray | None = None,
+) -> ModalResponse:
     """Modal superposition of the first ``modes`` modes with the residual correction (H3).
 
     Parameters
@@ -515,16 +541,18 @@ def modal_response(stiffness: np.ndarray, mass: np.ndarray, basis: ModalBasis, m
         raise SolveError(f"residual flexibility: K - sigma M not definite ({exc})") from exc
 
     def residual(x: np.ndarray) -> np.ndarray:
-        return (scipy.linalg.cho_solve(factor, x)
-                - phi @ ((phi.T @ x) / (lam[:modes] - sigma)[:, None]))
+        return scipy.linalg.cho_solve(factor, x) - phi @ (
+            (phi.T @ x) / (lam[:modes] - sigma)[:, None]
+        )
 
-    modal_load = phi.T @ load                       # (m,)
-    modal_rows = rows @ phi                         # (n_r, m)
+    modal_load = phi.T @ load  # (m,)
+    modal_rows = rows @ phi  # (n_r, m)
     static_rows = rows @ residual(load[:, None])[:, 0]  # (n_r,)
     w2 = omega**2
-    d = (lam[:modes, None] - w2[None, :]
-         + 2j * zeta * omega[None, :] * np.sqrt(lam[:modes])[:, None])   # (m, n_omega)
-    scale = w2 if support is not None else np.ones_like(w2)   # load omega^2 L or f
+    d = (
+        lam[:modes, None] - w2[None, :] + 2j * zeta * omega[None, :] * np.sqrt(lam[:modes])[:, None]
+    )  # (m, n_omega)
+    scale = w2 if support is not None else np.ones_like(w2)  # load omega^2 L or f
     sum_modes = modal_rows @ (modal_load[:, None] / d) * scale[None, :]
     correction = static_rows[:, None] * scale[None, :]
     base = offset[:, None] + (0.0 if support is None else (rows @ support)[:, None])
@@ -533,8 +561,11 @@ def modal_response(stiffness: np.ndarray, mass: np.ndarray, basis: ModalBasis, m
         next_lam = lam[modes]
         next_w = np.sqrt(next_lam)
         below = w2 < next_lam
-        f = np.where(below, (w2 - sigma + 2 * zeta * omega * next_w)
-                     / np.where(below, next_lam - w2, 1.0), np.inf)
+        f = np.where(
+            below,
+            (w2 - sigma + 2 * zeta * omega * next_w) / np.where(below, next_lam - w2, 1.0),
+            np.inf,
+        )
     else:
         f = np.zeros_like(w2)
     row_flex = np.sqrt(np.maximum(np.einsum("ij,ij->i", rows, residual(rows.T).T), 0.0))
@@ -543,8 +574,9 @@ def modal_response(stiffness: np.ndarray, mass: np.ndarray, basis: ModalBasis, m
     return ModalResponse(base + sum_modes + correction, base + sum_modes, bound, sigma)
 
 
-def round_off(basis: ModalBasis, zeta: float, omega: np.ndarray,
-              response: np.ndarray) -> np.ndarray:
+def round_off(
+    basis: ModalBasis, zeta: float, omega: np.ndarray, response: np.ndarray
+) -> np.ndarray:
     """Round-off of a harmonic solve: eps kappa(Z) |response| per frequency [same unit].
 
     kappa(Z) = max_j |omega_j^2 - omega^2| / min_j |D_j| in the modal coordinates (the
@@ -552,7 +584,8 @@ def round_off(basis: ModalBasis, zeta: float, omega: np.ndarray,
     """
     lam = basis.omega_squared
     omega = np.asarray(omega, dtype=float)
-    d = np.abs(lam[:, None] - omega[None, :] ** 2
-               + 2j * zeta * omega[None, :] * np.sqrt(lam)[:, None])
+    d = np.abs(
+        lam[:, None] - omega[None, :] ** 2 + 2j * zeta * omega[None, :] * np.sqrt(lam)[:, None]
+    )
     kappa = np.max(np.abs(lam[:, None] - omega[None, :] ** 2), axis=0) / np.min(d, axis=0)
     return _EPS * kappa[None, :] * np.max(np.abs(response), axis=0)[None, :]

@@ -55,8 +55,10 @@ def sparse_interpolations(mesh: Mesh, stations: np.ndarray):
     rows = np.broadcast_to(np.arange(xi.size)[:, None], values.shape).ravel()
     columns = mesh.connectivity[element].ravel()
     shape = (xi.size, mesh.n_nodes)
-    return tuple(scipy.sparse.csr_matrix((local.ravel(), (rows, columns)), shape=shape)
-                 for local in (values, slopes))
+    return tuple(
+        scipy.sparse.csr_matrix((local.ravel(), (rows, columns)), shape=shape)
+        for local in (values, slopes)
+    )
 
 
 def sparse_scalar_mass(mesh: Mesh) -> tuple[scipy.sparse.csr_matrix, np.ndarray]:
@@ -68,20 +70,25 @@ def sparse_scalar_mass(mesh: Mesh) -> tuple[scipy.sparse.csr_matrix, np.ndarray]
     rows = np.broadcast_to(c[:, :, None], element.shape).ravel()
     cols = np.broadcast_to(c[:, None, :], element.shape).ravel()
     shape = (mesh.n_nodes, mesh.n_nodes)
-    return scipy.sparse.coo_matrix((element.ravel(), (rows, cols)), shape=shape).tocsr(), \
-        element
+    return scipy.sparse.coo_matrix((element.ravel(), (rows, cols)), shape=shape).tocsr(), element
 
 
 def _element_tangent(model, displacement: np.ndarray) -> np.ndarray:
     """Element tangents (elements, p+1, 3, p+1, 3), local components, at the equilibrium."""
-    _, stiffness, _ = internal_force_and_tangent(model.mesh, model.axis,
-                                                 model.axial_stiffness, displacement,
-                                                 model.frame)
+    _, stiffness, _ = internal_force_and_tangent(
+        model.mesh, model.axis, model.axial_stiffness, displacement, model.frame
+    )
     if isinstance(model.field, NoBodyForce):
         return stiffness
-    _, load_stiffness = body_load_and_stiffness(model.mesh, model.mass_per_length,
-                                                model.field, model.origin, model.axis,
-                                                displacement, model.frame)
+    _, load_stiffness = body_load_and_stiffness(
+        model.mesh,
+        model.mass_per_length,
+        model.field,
+        model.origin,
+        model.axis,
+        displacement,
+        model.frame,
+    )
     return stiffness - load_stiffness
 
 
@@ -90,8 +97,15 @@ def _block(matrix, rows: np.ndarray, columns: np.ndarray | None = None):
     return matrix[rows][:, columns]
 
 
-def solve_sparse(case: Case, setup, mesh: Mesh, initial: np.ndarray, n_modes: int,
-                 coriolis: bool, start: float | None = None):
+def solve_sparse(
+    case: Case,
+    setup,
+    mesh: Mesh,
+    initial: np.ndarray,
+    n_modes: int,
+    coriolis: bool,
+    start: float | None = None,
+):
     """The modal solve of ``fem_tether.fem.solve.solve_modal`` on sparse matrices.
 
     Parameters
@@ -119,12 +133,14 @@ def solve_sparse(case: Case, setup, mesh: Mesh, initial: np.ndarray, n_modes: in
         raise SolveError(
             f"a mesh of {mesh.n_nodes} nodes needs the sparse path, which handles uniform "
             f"tethers only; use at most {dense.MAX_DENSE_NODES} nodes for a tether with "
-            "sections or point masses")
+            "sections or point masses"
+        )
     if case.tether.bending_stiffness > 0.0 or case.fluid is not None:
         raise SolveError(
             f"a mesh of {mesh.n_nodes} nodes needs the sparse path, which handles strings "
             f"(EI = 0) without a conveyed fluid; use at most {dense.MAX_DENSE_NODES} nodes "
-            "for a beam or a fluid line")
+            "for a beam or a fluid line"
+        )
     statics = solve_statics(setup.model, initial, sparse=True)
     dense.check_tension(case, statics, mesh)
     stations = np.linspace(0.0, case.tether.length, dense.STATIONS)
@@ -147,7 +163,7 @@ def solve_sparse(case: Case, setup, mesh: Mesh, initial: np.ndarray, n_modes: in
     axial_rows = coo.row % _DIM == dense.AXIAL
     across = axial_rows & (coo.col % _DIM != dense.AXIAL)
     diagonal = np.abs(tangent.diagonal()).reshape(n, _DIM)
-    scale = np.sqrt(np.max(diagonal[:, dense.AXIAL]) * np.max(diagonal[:, dense.NORMAL:]))
+    scale = np.sqrt(np.max(diagonal[:, dense.AXIAL]) * np.max(diagonal[:, dense.NORMAL :]))
     axial_coupling = float(np.max(np.abs(coo.data[across]), initial=0.0) / scale)
 
     # a shift below the spectrum: minus the lowest string eigenvalue at the largest tension
@@ -159,8 +175,11 @@ def solve_sparse(case: Case, setup, mesh: Mesh, initial: np.ndarray, n_modes: in
         free = setup.eigen_free[:, c]
         k = _block(tangent, nodes[free] * _DIM + c)
         m = _block(mass, nodes[free])
-        if previous is not None and np.array_equal(free, previous[0]) \
-                and (k != previous[1]).nnz == 0:
+        if (
+            previous is not None
+            and np.array_equal(free, previous[0])
+            and (k != previous[1]).nnz == 0
+        ):
             planes[name] = dense._copy_modes(planes[previous[2]])
             raw[name] = raw[previous[2]]
             continue
@@ -175,20 +194,38 @@ def solve_sparse(case: Case, setup, mesh: Mesh, initial: np.ndarray, n_modes: in
     # free orbiting bodies: no Coriolis problem (as in fem.solve)
     if coriolis and loads.has_body_force(case.tension) and loads.ends(case.tension).root_held:
         fem_done = time.perf_counter()
-        coriolis_omega, coriolis_error = _coriolis(setup, tangent, mass, element_tangent,
-                                                   rho * element_mass, planes["in_plane"],
-                                                   raw["in_plane"], n_modes)
+        coriolis_omega, coriolis_error = _coriolis(
+            setup,
+            tangent,
+            mass,
+            element_tangent,
+            rho * element_mass,
+            planes["in_plane"],
+            raw["in_plane"],
+            n_modes,
+        )
         timing["fem_coriolis"] = time.perf_counter() - fem_done
     timing["total"] = time.perf_counter() - start
     dofs = int(np.count_nonzero(setup.eigen_free[:, dense.NORMAL]))
-    return dense.ModalSolution(planes["in_plane"], planes["out_of_plane"], coriolis_omega,
-                               dofs, mesh.elements, mesh.order, equilibrium,
-                               statics.iterations, axial_coupling, setup.rate, coriolis_error,
-                               timing)
+    return dense.ModalSolution(
+        planes["in_plane"],
+        planes["out_of_plane"],
+        coriolis_omega,
+        dofs,
+        mesh.elements,
+        mesh.order,
+        equilibrium,
+        statics.iterations,
+        axial_coupling,
+        setup.rate,
+        coriolis_error,
+        timing,
+    )
 
 
-def _coriolis(setup, tangent, mass, element_tangent, element_mass, in_plane, raw_in_plane,
-              n_modes: int):
+def _coriolis(
+    setup, tangent, mass, element_tangent, element_mass, in_plane, raw_in_plane, n_modes: int
+):
     """In-plane Coriolis-coupled frequencies (sparse) and their relative round-off."""
     from fem_tether.fem import solve as dense
 
@@ -198,13 +235,16 @@ def _coriolis(setup, tangent, mass, element_tangent, element_mass, in_plane, raw
     axial = nodes[setup.eigen_free[:, dense.AXIAL]]
     normal = nodes[setup.eigen_free[:, dense.NORMAL]]
     rows_a, rows_n = axial * _DIM + dense.AXIAL, normal * _DIM + dense.NORMAL
-    k = scipy.sparse.bmat([[_block(tangent, rows_a), _block(tangent, rows_a, rows_n)],
-                           [_block(tangent, rows_n, rows_a), _block(tangent, rows_n)]])
+    k = scipy.sparse.bmat(
+        [
+            [_block(tangent, rows_a), _block(tangent, rows_a, rows_n)],
+            [_block(tangent, rows_n, rows_a), _block(tangent, rows_n)],
+        ]
+    )
     k = 0.5 * (k + k.T)
     m_an = _block(mass, axial, normal)
     m = scipy.sparse.block_diag((_block(mass, axial), _block(mass, normal)))
-    g = 2.0 * setup.rate * scipy.sparse.bmat([[None, -m_an], [m_an.T, None]],
-                                             format="csr")
+    g = 2.0 * setup.rate * scipy.sparse.bmat([[None, -m_an], [m_an.T, None]], format="csr")
     positive = in_plane.omega[in_plane.omega > 0.0]
     shift = float(positive[0]) if positive.size else abs(setup.rate)
     count = n_modes + 4
@@ -221,12 +261,15 @@ def _coriolis(setup, tangent, mass, element_tangent, element_mass, in_plane, raw
             break
         count *= 2
     if omega_squared.size < n_modes:
-        raise SolveError(f"{what}: only {omega_squared.size} transverse modes found of the "
-                         f"{n_modes} asked; refine the mesh")
+        raise SolveError(
+            f"{what}: only {omega_squared.size} transverse modes found of the "
+            f"{n_modes} asked; refine the mesh"
+        )
     omega = clean_rigid(omega_squared, what, float(np.max(np.abs(raw_in_plane))))
-    largest = max(element_largest_eigenvalue(element_tangent[:, :, c, :, c], element_mass)
-                  for c in (dense.AXIAL, dense.NORMAL))
+    largest = max(
+        element_largest_eigenvalue(element_tangent[:, :, c, :, c], element_mass)
+        for c in (dense.AXIAL, dense.NORMAL)
+    )
     omega_max = np.sqrt(max(largest, 0.0)) + 2.0 * abs(setup.rate)
-    round_off = np.where(omega > 0.0, _EPS * omega_max / np.where(omega > 0.0, omega, 1.0),
-                         np.inf)
+    round_off = np.where(omega > 0.0, _EPS * omega_max / np.where(omega > 0.0, omega, 1.0), np.inf)
     return omega, round_off

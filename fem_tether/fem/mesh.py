@@ -67,8 +67,9 @@ class Mesh:
     def quadrature_points(self) -> np.ndarray:
         """Material coordinate of every Gauss point, shape (elements, nq) [m]."""
         h = self.element_lengths
-        return _frozen(self.boundaries[:-1, None]
-                       + 0.5 * h[:, None] * (self.reference.xi[None, :] + 1))
+        return _frozen(
+            self.boundaries[:-1, None] + 0.5 * h[:, None] * (self.reference.xi[None, :] + 1)
+        )
 
     @cached_property
     def quadrature_weights(self) -> np.ndarray:
@@ -78,8 +79,10 @@ class Mesh:
     @cached_property
     def shape_gradient(self) -> np.ndarray:
         """dN_a/ds at the Gauss points, shape (elements, nq, p + 1) [1/m]."""
-        return _frozen(self.reference.shape_derivative[None, :, :]
-                       * (2.0 / self.element_lengths)[:, None, None])
+        return _frozen(
+            self.reference.shape_derivative[None, :, :]
+            * (2.0 / self.element_lengths)[:, None, None]
+        )
 
     def locate(self, stations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Element index and reference coordinate xi of each station.
@@ -128,8 +131,9 @@ class Mesh:
         return out[0], out[1]
 
 
-def mesh_from_boundaries(boundaries: np.ndarray, order: int,
-                         quadrature_points: int | None = None) -> Mesh:
+def mesh_from_boundaries(
+    boundaries: np.ndarray, order: int, quadrature_points: int | None = None
+) -> Mesh:
     """Mesh with the given element end points.
 
     Parameters
@@ -154,8 +158,9 @@ def mesh_from_boundaries(boundaries: np.ndarray, order: int,
     return Mesh(float(boundaries[-1]), boundaries, reference, nodes, connectivity)
 
 
-def uniform_mesh(length: float, elements: int, order: int,
-                 quadrature_points: int | None = None) -> Mesh:
+def uniform_mesh(
+    length: float, elements: int, order: int, quadrature_points: int | None = None
+) -> Mesh:
     """Mesh [0, length] with ``elements`` equal elements of order ``order``."""
     if elements < 1:
         raise ValueError(f"number of elements must be >= 1, got {elements}")
@@ -163,8 +168,9 @@ def uniform_mesh(length: float, elements: int, order: int,
     return mesh_from_boundaries(boundaries, order, quadrature_points)
 
 
-def graded_boundaries(length: float, elements: int, layers: tuple[float | None, float | None],
-                      ratio: float = 2.0) -> np.ndarray:
+def graded_boundaries(
+    length: float, elements: int, layers: tuple[float | None, float | None], ratio: float = 2.0
+) -> np.ndarray:
     """Uniform element boundaries plus geometric refinement towards the ends.
 
     Parameters

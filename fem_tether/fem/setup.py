@@ -92,9 +92,12 @@ class FemSetup:
     point_masses: tuple
 
 
-def default_mesh(n_modes: int, order: int | None = None,
-                 wavenumber_factor: float = 1.0,
-                 tolerance: float = DEFAULT_TOLERANCE) -> tuple[int, int]:
+def default_mesh(
+    n_modes: int,
+    order: int | None = None,
+    wavenumber_factor: float = 1.0,
+    tolerance: float = DEFAULT_TOLERANCE,
+) -> tuple[int, int]:
     """Default (elements, order) for relative accuracy ``tolerance`` on the first
     ``n_modes`` frequencies (the a-priori estimate).
 
@@ -135,7 +138,7 @@ def fluid_wavenumber_factor(case: Case) -> float:
     rho_f, c = float(fluid.mass_per_length), float(fluid.velocity)
     effective = p - rho_f * c**2
     if effective <= 0.0:
-        return 2.0   # at or beyond divergence: refused later by _fluid_terms
+        return 2.0  # at or beyond divergence: refused later by _fluid_terms
     mass = rho_f + case.tether.mass_per_length
     return 1.0 + rho_f * c / np.sqrt((rho_f * c) ** 2 + effective * mass)
 
@@ -158,8 +161,10 @@ def default_boundaries(case: Case, elements: int) -> np.ndarray:
     layers = []
     # a free end with a small end mass has the same layer (the tension falls to M_E Omega^2
     # x there); a free end without mass (T = 0) has polynomial (Legendre) modes: none
-    for t_end, slope in ((tension[0], (tension[1] - tension[0]) / delta),
-                         (tension[3], (tension[3] - tension[2]) / delta)):
+    for t_end, slope in (
+        (tension[0], (tension[1] - tension[0]) / delta),
+        (tension[3], (tension[3] - tension[2]) / delta),
+    ):
         layers.append(t_end / abs(slope) if slope != 0.0 and t_end > 0.0 else None)
     return graded_boundaries(length, elements, tuple(layers))
 
@@ -171,8 +176,9 @@ def _start_tension(case: Case, s: np.ndarray, rate: float | None) -> np.ndarray:
     from fem_tether.tension import equilibrium, inextensible_tension
 
     try:
-        return np.asarray(inextensible_tension(case.tether, case.tension, s, rate=rate),
-                          dtype=float)
+        return np.asarray(
+            inextensible_tension(case.tether, case.tension, s, rate=rate), dtype=float
+        )
     except NotImplementedError:
         return np.asarray(equilibrium(case.tether, case.tension).tension_at(s), dtype=float)
 
@@ -189,12 +195,15 @@ def _aligned_boundaries(tether, elements: int) -> np.ndarray:
     pieces = np.diff(cuts)
     # sqrt(rho) at each piece's two ends (inside it), averaged: the travel time per piece
     inside = 1e-9 * pieces
-    root = 0.5 * (np.sqrt(mass_per_length_at(tether, cuts[:-1] + inside))
-                  + np.sqrt(mass_per_length_at(tether, cuts[1:] - inside)))
+    root = 0.5 * (
+        np.sqrt(mass_per_length_at(tether, cuts[:-1] + inside))
+        + np.sqrt(mass_per_length_at(tether, cuts[1:] - inside))
+    )
     travel = pieces * root
     counts = np.maximum(1, np.round(elements * travel / travel.sum()).astype(int))
-    parts = [np.linspace(a, b, k + 1)[:-1] for a, b, k in zip(cuts[:-1], cuts[1:], counts,
-                                                               strict=True)]
+    parts = [
+        np.linspace(a, b, k + 1)[:-1] for a, b, k in zip(cuts[:-1], cuts[1:], counts, strict=True)
+    ]
     return np.concatenate(parts + [[tether.length]])
 
 
@@ -235,8 +244,11 @@ def build_setup(case: Case, mesh: Mesh, frame: np.ndarray, rate: float | None = 
             field = NoBodyForce()
             held[-1, :] = True
             # supports T int ds/EA apart (L T/EA for a uniform EA, bitwise as before)
-            prescribed[-1, AXIAL] = (tether.length * float(t) / tether.axial_stiffness
-                                     if tether.uniform else float(t) * compliance(tether))
+            prescribed[-1, AXIAL] = (
+                tether.length * float(t) / tether.axial_stiffness
+                if tether.uniform
+                else float(t) * compliance(tether)
+            )
             eigen_free[[0, -1], :] = False
         case UniformTension(value=t, end_mass=mass):
             field = NoBodyForce()
@@ -257,8 +269,11 @@ def build_setup(case: Case, mesh: Mesh, frame: np.ndarray, rate: float | None = 
         case GravityGradientTension(boundary="fixed"):
             from fem_tether.tension import rate as case_rate
 
-            rate = (float(equilibrium_rate) if equilibrium_rate is not None
-                    and model.orbit_rate is None else case_rate(tether, model))
+            rate = (
+                float(equilibrium_rate)
+                if equilibrium_rate is not None and model.orbit_rate is None
+                else case_rate(tether, model)
+            )
             field = OrbitalField(float(model.gm), rate)
             origin = float(model.lower_radius) * e
             held[-1, NORMAL:] = True
@@ -273,8 +288,11 @@ def build_setup(case: Case, mesh: Mesh, frame: np.ndarray, rate: float | None = 
             # coupling of the free system's centre of mass is not in this model.
             from fem_tether.tension import rate as case_rate
 
-            rate = (float(equilibrium_rate) if equilibrium_rate is not None
-                    else case_rate(tether, model))
+            rate = (
+                float(equilibrium_rate)
+                if equilibrium_rate is not None
+                else case_rate(tether, model)
+            )
             field = OrbitalField(float(model.gm), rate)
             origin = float(model.lower_radius) * e
             held[-1, NORMAL:] = True
@@ -288,16 +306,22 @@ def build_setup(case: Case, mesh: Mesh, frame: np.ndarray, rate: float | None = 
         # rho(s), EA(s) at the Gauss points (element boundaries sit on the jumps)
         rho = mass_per_length_at(tether, mesh.quadrature_points)
         ea = axial_stiffness_at(tether, mesh.quadrature_points)
-    cable = CableModel(mesh=mesh, frame=frame, origin=origin,
-                       axial_stiffness=ea,
-                       mass_per_length=rho, field=field,
-                       held=held, prescribed=prescribed, point_masses=point_masses,
-                       dead_loads=dead_loads)
+    cable = CableModel(
+        mesh=mesh,
+        frame=frame,
+        origin=origin,
+        axial_stiffness=ea,
+        mass_per_length=rho,
+        field=field,
+        held=held,
+        prescribed=prescribed,
+        point_masses=point_masses,
+        dead_loads=dead_loads,
+    )
     return FemSetup(cable, rate, eigen_free, point_masses)
 
 
-def initial_displacement(case: Case, mesh: Mesh, rate: float | None,
-                         stretched=None) -> np.ndarray:
+def initial_displacement(case: Case, mesh: Mesh, rate: float | None, stretched=None) -> np.ndarray:
     """Newton's start: local u with u(0) = 0 and u_axial from the analytic equilibrium.
 
     ``stretched`` (``fem_tether.tension.Equilibrium`` of a uniform tether): u_axial(s) =
@@ -317,8 +341,11 @@ def initial_displacement(case: Case, mesh: Mesh, rate: float | None,
     half = 0.5 * (right - left)
     points = (0.5 * (left + right))[:, None] + half[:, None] * xi[None, :]
     tension = _start_tension(case, points.ravel(), rate).reshape(points.shape)
-    ea = (case.tether.axial_stiffness if case.tether.uniform
-          else axial_stiffness_at(case.tether, points.ravel()).reshape(points.shape))
+    ea = (
+        case.tether.axial_stiffness
+        if case.tether.uniform
+        else axial_stiffness_at(case.tether, points.ravel()).reshape(points.shape)
+    )
     strain = tension / ea
     increments = half * (strain @ w)
     u = np.zeros((mesh.n_nodes, 3))
@@ -326,22 +353,29 @@ def initial_displacement(case: Case, mesh: Mesh, rate: float | None,
     return u
 
 
-def equilibrium_output(setup: FemSetup, statics: StaticSolution, stations: np.ndarray,
-                       values: np.ndarray, slopes: np.ndarray, tether=None
-                       ) -> FemEquilibrium:
+def equilibrium_output(
+    setup: FemSetup,
+    statics: StaticSolution,
+    stations: np.ndarray,
+    values: np.ndarray,
+    slopes: np.ndarray,
+    tether=None,
+) -> FemEquilibrium:
     """``values``, ``slopes``: the mesh's interpolation matrices at ``stations``; the
     tension EA(s) strain with EA at the stations (``tether``'s profile; None: a uniform
     EA)."""
     model = setup.model
-    ea = (model.axial_stiffness if tether is None or tether.uniform
-          else axial_stiffness_at(tether, stations))
+    ea = (
+        model.axial_stiffness
+        if tether is None or tether.uniform
+        else axial_stiffness_at(tether, stations)
+    )
     u = values @ statics.displacement
     strain, _ = strain_of(model.axis, slopes @ statics.displacement)
     position = model.reference_positions(stations) + u
     axial = np.linalg.norm(model.origin) + stations + (u @ model.axis)
     tip_reaction = float(np.max(np.abs(statics.reactions[-1, NORMAL:])))
-    return FemEquilibrium(stations, ea * strain, position, axial,
-                          tip_reaction)
+    return FemEquilibrium(stations, ea * strain, position, axial, tip_reaction)
 
 
 def check_tension(case: Case, statics: StaticSolution, mesh: Mesh) -> None:
@@ -352,7 +386,10 @@ def check_tension(case: Case, statics: StaticSolution, mesh: Mesh) -> None:
     s = float(mesh.quadrature_points[index])
     raise SlackTetherError(
         f"slack tether in the FEM statics: tension {tension[index]:.6g} N at s = {s:.6g} m "
-        f"(must be positive except at a free end)", position=s, tension=float(tension[index]))
+        f"(must be positive except at a free end)",
+        position=s,
+        tension=float(tension[index]),
+    )
 
 
 @dataclass(frozen=True)
@@ -379,9 +416,16 @@ class FemProblem:
     sparse: bool
 
 
-def fem_problem(case: Case, *, elements: int | None = None, order: int | None = None,
-                n_modes: int | None = None, direction_angle: float = 0.0,
-                sparse: bool | None = None, refine: int = 0) -> FemProblem:
+def fem_problem(
+    case: Case,
+    *,
+    elements: int | None = None,
+    order: int | None = None,
+    n_modes: int | None = None,
+    direction_angle: float = 0.0,
+    sparse: bool | None = None,
+    refine: int = 0,
+) -> FemProblem:
     """Mesh, supports, field and Newton's start of ``case`` (step 1; the statics of step 2
     are solved by :func:`fem_tether.fem.solve.solve_modal`).
 
@@ -397,9 +441,12 @@ def fem_problem(case: Case, *, elements: int | None = None, order: int | None = 
     n_modes = case.solver.modes if n_modes is None else int(n_modes)
     order = case.solver.order if order is None else order
     elements = case.solver.elements if elements is None else elements
-    default_elements, order = default_mesh(n_modes, order, fluid_wavenumber_factor(case),
-                                           getattr(case.solver, "tolerance",
-                                                   DEFAULT_TOLERANCE))
+    default_elements, order = default_mesh(
+        n_modes,
+        order,
+        fluid_wavenumber_factor(case),
+        getattr(case.solver, "tolerance", DEFAULT_TOLERANCE),
+    )
     default_elements += int(refine)
     graded = elements is None
     elements = default_elements if elements is None else int(elements)
@@ -408,7 +455,8 @@ def fem_problem(case: Case, *, elements: int | None = None, order: int | None = 
         raise SolveError(
             f"mesh of {elements} elements of order {order} has {nodes} nodes; the cable "
             f"FEM handles at most {MAX_NODES} (use fewer elements of a higher "
-            f"order: order 8 reaches 1e-8 with about 0.65 elements per mode)")
+            f"order: order 8 reaches 1e-8 with about 0.65 elements per mode)"
+        )
     sparse = nodes > MAX_DENSE_NODES if sparse is None else bool(sparse)
     if not case.tether.uniform:
         mesh = mesh_from_boundaries(_aligned_boundaries(case.tether, elements), order)

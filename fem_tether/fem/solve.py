@@ -66,9 +66,19 @@ from fem_tether.model import (
 )
 
 __all__ = [
-    "AXIAL", "BINORMAL", "DEFAULT_ORDER", "MAX_DENSE_NODES", "MAX_NODES", "NORMAL", "PLANES",
+    "AXIAL",
+    "BINORMAL",
+    "DEFAULT_ORDER",
+    "MAX_DENSE_NODES",
+    "MAX_NODES",
+    "NORMAL",
+    "PLANES",
     "STATIONS",
-    "FemEquilibrium", "ModalSolution", "PlaneModes", "default_mesh", "fluid_wavenumber_factor",
+    "FemEquilibrium",
+    "ModalSolution",
+    "PlaneModes",
+    "default_mesh",
+    "fluid_wavenumber_factor",
     "solve_modal",
 ]
 
@@ -175,8 +185,9 @@ def _real_shapes(vectors: np.ndarray) -> np.ndarray:
     return np.real(vectors * (np.abs(phase) / phase)[None, :])
 
 
-def _plane_modes(eig: Eigenpairs, free: np.ndarray, values: np.ndarray,
-                 slopes0: np.ndarray, stations: np.ndarray) -> PlaneModes:
+def _plane_modes(
+    eig: Eigenpairs, free: np.ndarray, values: np.ndarray, slopes0: np.ndarray, stations: np.ndarray
+) -> PlaneModes:
     vectors = eig.vectors
     if np.iscomplexobj(vectors):
         vectors = _real_shapes(vectors)
@@ -195,15 +206,15 @@ def _fluid_terms(case: Case, block: _Block):
     model = case.tension
     ends = loads.ends(model)
     if ends.dead_tension is None or not (ends.root_held and ends.tip_held):
-        raise SolveError("a conveyed fluid is supported with uniform tension and fixed ends "
-                         "only")
+        raise SolveError("a conveyed fluid is supported with uniform tension and fixed ends only")
     t = float(model.value)
     p = t / (1.0 + t / case.tether.axial_stiffness)
     if rho_f * c**2 >= p:
         raise SolveError(
             f"fluid speed c0 = {c:.6g} m/s is at or beyond the divergence speed "
             f"sqrt(p/rho_F) = {np.sqrt(p / rho_f):.6g} m/s (p = T/(1 + T/EA) = {p:.6g} N, "
-            f"rho_F = {rho_f:.6g} kg/m): the straight line buckles, no oscillation")
+            f"rho_F = {rho_f:.6g} kg/m): the straight line buckles, no oscillation"
+        )
     fluid_mass = rho_f * block.scalar_mass
     centrifugal = rho_f * c**2 * block.slope_matrix
     coriolis = 2.0 * rho_f * c * block.convection
@@ -237,8 +248,7 @@ class _Block:
     scalar_mass: np.ndarray
 
 
-def _sub(matrix: np.ndarray, rows: np.ndarray, columns: np.ndarray | None = None
-         ) -> np.ndarray:
+def _sub(matrix: np.ndarray, rows: np.ndarray, columns: np.ndarray | None = None) -> np.ndarray:
     """matrix[np.ix_(rows, columns)] for boolean masks (columns default rows), a few
     times faster than np.ix_ for these sizes."""
     return matrix[rows][:, rows if columns is None else columns]
@@ -246,19 +256,38 @@ def _sub(matrix: np.ndarray, rows: np.ndarray, columns: np.ndarray | None = None
 
 def _same_block(block: _Block, other: _Block) -> bool:
     """Both planes' eigenproblems have bitwise equal inputs (matrices, supports, sampling)."""
-    names = ("free", "stiffness", "mass", "values", "slopes0", "slope_matrix", "convection",
-             "scalar_mass")
+    names = (
+        "free",
+        "stiffness",
+        "mass",
+        "values",
+        "slopes0",
+        "slope_matrix",
+        "convection",
+        "scalar_mass",
+    )
     return all(np.array_equal(getattr(block, n), getattr(other, n)) for n in names)
 
 
 def _copy_modes(modes: PlaneModes) -> PlaneModes:
-    return PlaneModes(modes.omega.copy(), modes.s.copy(), modes.shapes.copy(),
-                      None if modes.round_off is None else modes.round_off.copy())
+    return PlaneModes(
+        modes.omega.copy(),
+        modes.s.copy(),
+        modes.shapes.copy(),
+        None if modes.round_off is None else modes.round_off.copy(),
+    )
 
 
-def _lagrange_blocks(setup: FemSetup, mesh: Mesh, tangent: np.ndarray, mass: np.ndarray,
-                     scalar_mass: np.ndarray, values: np.ndarray, slopes: np.ndarray,
-                     fluid: bool) -> dict:
+def _lagrange_blocks(
+    setup: FemSetup,
+    mesh: Mesh,
+    tangent: np.ndarray,
+    mass: np.ndarray,
+    scalar_mass: np.ndarray,
+    values: np.ndarray,
+    slopes: np.ndarray,
+    fluid: bool,
+) -> dict:
     """``scalar_mass``: int N_a N_b ds; ``values``, ``slopes``: interpolation matrices at
     the stations (the first is s = 0); ``fluid``: also build the fluid's matrices (else
     empty placeholders, unused)."""
@@ -268,14 +297,26 @@ def _lagrange_blocks(setup: FemSetup, mesh: Mesh, tangent: np.ndarray, mass: np.
         convection = scalar_matrix(mesh, "convection")
     else:
         slope_matrix = convection = np.zeros((0, 0))
-    return {name: _Block(tangent[:, c, :, c], mass, setup.eigen_free[:, c], values, slopes0,
-                         mass, tangent[:, AXIAL, :, c], slope_matrix, convection,
-                         scalar_mass)
-            for name, c in PLANES.items()}
+    return {
+        name: _Block(
+            tangent[:, c, :, c],
+            mass,
+            setup.eigen_free[:, c],
+            values,
+            slopes0,
+            mass,
+            tangent[:, AXIAL, :, c],
+            slope_matrix,
+            convection,
+            scalar_mass,
+        )
+        for name, c in PLANES.items()
+    }
 
 
-def _hermite_blocks(case: Case, setup: FemSetup, statics: StaticSolution, mesh: Mesh,
-                    stations: np.ndarray) -> dict:
+def _hermite_blocks(
+    case: Case, setup: FemSetup, statics: StaticSolution, mesh: Mesh, stations: np.ndarray
+) -> dict:
     """Transverse blocks with bending (EI > 0) on C1 elements of degree p + 1.
 
     p = T/|x'| and the body-force gradient come from the cable FEM's statics at this
@@ -288,15 +329,15 @@ def _hermite_blocks(case: Case, setup: FemSetup, statics: StaticSolution, mesh: 
     slopes = mesh.interpolation(points, derivative=True) @ statics.displacement
     strain, stretch = strain_of(model.axis, slopes)
     tension = (model.axial_stiffness * strain / stretch).reshape(s.shape)
-    position = (model.reference_positions(points)
-                + mesh.interpolation(points) @ statics.displacement)
+    position = model.reference_positions(points) + mesh.interpolation(points) @ statics.displacement
     gradient = model.frame.T @ model.field.gradient(position) @ model.frame
     rho = case.tether.mass_per_length
     ei = case.tether.bending_stiffness
     # cross mass int rho N^Lagrange_i N^Hermite_j (same elements, same Gauss points)
     lag_values, _ = lagrange_basis(mesh.reference.nodes, xi)
-    element_cross = rho * np.einsum("eq,qa,eqb->eab", weights, lag_values,
-                                    beam.element_basis(xi, 0))
+    element_cross = rho * np.einsum(
+        "eq,qa,eqb->eab", weights, lag_values, beam.element_basis(xi, 0)
+    )
     cross = np.zeros((mesh.n_nodes, beam.n_dofs))
     dofs = beam.element_dofs()
     for e in range(mesh.elements):
@@ -310,8 +351,7 @@ def _hermite_blocks(case: Case, setup: FemSetup, statics: StaticSolution, mesh: 
     scalar_mass = beam.weighted(0, 0, ones)
     blocks = {}
     for name, c in PLANES.items():
-        stiffness, mass = beam_matrices(beam, rho, ei, tension,
-                                        gradient[:, c, c].reshape(s.shape))
+        stiffness, mass = beam_matrices(beam, rho, ei, tension, gradient[:, c, c].reshape(s.shape))
         cross_c = cross.copy()
         for node, point_mass in setup.point_masses:
             dof = beam.value_dof(0 if node == 0 else mesh.elements)
@@ -323,14 +363,24 @@ def _hermite_blocks(case: Case, setup: FemSetup, statics: StaticSolution, mesh: 
         free = np.ones(beam.n_dofs, dtype=bool)
         free[0] = setup.eigen_free[0, c]
         free[tip_dof] = setup.eigen_free[-1, c]
-        blocks[name] = _Block(stiffness, mass, free, values, slopes0, cross_c,
-                              np.zeros((mesh.n_nodes, beam.n_dofs)), slope_matrix,
-                              convection, scalar_mass)
+        blocks[name] = _Block(
+            stiffness,
+            mass,
+            free,
+            values,
+            slopes0,
+            cross_c,
+            np.zeros((mesh.n_nodes, beam.n_dofs)),
+            slope_matrix,
+            convection,
+            scalar_mass,
+        )
     return blocks
 
 
-def _coriolis_frequencies(setup: FemSetup, tangent: np.ndarray, mass: np.ndarray,
-                          block: _Block, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
+def _coriolis_frequencies(
+    setup: FemSetup, tangent: np.ndarray, mass: np.ndarray, block: _Block, n_modes: int
+) -> tuple[np.ndarray, np.ndarray]:
     """In-plane Coriolis problem: axial (Lagrange) DOFs + the in-plane block's DOFs.
 
     Returns the frequencies and their relative round-off estimate."""
@@ -342,17 +392,30 @@ def _coriolis_frequencies(setup: FemSetup, tangent: np.ndarray, mass: np.ndarray
     # estimate all read them (they were 6 separate eigh calls)
     spectra = uncoupled_spectra(k_aa, m_aa, k_nn, m_nn)
     omega = coriolis_frequencies(
-        setup.rate, k_aa, m_aa, k_nn, m_nn,
-        _sub(block.cross_mass, free_a, free_n), _sub(block.cross_stiffness, free_a, free_n),
-        n_modes, spectra=spectra)
-    return omega, coriolis_round_off(omega, setup.rate, k_aa, m_aa, k_nn, m_nn,
-                                     spectra=spectra)
+        setup.rate,
+        k_aa,
+        m_aa,
+        k_nn,
+        m_nn,
+        _sub(block.cross_mass, free_a, free_n),
+        _sub(block.cross_stiffness, free_a, free_n),
+        n_modes,
+        spectra=spectra,
+    )
+    return omega, coriolis_round_off(omega, setup.rate, k_aa, m_aa, k_nn, m_nn, spectra=spectra)
 
 
-def solve_modal(case: Case, *, elements: int | None = None, order: int | None = None,
-                n_modes: int | None = None, direction_angle: float = 0.0,
-                coriolis: bool = True, sparse: bool | None = None,
-                refine: int = 0) -> ModalSolution:
+def solve_modal(
+    case: Case,
+    *,
+    elements: int | None = None,
+    order: int | None = None,
+    n_modes: int | None = None,
+    direction_angle: float = 0.0,
+    coriolis: bool = True,
+    sparse: bool | None = None,
+    refine: int = 0,
+) -> ModalSolution:
     """Stretched equilibrium and transverse modes of ``case`` by the nonlinear cable FEM.
 
     Parameters
@@ -389,8 +452,15 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     """
     start = time.perf_counter()
     n_modes = case.solver.modes if n_modes is None else int(n_modes)
-    problem = fem_problem(case, elements=elements, order=order, n_modes=n_modes,
-                          direction_angle=direction_angle, sparse=sparse, refine=refine)
+    problem = fem_problem(
+        case,
+        elements=elements,
+        order=order,
+        n_modes=n_modes,
+        direction_angle=direction_angle,
+        sparse=sparse,
+        refine=refine,
+    )
     mesh, order, setup, u0 = problem.mesh, problem.order, problem.setup, problem.start
     if problem.sparse:
         from fem_tether.fem.large import solve_sparse
@@ -412,8 +482,7 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
         from fem_tether.profile import mass_per_length_at
 
         rho_q = mass_per_length_at(case.tether, mesh.quadrature_points)
-        mass = (scalar_matrix(mesh, "mass", rho_q)
-                + _point_mass_matrix(n, setup.point_masses))
+        mass = scalar_matrix(mesh, "mass", rho_q) + _point_mass_matrix(n, setup.point_masses)
     diagonal = np.abs(np.einsum("iaia->ia", tangent))  # (n_nodes, 3)
     scale = np.sqrt(np.max(diagonal[:, AXIAL]) * np.max(diagonal[:, NORMAL:]))
     axial_coupling = float(np.max(np.abs(tangent[:, AXIAL, :, NORMAL:])) / scale)
@@ -422,8 +491,9 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     if case.tether.bending_stiffness > 0.0:
         blocks = _hermite_blocks(case, setup, statics, mesh, stations)
     else:
-        blocks = _lagrange_blocks(setup, mesh, tangent, mass, scalar_mass, values, slopes,
-                                  case.fluid is not None)
+        blocks = _lagrange_blocks(
+            setup, mesh, tangent, mass, scalar_mass, values, slopes, case.fluid is not None
+        )
     planes = {}
     previous = None
     for name, block in blocks.items():
@@ -436,16 +506,23 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
         what = f"{name.replace('_', '-')} transverse eigenproblem"
         if case.fluid is not None:
             fluid_mass, centrifugal, fluid_coriolis = _fluid_terms(case, block)
-            eig = gyroscopic_modes(_sub(block.mass + fluid_mass, free),
-                                   _sub(fluid_coriolis, free),
-                                   _sub(block.stiffness - centrifugal, free), what=what,
-                                   count=n_modes)
-            eig = Eigenpairs(clean_rigid(eig.omega_squared[:n_modes], what),
-                             eig.vectors[:, :n_modes], eig.omega_squared[:n_modes],
-                             eig.round_off[:n_modes])
+            eig = gyroscopic_modes(
+                _sub(block.mass + fluid_mass, free),
+                _sub(fluid_coriolis, free),
+                _sub(block.stiffness - centrifugal, free),
+                what=what,
+                count=n_modes,
+            )
+            eig = Eigenpairs(
+                clean_rigid(eig.omega_squared[:n_modes], what),
+                eig.vectors[:, :n_modes],
+                eig.omega_squared[:n_modes],
+                eig.round_off[:n_modes],
+            )
         else:
-            eig = symmetric_modes(_sub(block.stiffness, free), _sub(block.mass, free), n_modes,
-                                  what=what)
+            eig = symmetric_modes(
+                _sub(block.stiffness, free), _sub(block.mass, free), n_modes, what=what
+            )
         planes[name] = _plane_modes(eig, free, block.values, block.slopes0, stations)
         previous = (block, planes[name])
     coriolis_omega = coriolis_error = None
@@ -455,11 +532,23 @@ def solve_modal(case: Case, *, elements: int | None = None, order: int | None = 
     # left out
     if coriolis and loads.has_body_force(case.tension) and loads.ends(case.tension).root_held:
         fem_done = time.perf_counter()
-        coriolis_omega, coriolis_error = _coriolis_frequencies(setup, tangent, mass,
-                                                               blocks["in_plane"], n_modes)
+        coriolis_omega, coriolis_error = _coriolis_frequencies(
+            setup, tangent, mass, blocks["in_plane"], n_modes
+        )
         timing["fem_coriolis"] = time.perf_counter() - fem_done
     dofs = int(np.count_nonzero(blocks["in_plane"].free))
     timing["total"] = time.perf_counter() - start
-    return ModalSolution(planes["in_plane"], planes["out_of_plane"], coriolis_omega, dofs,
-                         mesh.elements, order, equilibrium, statics.iterations, axial_coupling,
-                         setup.rate, coriolis_error, timing)
+    return ModalSolution(
+        planes["in_plane"],
+        planes["out_of_plane"],
+        coriolis_omega,
+        dofs,
+        mesh.elements,
+        order,
+        equilibrium,
+        statics.iterations,
+        axial_coupling,
+        setup.rate,
+        coriolis_error,
+        timing,
+    )

@@ -110,8 +110,9 @@ class StaticSolution:
     state: CableState = field(compare=False)
 
 
-def residual_and_tangent(model: CableModel, displacement: np.ndarray, sparse: bool = False
-                         ) -> tuple[np.ndarray, np.ndarray, CableState]:
+def residual_and_tangent(
+    model: CableModel, displacement: np.ndarray, sparse: bool = False
+) -> tuple[np.ndarray, np.ndarray, CableState]:
     """Residual f_int - f_ext (global components) and its tangent (local components).
 
     Parameters
@@ -134,15 +135,16 @@ def residual_and_tangent(model: CableModel, displacement: np.ndarray, sparse: bo
     assemble = sparse_matrix if sparse else _assemble_dense
     frame = model.frame
     force, stiffness, state = internal_force_and_tangent(
-        mesh, model.axis, model.axial_stiffness, displacement, frame)
+        mesh, model.axis, model.axial_stiffness, displacement, frame
+    )
     point = []
     if isinstance(model.field, NoBodyForce):  # load and its gradient are exactly 0
         residual = assemble_vector(mesh, force)
         element_tangent = stiffness
     else:
         load, load_stiffness = body_load_and_stiffness(
-            mesh, model.mass_per_length, model.field, model.origin, model.axis,
-            displacement, frame)
+            mesh, model.mass_per_length, model.field, model.origin, model.axis, displacement, frame
+        )
         residual = assemble_vector(mesh, force - load)
         element_tangent = stiffness - load_stiffness
     if model.point_masses:
@@ -195,8 +197,7 @@ def _scaled_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         raise ValueError("non-finite tangent or residual")
     d = np.sqrt(np.abs(np.diag(matrix)))
     if np.any(d == 0.0):
-        raise np.linalg.LinAlgError("zero diagonal entry in the tangent (a DOF without "
-                                    "stiffness)")
+        raise np.linalg.LinAlgError("zero diagonal entry in the tangent (a DOF without stiffness)")
     scaled = matrix / d[:, None] / d[None, :]
     return np.linalg.solve(scaled, rhs / d) / d
 
@@ -210,8 +211,7 @@ def _scaled_sparse_solve(matrix, rhs: np.ndarray) -> np.ndarray:
         raise ValueError("non-finite tangent or residual")
     d = np.sqrt(np.abs(matrix.diagonal()))
     if np.any(d == 0.0):
-        raise np.linalg.LinAlgError("zero diagonal entry in the tangent (a DOF without "
-                                    "stiffness)")
+        raise np.linalg.LinAlgError("zero diagonal entry in the tangent (a DOF without stiffness)")
     scale = scipy.sparse.diags(1.0 / d)
     scaled = (scale @ matrix @ scale).tocsc()
     try:
@@ -242,9 +242,14 @@ def _axial_round_off(model: CableModel) -> float:
     return 64.0 * np.finfo(float).eps * gross * mesh.length / float(np.min(model.axial_stiffness))
 
 
-def solve_statics(model: CableModel, initial_local_displacement: np.ndarray, *,
-                  rtol: float = 1e-12, max_iterations: int = 50,
-                  sparse: bool = False) -> StaticSolution:
+def solve_statics(
+    model: CableModel,
+    initial_local_displacement: np.ndarray,
+    *,
+    rtol: float = 1e-12,
+    max_iterations: int = 50,
+    sparse: bool = False,
+) -> StaticSolution:
     """Newton's method for the static equilibrium, unknown u (local components).
 
     Parameters
@@ -284,25 +289,30 @@ def solve_statics(model: CableModel, initial_local_displacement: np.ndarray, *,
         except (np.linalg.LinAlgError, ValueError) as exc:
             raise ConvergenceError(
                 f"Newton statics: singular or non-finite tangent at iteration {iteration} "
-                f"({exc}); the tether may be slack or unstable") from exc
+                f"({exc}); the tether may be slack or unstable"
+            ) from exc
         u.ravel()[free] += step
         full_step = np.zeros(n)
         full_step[free] = step
         full_step = np.abs(full_step.reshape(u.shape))
         if not np.all(np.isfinite(u)):
-            raise ConvergenceError(f"Newton statics diverged (non-finite u) at iteration "
-                                   f"{iteration}")
+            raise ConvergenceError(
+                f"Newton statics diverged (non-finite u) at iteration {iteration}"
+            )
         # axial: relative to the axial displacement (it carries the tension's digits);
         # transverse: relative to max(|u_transverse|, L) (round-off of t is ~eps)
         axial_scale = np.max(np.abs(u[:, 0]))
         transverse_scale = max(np.max(np.abs(u[:, 1:])), model.mesh.length)
-        if (np.max(full_step[:, 0]) <= max(rtol * axial_scale, axial_floor)
-                and np.max(full_step[:, 1:]) <= rtol * transverse_scale):
+        if (
+            np.max(full_step[:, 0]) <= max(rtol * axial_scale, axial_floor)
+            and np.max(full_step[:, 1:]) <= rtol * transverse_scale
+        ):
             break
     else:
         raise ConvergenceError(
             f"Newton statics did not converge in {max_iterations} iterations "
-            f"(last step {np.max(full_step):.3e} m, axial |u| {axial_scale:.3e} m)")
+            f"(last step {np.max(full_step):.3e} m, axial |u| {axial_scale:.3e} m)"
+        )
     residual, tangent, state = residual_and_tangent(model, u @ frame.T, sparse)
     reactions = to_local(frame, residual)
     return StaticSolution(u @ frame.T, u, tangent, reactions, iteration, state)

@@ -33,8 +33,7 @@ DPI = 80
 PALETTE_COLOURS = 64
 
 
-def new_figure(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float],
-               **subplots_kw):
+def new_figure(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], **subplots_kw):
     """A figure with its own Agg canvas and a grid of axes (``Figure.subplots``).
 
     Parameters
@@ -75,8 +74,9 @@ def png_bytes(fig: Figure, dpi: int = DPI, tight: bool = True) -> bytes:
     fig.canvas.draw()
     rgba = np.asarray(fig.canvas.buffer_rgba())
     image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]), mode="RGB")
-    image = image.quantize(colors=PALETTE_COLOURS, method=Image.Quantize.MEDIANCUT,
-                           dither=Image.Dither.NONE)
+    image = image.quantize(
+        colors=PALETTE_COLOURS, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
+    )
     buffer = io.BytesIO()
     image.save(buffer, format="PNG", optimize=True)
     return buffer.getvalue()

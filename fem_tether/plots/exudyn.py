@@ -22,13 +22,21 @@ def eigen_errors(case: Case, output: AnalysisOutput, directory: Path) -> Path:
         flexible = ref > 0
         n = np.arange(1, ref.size + 1)[flexible]
         err = np.abs(modes.omega[flexible] / ref[flexible] - 1.0)
-        line, = ax.semilogy(n, np.maximum(err, 1e-16), "o-",
-                            label=f"{plane.replace('_', '-')}, {modes.elements} elements")
+        (line,) = ax.semilogy(
+            n,
+            np.maximum(err, 1e-16),
+            "o-",
+            label=f"{plane.replace('_', '-')}, {modes.elements} elements",
+        )
         tolerance = data.eigen_tolerance.get(plane)
         if tolerance is not None:
-            ax.semilogy(n, np.asarray(tolerance)[: ref.size][flexible], "--",
-                        color=line.get_color(), label=f"{plane.replace('_', '-')} tolerance "
-                        "(error model)")
+            ax.semilogy(
+                n,
+                np.asarray(tolerance)[: ref.size][flexible],
+                "--",
+                color=line.get_color(),
+                label=f"{plane.replace('_', '-')} tolerance (error model)",
+            )
     ax.set_xlabel("mode number n [-]")
     ax.set_ylabel("relative error |omega / omega_exact - 1| [-]")
     ax.set_title(f"{case.name}: Exudyn eigenvalues vs exact")
@@ -42,11 +50,23 @@ def transient_overlay(case: Case, output: AnalysisOutput, directory: Path) -> Pa
     data = output.data
     tr = data.transient
     fig, (top, bottom) = new_figure(2, 1, figsize=(7.0, 5.5), sharex=True)
-    top.plot(tr.t, tr.midspan, "-", color="C0", linewidth=1.0,
-             label=f"Exudyn ({tr.elements} elements, h = {tr.step_size:.3g} s)")
+    top.plot(
+        tr.t,
+        tr.midspan,
+        "-",
+        color="C0",
+        linewidth=1.0,
+        label=f"Exudyn ({tr.elements} elements, h = {tr.step_size:.3g} s)",
+    )
     if data.galerkin is not None:
-        top.plot(data.galerkin.t, data.galerkin.midspan, "--", color="C1", linewidth=1.0,
-                 label=f"Galerkin ({data.galerkin_modes} modes)")
+        top.plot(
+            data.galerkin.t,
+            data.galerkin.midspan,
+            "--",
+            color="C1",
+            linewidth=1.0,
+            label=f"Galerkin ({data.galerkin_modes} modes)",
+        )
         bottom.plot(tr.t, tr.midspan - data.galerkin.midspan, color="C2", linewidth=0.8)
         bottom.set_ylabel("Exudyn - Galerkin [m]")
     else:
@@ -69,8 +89,9 @@ def rotating_history(case: Case, output: AnalysisOutput, directory: Path) -> Pat
     ax.plot(run.t, run.out_of_plane, linewidth=0.8, label="out of plane")
     ax.set_xlabel("time t [s]")
     ax.set_ylabel(f"transverse displacement at s = {run.station:.4g} m [m]")
-    ax.set_title(f"{case.name}: Exudyn, hub turning (h = {run.step_size:g} s, "
-                 f"{run.elements} elements)")
+    ax.set_title(
+        f"{case.name}: Exudyn, hub turning (h = {run.step_size:g} s, {run.elements} elements)"
+    )
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return save_figure(fig, Path(directory) / "exudyn_rotating.png")

@@ -20,8 +20,9 @@ from fem_tether.signals import envelope
 TONGUE_ORDER = 4
 
 
-def midspan_history(name: str, galerkin: dict, length: float, path: Path,
-                    title: str | None = None) -> Path:
+def midspan_history(
+    name: str, galerkin: dict, length: float, path: Path, title: str | None = None
+) -> Path:
     """Dimensionless midspan deflection v/l against omega_1 t (eq. (29)) with envelope.
 
     Parameters
@@ -56,9 +57,15 @@ def midspan_history(name: str, galerkin: dict, length: float, path: Path,
         if sel.sum() >= 2:
             ts = np.linspace(t0, t1, 50)
             amp = np.exp(np.polyval(np.polyfit(te[sel], np.log(ve[sel]), 1), ts))
-            ax.plot(omega1 * ts, amp, "-", color="C3", linewidth=1.6,
-                    label=f"fit exp(sigma t), sigma = {rate:.4g} 1/s, "
-                          f"omega_1 t in [{omega1 * t0:.0f}, {omega1 * t1:.0f}]")
+            ax.plot(
+                omega1 * ts,
+                amp,
+                "-",
+                color="C3",
+                linewidth=1.6,
+                label=f"fit exp(sigma t), sigma = {rate:.4g} 1/s, "
+                f"omega_1 t in [{omega1 * t0:.0f}, {omega1 * t1:.0f}]",
+            )
     ax.set_xlabel("dimensionless time omega_1 t [-] (eq. 29, omega_1 of eq. 30)")
     ax.set_ylabel("midspan deflection v/l [-]")
     ax.set_title(title or f"{name}: midspan response (Galerkin, corrected eq. 27)")
@@ -68,8 +75,7 @@ def midspan_history(name: str, galerkin: dict, length: float, path: Path,
     return save_figure(fig, path)
 
 
-def stability_map(name: str, chart: dict, path: Path, points=(), title: str | None = None
-                  ) -> Path:
+def stability_map(name: str, chart: dict, path: Path, points=(), title: str | None = None) -> Path:
     """Largest Floquet multiplier over (lambda/omega_1, mu), with the tongue lines.
 
     Parameters
@@ -85,8 +91,9 @@ def stability_map(name: str, chart: dict, path: Path, points=(), title: str | No
     """
     x = np.asarray(chart["frequency_ratio"], dtype=float)
     y = np.asarray(chart["amplitude"], dtype=float)
-    z = np.array([[np.nan if v is None else v for v in row] for row in chart["max_multiplier"]],
-                 dtype=float)
+    z = np.array(
+        [[np.nan if v is None else v for v in row] for row in chart["max_multiplier"]], dtype=float
+    )
     fig, ax = new_figure(figsize=(7.0, 4.6))
     levels = np.linspace(min(0.9, np.nanmin(z)), max(1.3, np.nanmax(z)), 25)
     cs = ax.contourf(x, y, np.clip(z, levels[0], levels[-1]), levels=levels, cmap="viridis")
@@ -98,17 +105,28 @@ def stability_map(name: str, chart: dict, path: Path, points=(), title: str | No
             ratio = total / k
             if x[0] <= ratio <= x[-1]:
                 ax.axvline(ratio, color="w", linestyle=":", linewidth=0.7, alpha=0.7)
-                ax.text(ratio, y[-1], f"{total}/{k}" if k > 1 else f"{total}", color="w",
-                        fontsize=6, ha="center", va="bottom")
+                ax.text(
+                    ratio,
+                    y[-1],
+                    f"{total}/{k}" if k > 1 else f"{total}",
+                    color="w",
+                    fontsize=6,
+                    ha="center",
+                    va="bottom",
+                )
     for ratio, mu, label in points:
         ax.plot([ratio], [mu], marker="*", markersize=13, color="r", markeredgecolor="k")
-        ax.annotate(label, (ratio, mu), textcoords="offset points", xytext=(6, 6),
-                    color="r", fontsize=8)
+        ax.annotate(
+            label, (ratio, mu), textcoords="offset points", xytext=(6, 6), color="r", fontsize=8
+        )
     ax.set_xlabel("pulsation frequency lambda / omega_1 [-] (omega_1 exact at c_0)")
     ax.set_ylabel("pulsation amplitude mu [-]")
-    ax.set_title(title or f"{name}: stability chart at c_0 = {chart['velocity']:g} m/s, "
-                          f"zeta = {chart['damping_ratio']:g} (white: |multiplier| = 1)",
-                 fontsize=9)
+    ax.set_title(
+        title
+        or f"{name}: stability chart at c_0 = {chart['velocity']:g} m/s, "
+        f"zeta = {chart['damping_ratio']:g} (white: |multiplier| = 1)",
+        fontsize=9,
+    )
     return save_figure(fig, path)
 
 
@@ -117,16 +135,19 @@ def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[P
     directory = Path(directory)
     if output.name == "transient":
         galerkin = output.results["transient"]["galerkin"]
-        return [midspan_history(case.name, galerkin, case.tether.length,
-                                directory / "midspan.png")]
+        return [midspan_history(case.name, galerkin, case.tether.length, directory / "midspan.png")]
     if output.name == "stability":
         st = output.results["stability"]
         if "chart" not in st:  # the chart could not be computed (a note says why)
             return []
         points = []
         if not st.get("steady_flow") and case.fluid is not None:
-            points.append((st["frequency_ratio"], case.fluid.pulsation_amplitude,
-                           f"{case.name}: |multiplier| = {st['max_floquet_multiplier']:.3f}"))
-        return [stability_map(case.name, st["chart"], directory / "stability_chart.png",
-                              points)]
+            points.append(
+                (
+                    st["frequency_ratio"],
+                    case.fluid.pulsation_amplitude,
+                    f"{case.name}: |multiplier| = {st['max_floquet_multiplier']:.3f}",
+                )
+            )
+        return [stability_map(case.name, st["chart"], directory / "stability_chart.png", points)]
     return []

@@ -35,10 +35,21 @@ def bode(case: Case, output: AnalysisOutput, directory: Path, plane: str) -> Pat
         for i, s in enumerate(positions):
             color = f"C{i % 10}"
             label = f"{method}, s = {s:g} m"
-            magnitude.semilogy(result.omega, np.abs(values[i]), _STYLE.get(method, "-"),
-                               color=color, label=label, linewidth=1.0)
-            phase.plot(result.omega, np.degrees(np.angle(values[i])),
-                       _STYLE.get(method, "-"), color=color, linewidth=1.0)
+            magnitude.semilogy(
+                result.omega,
+                np.abs(values[i]),
+                _STYLE.get(method, "-"),
+                color=color,
+                label=label,
+                linewidth=1.0,
+            )
+            phase.plot(
+                result.omega,
+                np.degrees(np.angle(values[i])),
+                _STYLE.get(method, "-"),
+                color=color,
+                linewidth=1.0,
+            )
     for w in result.modal_omega:
         if result.omega[0] <= w <= result.omega[-1]:
             for ax in (magnitude, phase):
@@ -49,8 +60,11 @@ def bode(case: Case, output: AnalysisOutput, directory: Path, plane: str) -> Pat
     phase.set_ylabel("phase [deg]")
     phase.set_xlabel("excitation frequency omega [rad/s]")
     phase.set_ylim(-185.0, 185.0)
-    what = ("point force at s = " f"{data.settings.force_position:g} m"
-            if data.settings.excitation == "point_force" else "support motion at s = 0")
+    what = (
+        f"point force at s = {data.settings.force_position:g} m"
+        if data.settings.excitation == "point_force"
+        else "support motion at s = 0"
+    )
     magnitude.set_title(f"{case.name}: {plane.replace('_', '-')} response to a {what}")
     for ax in (magnitude, phase):
         ax.grid(True, alpha=0.3)
@@ -69,8 +83,9 @@ def participation(case: Case, output: AnalysisOutput, directory: Path) -> Path:
         modes = np.arange(1, mass.size + 1)
         ax.bar(modes + (k - 0.5) * width, mass, width, label=plane.replace("_", "-"))
     ax.set_xlabel("mode n")
-    ax.set_ylabel("effective mass [kg]" if data.unit == "m/m"
-                  else "modal mass at the force point [kg]")
+    ax.set_ylabel(
+        "effective mass [kg]" if data.unit == "m/m" else "modal mass at the force point [kg]"
+    )
     ax.set_yscale("log")
     ax.set_title(f"{case.name}: participation")
     ax.grid(True, alpha=0.3, axis="y")
@@ -80,6 +95,8 @@ def participation(case: Case, output: AnalysisOutput, directory: Path) -> Path:
 
 def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[Path]:
     """All figures of the forced analysis into ``directory``."""
-    return [bode(case, output, directory, "in_plane"),
-            bode(case, output, directory, "out_of_plane"),
-            participation(case, output, directory)]
+    return [
+        bode(case, output, directory, "in_plane"),
+        bode(case, output, directory, "out_of_plane"),
+        participation(case, output, directory),
+    ]

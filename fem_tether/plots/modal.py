@@ -19,14 +19,19 @@ def _mark_profile(ax, case: Case) -> None:
     tether = case.tether
     if tether.uniform:
         return
-    ends = np.cumsum([sec.length for sec in tether.sections])[:-1] if tether.sections \
-        else []
+    ends = np.cumsum([sec.length for sec in tether.sections])[:-1] if tether.sections else []
     for k, s in enumerate(ends):
-        ax.axvline(s, color="0.4", linestyle=":", linewidth=1.0,
-                   label="section end" if k == 0 else None)
+        ax.axvline(
+            s, color="0.4", linestyle=":", linewidth=1.0, label="section end" if k == 0 else None
+        )
     for k, pm in enumerate(tether.point_masses):
-        ax.axvline(pm.position, color="C3", linestyle="--", linewidth=1.0,
-                   label=f"point mass {pm.mass:g} kg" if k == 0 else f"{pm.mass:g} kg")
+        ax.axvline(
+            pm.position,
+            color="C3",
+            linestyle="--",
+            linewidth=1.0,
+            label=f"point mass {pm.mass:g} kg" if k == 0 else f"{pm.mass:g} kg",
+        )
 
 
 def tension_profile(case: Case, output: AnalysisOutput, directory: Path) -> Path:
@@ -50,8 +55,7 @@ def mode_shapes(case: Case, output: AnalysisOutput, directory: Path, plane: str)
     modes = getattr(output.data, plane)
     fig, ax = new_figure(figsize=(6.0, 4.0))
     for k in range(min(SHAPES_SHOWN, modes.omega.size)):
-        ax.plot(modes.s, modes.shapes[k], label=f"mode {k + 1}: omega = {modes.omega[k]:.6g} "
-                                               f"rad/s")
+        ax.plot(modes.s, modes.shapes[k], label=f"mode {k + 1}: omega = {modes.omega[k]:.6g} rad/s")
     ax.axhline(0.0, color="0.6", linewidth=0.8)
     _mark_profile(ax, case)
     ax.set_xlabel("material coordinate s [m]")
@@ -65,6 +69,8 @@ def mode_shapes(case: Case, output: AnalysisOutput, directory: Path, plane: str)
 
 def write_figures(case: Case, output: AnalysisOutput, directory: Path) -> list[Path]:
     """All figures of the modal analysis into ``directory``."""
-    return [tension_profile(case, output, directory),
-            mode_shapes(case, output, directory, "in_plane"),
-            mode_shapes(case, output, directory, "out_of_plane")]
+    return [
+        tension_profile(case, output, directory),
+        mode_shapes(case, output, directory, "in_plane"),
+        mode_shapes(case, output, directory, "out_of_plane"),
+    ]

@@ -22,9 +22,17 @@ from fem_tether.plots._figure import new_figure, save_figure
 SHAPES_SHOWN = 3
 
 
-def draw_shape_comparison(ax, n: int, x, sine, first, exact_s=None, exact=None,
-                          exact_label: str = "FEM",
-                          ends: str = "spin centre x = 0, tip x = l") -> None:
+def draw_shape_comparison(
+    ax,
+    n: int,
+    x,
+    sine,
+    first,
+    exact_s=None,
+    exact=None,
+    exact_label: str = "FEM",
+    ends: str = "spin centre x = 0, tip x = l",
+) -> None:
     """One mode: unperturbed sine, first-order shape and an exact shape, nodes marked."""
     length = x[-1]
     ax.plot(x / length, sine, ":", color="0.4", label="unperturbed sin(n pi x/l)")
@@ -46,17 +54,23 @@ def shape_comparison(case: Case, output: AnalysisOutput, directory: Path, plane:
     """``perturbation_shapes_<plane>.png``: modes 1-3 (the paper's Figs. 2-4)."""
     data = output.data.planes[plane]
     count = min(SHAPES_SHOWN, len(data.consistent.modes))
-    ends = ("M_1 at x = 0, M_2 at x = l" if case.tension.model == "gravity_gradient"
-            else "spin centre x = 0, tip x = l")
+    ends = (
+        "M_1 at x = 0, M_2 at x = l"
+        if case.tension.model == "gravity_gradient"
+        else "spin centre x = 0, tip x = l"
+    )
     fig, axes = new_figure(count, 1, figsize=(6.5, 2.6 * count), squeeze=False)
     for i in range(count):
         n = i + 1
         sine = pt.normalise_shape(data.s, np.sin(n * np.pi * data.s / data.s[-1]))
         fem = None if data.fem_shapes is None else data.fem_shapes[i]
-        draw_shape_comparison(axes[i, 0], n, data.s, sine, data.shapes[i], data.fem_s, fem,
-                              ends=ends)
-    axes[0, 0].set_title(f"{case.name}: {plane.replace('_', '-')} mode shapes, "
-                         f"mass ratio {output.data.mass_ratio:.3g}")
+        draw_shape_comparison(
+            axes[i, 0], n, data.s, sine, data.shapes[i], data.fem_s, fem, ends=ends
+        )
+    axes[0, 0].set_title(
+        f"{case.name}: {plane.replace('_', '-')} mode shapes, "
+        f"mass ratio {output.data.mass_ratio:.3g}"
+    )
     axes[0, 0].legend(fontsize=7, loc="lower left")
     return save_figure(fig, Path(directory) / f"perturbation_shapes_{plane}.png")
 
@@ -75,12 +89,28 @@ def frequency_differences(case: Case, output: AnalysisOutput, directory: Path) -
         fem = data.fem_omega[:k]
         marker = "o" if j == 0 else "s"
         label = plane.replace("_", "-")
-        ax.semilogy(n, np.abs(data.consistent.omega_first[:k] / fem - 1.0), marker + "-",
-                    color="C0", alpha=1.0 - 0.4 * j, label=f"first order, {label}")
-        ax.semilogy(n, np.abs(data.consistent.omega_second[:k] / fem - 1.0), marker + "--",
-                    color="C1", alpha=1.0 - 0.4 * j, label=f"second order, {label}")
-    ax.axhline(output.data.stretch, color="0.5", linestyle=":",
-               label="max T/EA (stretch, not in the theory)")
+        ax.semilogy(
+            n,
+            np.abs(data.consistent.omega_first[:k] / fem - 1.0),
+            marker + "-",
+            color="C0",
+            alpha=1.0 - 0.4 * j,
+            label=f"first order, {label}",
+        )
+        ax.semilogy(
+            n,
+            np.abs(data.consistent.omega_second[:k] / fem - 1.0),
+            marker + "--",
+            color="C1",
+            alpha=1.0 - 0.4 * j,
+            label=f"second order, {label}",
+        )
+    ax.axhline(
+        output.data.stretch,
+        color="0.5",
+        linestyle=":",
+        label="max T/EA (stretch, not in the theory)",
+    )
     ax.set_xlabel("mode number n [-]")
     ax.set_ylabel("|omega_perturbation / omega_FEM - 1| [-]")
     ax.set_title(f"{case.name}: perturbation theory vs FEM")
@@ -114,12 +144,12 @@ def percent_change_figure(path: Path, mass_ratio, curves: dict, title: str) -> P
     return save_figure(fig, path)
 
 
-def report_shapes_figure(path: Path, n: int, x, sine, first, exact_s, exact, title: str
-                         ) -> Path:
+def report_shapes_figure(path: Path, n: int, x, sine, first, exact_s, exact, title: str) -> Path:
     """Figs. 2-4: one mode, unperturbed vs first order vs exact (continuum)."""
     fig, ax = new_figure(figsize=(6.5, 3.6))
-    draw_shape_comparison(ax, n, x, sine, first, exact_s, exact,
-                          exact_label="exact (continuum solver)")
+    draw_shape_comparison(
+        ax, n, x, sine, first, exact_s, exact, exact_label="exact (continuum solver)"
+    )
     ax.set_title(title)
     ax.legend(fontsize=7, loc="lower left")
     return save_figure(fig, path)
@@ -131,19 +161,18 @@ def accuracy_map_figure(path: Path, mass_ratio, modes, errors: dict, title: str)
     ``errors[label]`` is an array of shape (len(modes), len(mass_ratio)).
     """
     count = len(errors)
-    fig, axes = new_figure(1, count, figsize=(4.6 * count, 4.2), squeeze=False,
-                             sharey=True)
+    fig, axes = new_figure(1, count, figsize=(4.6 * count, 4.2), squeeze=False, sharey=True)
     floor = 1e-12
     finite = [np.nanmax(e) for e in errors.values()]
     vmax = max(max(finite), 1e-1)
     norm = LogNorm(vmin=1e-10, vmax=vmax)
     for ax, (label, err) in zip(axes[0], errors.items(), strict=True):
         err = np.where(np.isfinite(err), np.maximum(err, floor), vmax)
-        mesh = ax.pcolormesh(mass_ratio, modes, err, norm=norm, cmap="viridis",
-                             shading="nearest")
+        mesh = ax.pcolormesh(mass_ratio, modes, err, norm=norm, cmap="viridis", shading="nearest")
         ax.contour(mass_ratio, modes, err, levels=[0.01], colors="w", linewidths=1.5)
-        ax.contour(mass_ratio, modes, err, levels=[0.001], colors="w", linewidths=0.8,
-                   linestyles="--")
+        ax.contour(
+            mass_ratio, modes, err, levels=[0.001], colors="w", linewidths=0.8, linestyles="--"
+        )
         ax.set_xscale("log")
         ax.set_xlabel("mass ratio M_T / M_E [-]")
         ax.set_title(label, fontsize=9)
@@ -180,16 +209,26 @@ def fig1_figure(study, path: Path) -> Path:
         curves[f"n = {n}: first order (corrected)"] = (n, first[:, k], "--")
         curves[f"n = {n}: eq. (15) printed, 100(sqrt(1+b)-1)"] = (n, printed[:, k], ":")
     return percent_change_figure(
-        path, study.sweep.mass_ratio, curves,
-        "Fig. 1: rotating tether, in-plane frequency change from the tether mass")
+        path,
+        study.sweep.mass_ratio,
+        curves,
+        "Fig. 1: rotating tether, in-plane frequency change from the tether mass",
+    )
 
 
 def mode_shape_figure(shape, mass_ratio: float, path: Path) -> Path:
     """Figs. 2-4: one :class:`fem_tether.studies.perturbation.ModeShape`."""
     return report_shapes_figure(
-        path, shape.n, shape.x, shape.sine, shape.first, shape.exact_s, shape.exact,
+        path,
+        shape.n,
+        shape.x,
+        shape.sine,
+        shape.first,
+        shape.exact_s,
+        shape.exact,
         f"Fig. {shape.n + 1}: mode {shape.n} of the rotating tether with added mass "
-        f"(M_T/M_E = {mass_ratio:g})")
+        f"(M_T/M_E = {mass_ratio:g})",
+    )
 
 
 def table1_study_figure(study, path: Path, big_l: float = 0.010) -> Path:
@@ -201,22 +240,37 @@ def table1_study_figure(study, path: Path, big_l: float = 0.010) -> Path:
     series = {}
     style = "o-"
     for n, k in ((1, 0), (5, 4)):
-        paper_row = next(i for i, row in enumerate(data["row"])
-                         if row["n"] == n and row["length_ratio"] == ROW_SWAP[big_l])
+        paper_row = next(
+            i
+            for i, row in enumerate(data["row"])
+            if row["n"] == n and row["length_ratio"] == ROW_SWAP[big_l]
+        )
         series[f"paper Table 1, n = {n} (row printed as {ROW_SWAP[big_l]:.3f})"] = (
-            printed[paper_row], "k" + style[0] + ":")
+            printed[paper_row],
+            "k" + style[0] + ":",
+        )
         series[f"FEM in plane, n = {n}"] = (
-            np.array([study.points[(big_l, mu)].fem["in_plane"][k] for mu in mus]), style)
+            np.array([study.points[(big_l, mu)].fem["in_plane"][k] for mu in mus]),
+            style,
+        )
         series[f"FEM out of plane, n = {n}"] = (
             np.array([study.points[(big_l, mu)].fem["out_of_plane"][k] for mu in mus]),
-            style[0] + "--")
-    return table1_figure(path, data["mass_ratios"], series,
-                         f"Table 1 (l/r_1 = {big_l:.3f}): paper vs consistent orbit")
+            style[0] + "--",
+        )
+    return table1_figure(
+        path,
+        data["mass_ratios"],
+        series,
+        f"Table 1 (l/r_1 = {big_l:.3f}): paper vs consistent orbit",
+    )
 
 
 def accuracy_study_figure(amap, path: Path) -> Path:
     """The accuracy map of one plane (:class:`fem_tether.studies.perturbation.AccuracyMap`)."""
     return accuracy_map_figure(
-        path, amap.mass_ratio, amap.modes, {"first order": amap.first,
-                                            "second order": amap.second},
-        f"Rotating tether, {amap.plane.replace('_', '-')}: perturbation error vs exact")
+        path,
+        amap.mass_ratio,
+        amap.modes,
+        {"first order": amap.first, "second order": amap.second},
+        f"Rotating tether, {amap.plane.replace('_', '-')}: perturbation error vs exact",
+    )

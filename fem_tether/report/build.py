@@ -140,16 +140,19 @@ class _Progress:
     def case_done(self, index: int, run: CaseRun) -> None:
         if self.style == "lines":
             tail = f" ({run.error.splitlines()[0]})" if run.error else ""
-            self._write(f"[{index}/{self.total}] {run.name}: exit {run.exit_code} in "
-                        f"{run.seconds:.2f} s{tail}\n")
+            self._write(
+                f"[{index}/{self.total}] {run.name}: exit {run.exit_code} in "
+                f"{run.seconds:.2f} s{tail}\n"
+            )
 
     def message(self, text: str) -> None:
         if self.style == "lines":
             self._write(text + "\n")
         elif self.style == "bar":
             elapsed = time.perf_counter() - self.start
-            self._write(f"\r[{'#' * 30}] {self.total}/{self.total} {elapsed:6.1f} s  "
-                        f"{text[:40]:<40}")
+            self._write(
+                f"\r[{'#' * 30}] {self.total}/{self.total} {elapsed:6.1f} s  {text[:40]:<40}"
+            )
 
     def finish(self, text: str) -> None:
         if self.style == "bar":
@@ -167,20 +170,26 @@ def _run_one(path: Path, cases_dir: Path) -> CaseRun:
     try:
         case = load_case(path)
     except CaseError as exc:
-        return CaseRun(path, path.stem, None, EXIT_BAD_INPUT, str(exc),
-                       time.perf_counter() - t0)
+        return CaseRun(path, path.stem, None, EXIT_BAD_INPUT, str(exc), time.perf_counter() - t0)
     try:
         result = run_case(case, out_dir=cases_dir, figures=True)
     except SolveError as exc:  # run_case normally returns exit_code 3 itself
-        return CaseRun(path, case.name, None, EXIT_NO_SOLUTION, f"no solution: {exc}",
-                       time.perf_counter() - t0)
+        return CaseRun(
+            path, case.name, None, EXIT_NO_SOLUTION, f"no solution: {exc}", time.perf_counter() - t0
+        )
     except Exception as exc:  # a bug: shown in the report, never hidden (exit 4)
         tb = traceback.format_exc(limit=6)
-        return CaseRun(path, case.name, None, EXIT_INTERNAL,
-                       f"{internal_error_message(exc, case.name)}\n{tb}",
-                       time.perf_counter() - t0)
-    return CaseRun(path, case.name, result, int(result.exit_code), result.error,
-                   time.perf_counter() - t0)
+        return CaseRun(
+            path,
+            case.name,
+            None,
+            EXIT_INTERNAL,
+            f"{internal_error_message(exc, case.name)}\n{tb}",
+            time.perf_counter() - t0,
+        )
+    return CaseRun(
+        path, case.name, result, int(result.exit_code), result.error, time.perf_counter() - t0
+    )
 
 
 def _jobs(jobs: int | None, n_cases: int) -> int:
@@ -191,8 +200,7 @@ def _jobs(jobs: int | None, n_cases: int) -> int:
     return max(1, min(int(jobs), n_cases))
 
 
-def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int
-             ) -> list[CaseRun]:
+def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int) -> list[CaseRun]:
     """Run the cases, in worker processes when ``jobs > 1``; results in input order.
 
     Every result pickles (the analyses keep plain data), so each comes back from its
@@ -228,9 +236,15 @@ def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int
                 except concurrent.futures.process.BrokenProcessPool:  # a worker died
                     run = _run_one(path, cases_dir)
                 except Exception as exc:  # e.g. a result that does not pickle: a bug
-                    run = CaseRun(path, path.stem, None, EXIT_INTERNAL,
-                                  f"{internal_error_message(exc, path.stem)} (returning the "
-                                  "result from its worker process)", 0.0)
+                    run = CaseRun(
+                        path,
+                        path.stem,
+                        None,
+                        EXIT_INTERNAL,
+                        f"{internal_error_message(exc, path.stem)} (returning the "
+                        "result from its worker process)",
+                        0.0,
+                    )
                 finished(path, run)
         except BaseException:  # Ctrl-C or a bug: no worker may write after we clean up
             _stop_workers(pool)
@@ -281,9 +295,13 @@ def _raised(title: str, label: str, exc: Exception) -> tuple[Section, str]:
     """Error section for a section builder that raised ``exc`` (call in its except block)."""
     tb = traceback.format_exc(limit=8)
     problem = f"section `{label}` raised {type(exc).__name__}: {exc}"
-    return Section(title, (Paragraph("[[ERROR]] " + problem),
-                           Paragraph(f"`{' | '.join(tb.strip().splitlines()[-6:])}`"))
-                   ), problem
+    return Section(
+        title,
+        (
+            Paragraph("[[ERROR]] " + problem),
+            Paragraph(f"`{' | '.join(tb.strip().splitlines()[-6:])}`"),
+        ),
+    ), problem
 
 
 def _section_checks(section: Section) -> list:
@@ -311,8 +329,9 @@ def _checked_section(section: object) -> Section:
     return section
 
 
-def _own_section(builder: Callable[[], Section], title: str, label: str | None = None
-                 ) -> tuple[Section, str | None]:
+def _own_section(
+    builder: Callable[[], Section], title: str, label: str | None = None
+) -> tuple[Section, str | None]:
     """Build a section; on an exception an error section naming ``label`` (or the title)."""
     try:
         return builder(), None
@@ -333,14 +352,19 @@ def _copy_figures(section: Section, figure_dir: Path, prefix: str = "") -> Secti
         elif isinstance(block, Section):
             block = _copy_figures(block, figure_dir, prefix)
         blocks.append(block)
-    return Section(section.title, tuple(blocks), section.checks, section.collapsed,
-                   section.not_verified)
+    return Section(
+        section.title, tuple(blocks), section.checks, section.collapsed, section.not_verified
+    )
 
 
-def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
-                 progress: bool | None = None,
-                 sections: Collection[str] | None = None,
-                 jobs: int | None = None) -> ReportOutcome:
+def build_report(
+    case_paths: Sequence[Path] | None,
+    out_dir: Path,
+    *,
+    progress: bool | None = None,
+    sections: Collection[str] | None = None,
+    jobs: int | None = None,
+) -> ReportOutcome:
     """Run every case and write the validation report into ``out_dir``.
 
     Parameters
@@ -373,8 +397,9 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
     chosen = set(OPTIONAL_SECTIONS if sections is None else sections)
     unknown = sorted(chosen - set(OPTIONAL_SECTIONS))
     if unknown:
-        raise ValueError(f"unknown report sections {unknown}; choose from "
-                         f"{list(OPTIONAL_SECTIONS)}")
+        raise ValueError(
+            f"unknown report sections {unknown}; choose from {list(OPTIONAL_SECTIONS)}"
+        )
     t0 = time.perf_counter()
     out_dir = Path(out_dir)
     paths = [Path(p) for p in (bundled_case_paths() if case_paths is None else case_paths)]
@@ -389,11 +414,20 @@ def build_report(case_paths: Sequence[Path] | None, out_dir: Path, *,
     elapsed = time.perf_counter() - t0
     html_path = out_dir / "index.html"
     n_failed = sum(e["kind"] == "verification" and not e["passed"] for e in built.checks)
-    bar.finish(f"report: {len(paths)} case(s), {len(built.checks)} checks, {n_failed} "
-               f"verification failure(s), {len(built.not_verified)} not verified, exit code "
-               f"{built.exit_code}; total time {elapsed:.1f} s -> {html_path}")
-    return ReportOutcome(built.exit_code, out_dir / "summary.json", html_path,
-                         out_dir / "report.md", built.checks, elapsed, built.not_verified)
+    bar.finish(
+        f"report: {len(paths)} case(s), {len(built.checks)} checks, {n_failed} "
+        f"verification failure(s), {len(built.not_verified)} not verified, exit code "
+        f"{built.exit_code}; total time {elapsed:.1f} s -> {html_path}"
+    )
+    return ReportOutcome(
+        built.exit_code,
+        out_dir / "summary.json",
+        html_path,
+        out_dir / "report.md",
+        built.checks,
+        elapsed,
+        built.not_verified,
+    )
 
 
 def _commit(staging: Path, out_dir: Path) -> None:
@@ -421,8 +455,10 @@ def _commit(staging: Path, out_dir: Path) -> None:
             for old in figure_dir.glob("*.png"):  # no stale figures from our earlier report
                 if old.name not in new:
                     old.unlink()
-        (staging / MARKER).write_text("written by fem-tether report; its figures/*.png are "
-                                      "replaced on each run\n", encoding="utf-8")
+        (staging / MARKER).write_text(
+            "written by fem-tether report; its figures/*.png are replaced on each run\n",
+            encoding="utf-8",
+        )
         for name in (MARKER, "summary.json", "report.md", "index.html"):
             os.replace(staging / name, out_dir / name)
 
@@ -434,8 +470,14 @@ class _Built:
     not_verified: tuple[dict, ...]
 
 
-def _build_into(out_dir: Path, paths: Sequence[Path], bar: _Progress, jobs: int | None,
-                chosen: Collection[str], t0: float) -> _Built:
+def _build_into(
+    out_dir: Path,
+    paths: Sequence[Path],
+    bar: _Progress,
+    jobs: int | None,
+    chosen: Collection[str],
+    t0: float,
+) -> _Built:
     """Run the cases and write the whole report into ``out_dir`` (the staging folder)."""
     from fem_tether.report.sections import (
         assumptions,
@@ -450,8 +492,14 @@ def _build_into(out_dir: Path, paths: Sequence[Path], bar: _Progress, jobs: int 
         verification,
     )
 
-    builders = {"verification": verification, "perturbation": perturbation, "flow": flow,
-                "exudyn": exudyn, "forced": forced, "nonuniform": nonuniform}
+    builders = {
+        "verification": verification,
+        "perturbation": perturbation,
+        "flow": flow,
+        "exudyn": exudyn,
+        "forced": forced,
+        "nonuniform": nonuniform,
+    }
 
     cases_dir = out_dir / "cases"
     figure_dir = out_dir / "figures"
@@ -467,42 +515,60 @@ def _build_into(out_dir: Path, paths: Sequence[Path], bar: _Progress, jobs: int 
     for run in runs:
         if run.exit_code in (EXIT_BAD_INPUT, EXIT_NO_SOLUTION, EXIT_INTERNAL) and run.error:
             problems.append(f"`{run.path.name}`: {run.error.splitlines()[0]}")
-    solved = [r.result for r in runs if r.result is not None
-              and r.exit_code in (EXIT_OK, EXIT_CHECK_FAILED)]
+    solved = [
+        r.result
+        for r in runs
+        if r.result is not None and r.exit_code in (EXIT_OK, EXIT_CHECK_FAILED)
+    ]
 
     body: list[Section] = []
     section_problems: list[str] = []
-    timings: list[tuple[str, float]] = [("cases (solve, figures, results.json)",
-                                         sum(r.seconds for r in runs))]
+    timings: list[tuple[str, float]] = [
+        ("cases (solve, figures, results.json)", sum(r.seconds for r in runs))
+    ]
 
     def add(label: str, make: Callable[[], tuple[Section, str | None]]) -> None:
         bar.message(f"section {label} ...")
         t = time.perf_counter()
         section, problem = make()
         timings.append((f"section {label}", time.perf_counter() - t))
-        bar.message(f"section {label}: done in {timings[-1][1]:.2f} s"
-                    + (" (FAILED)" if problem else ""))
+        bar.message(
+            f"section {label}: done in {timings[-1][1]:.2f} s" + (" (FAILED)" if problem else "")
+        )
         body.append(section)
         if problem:
             section_problems.append(problem)
 
     def skipped(title: str) -> tuple[Section, None]:
-        return Section(title, (Paragraph(
-            "Skipped in this run (not among the sections asked for); the full report "
-            "builds it."),)), None
+        return Section(
+            title,
+            (
+                Paragraph(
+                    "Skipped in this run (not among the sections asked for); the full report "
+                    "builds it."
+                ),
+            ),
+        ), None
 
     for name, title in STUDY_SECTIONS:
         module = builders[name]
-        add(name, (lambda m=module, t=title, n=name: _own_section(
-            lambda: _checked_section(m.build(solved, figure_dir)), t, n))
-            if name in chosen else (lambda t=title: skipped(t)))
+        add(
+            name,
+            (
+                lambda m=module, t=title, n=name: _own_section(
+                    lambda: _checked_section(m.build(solved, figure_dir)), t, n
+                )
+            )
+            if name in chosen
+            else (lambda t=title: skipped(t)),
+        )
     add("errata", lambda: _own_section(errata.build, "Errata of the paper"))
-    add("assumptions", lambda: _own_section(assumptions.build,
-                                            "Assumptions and limits of each model"))
-    add("appendix", lambda: _own_section(lambda: cases.build(runs, figure_dir),
-                                         "Appendix: cases"))
-    add("provenance", lambda: _own_section(lambda: provenance.build(runs, timings),
-                                           "Provenance"))
+    add(
+        "assumptions",
+        lambda: _own_section(assumptions.build, "Assumptions and limits of each model"),
+    )
+    add("appendix", lambda: _own_section(lambda: cases.build(runs, figure_dir), "Appendix: cases"))
+    add("provenance", lambda: _own_section(lambda: provenance.build(runs, timings), "Provenance"))
     body.insert(-1, body.pop())  # provenance before the appendix
     body = [_copy_figures(s, figure_dir) for s in body]
 
@@ -511,10 +577,12 @@ def _build_into(out_dir: Path, paths: Sequence[Path], bar: _Progress, jobs: int 
     for run in runs:
         if run.result is not None:
             entries += [_entry(c, run.name) for c in run.result.results.get("checks", [])]
-            unverified += [{"case": run.name, **n}
-                           for n in run.result.results.get("not_verified", [])]
-    labelled = [(name, s) for (name, _), s in
-                zip(STUDY_SECTIONS, body[:len(STUDY_SECTIONS)], strict=True)]
+            unverified += [
+                {"case": run.name, **n} for n in run.result.results.get("not_verified", [])
+            ]
+    labelled = [
+        (name, s) for (name, _), s in zip(STUDY_SECTIONS, body[: len(STUDY_SECTIONS)], strict=True)
+    ]
     for label, section in labelled:
         entries += [_entry(c.to_dict(), label) for c in _section_checks(section)]
         unverified += [{"case": label, **n.to_dict()} for n in _section_not_verified(section)]
@@ -528,15 +596,26 @@ def _build_into(out_dir: Path, paths: Sequence[Path], bar: _Progress, jobs: int 
     exit_code = worst_exit_code(codes)
 
     (out_dir / "summary.json").write_text(
-        json.dumps({"checks": entries, "not_verified": unverified}, indent=1,
-                   allow_nan=False) + "\n", encoding="utf-8")
-    lines = [CaseLine(r.name, r.exit_code, r.error.splitlines()[0] if r.error else None,
-                      r.seconds) for r in runs]
-    summary = build_summary(entries, lines, problems + section_problems, exit_code,
-                            time.perf_counter() - t0, unverified,
-                            raised_sections=len(section_problems))
+        json.dumps({"checks": entries, "not_verified": unverified}, indent=1, allow_nan=False)
+        + "\n",
+        encoding="utf-8",
+    )
+    lines = [
+        CaseLine(r.name, r.exit_code, r.error.splitlines()[0] if r.error else None, r.seconds)
+        for r in runs
+    ]
+    summary = build_summary(
+        entries,
+        lines,
+        problems + section_problems,
+        exit_code,
+        time.perf_counter() - t0,
+        unverified,
+        raised_sections=len(section_problems),
+    )
     sections = [summary, *body]
     (out_dir / "index.html").write_text(render_html(REPORT_TITLE, sections), encoding="utf-8")
-    (out_dir / "report.md").write_text(render_markdown(REPORT_TITLE, sections, out_dir),
-                                       encoding="utf-8")
+    (out_dir / "report.md").write_text(
+        render_markdown(REPORT_TITLE, sections, out_dir), encoding="utf-8"
+    )
     return _Built(exit_code, tuple(entries), tuple(unverified))

@@ -109,8 +109,9 @@ def _table(table: Table) -> str:
     rows = ['<div class="table"><table>']
     if table.caption:
         rows.append(f"<caption>{inline(table.caption)}</caption>")
-    rows.append("<thead><tr>" + "".join(f"<th>{inline(h)}</th>" for h in table.header)
-                + "</tr></thead>")
+    rows.append(
+        "<thead><tr>" + "".join(f"<th>{inline(h)}</th>" for h in table.header) + "</tr></thead>"
+    )
     rows.append("<tbody>")
     for row in table.rows:
         cells = "".join(f"<td{_cell_class(str(c))}>{inline(str(c))}</td>" for c in row)
@@ -122,20 +123,27 @@ def _table(table: Table) -> str:
 def _figure(figure: Figure) -> str:
     path = Path(figure.path)
     if not path.is_file():
-        return (f'<p class="error">figure missing: {html.escape(path.name)} '
-                f"({inline(figure.caption)})</p>")
+        return (
+            f'<p class="error">figure missing: {html.escape(path.name)} '
+            f"({inline(figure.caption)})</p>"
+        )
     data = base64.b64encode(path.read_bytes()).decode("ascii")
     alt = html.escape(figure.caption, quote=True)
-    return (f'<figure><img src="data:image/png;base64,{data}" alt="{alt}">'
-            f"<figcaption>{inline(figure.caption)}</figcaption></figure>")
+    return (
+        f'<figure><img src="data:image/png;base64,{data}" alt="{alt}">'
+        f"<figcaption>{inline(figure.caption)}</figcaption></figure>"
+    )
 
 
 def _paragraph(paragraph: Paragraph) -> str:
     text = paragraph.text
-    for marker, cls in (("[[PASS]] ", "banner-pass"), ("[[FAIL]] ", "banner-fail"),
-                        ("[[ERROR]] ", "error")):
+    for marker, cls in (
+        ("[[PASS]] ", "banner-pass"),
+        ("[[FAIL]] ", "banner-fail"),
+        ("[[ERROR]] ", "error"),
+    ):
         if text.startswith(marker):
-            return f'<p class="{cls}">{inline(text[len(marker):])}</p>'
+            return f'<p class="{cls}">{inline(text[len(marker) :])}</p>'
     return f"<p>{inline(text)}</p>"
 
 
@@ -156,9 +164,12 @@ def _section(section: Section, level: int, used: set[str], anchor: str) -> str:
     heading = f"<h{h}>{inline(section.title)}</h{h}>"
     inner = [_block(b, level + 1, used) for b in section.blocks]
     if getattr(section, "collapsed", False):
-        parts = [f'<section id="{anchor}"><details>',
-                 f"<summary>{heading}<span class=\"hint\">(click to open)</span></summary>",
-                 *inner, "</details></section>"]
+        parts = [
+            f'<section id="{anchor}"><details>',
+            f'<summary>{heading}<span class="hint">(click to open)</span></summary>',
+            *inner,
+            "</details></section>",
+        ]
     else:
         parts = [f'<section id="{anchor}">', heading, *inner, "</section>"]
     return "\n".join(parts)
@@ -168,8 +179,10 @@ def render_html(title: str, sections: Sequence[Section]) -> str:
     """The whole report as one HTML5 document (figures embedded)."""
     used: set[str] = set()
     anchors = [_anchor(s.title, used) for s in sections]
-    toc = "".join(f'<li><a href="#{a}">{inline(s.title)}</a></li>'
-                  for a, s in zip(anchors, sections, strict=True))
+    toc = "".join(
+        f'<li><a href="#{a}">{inline(s.title)}</a></li>'
+        for a, s in zip(anchors, sections, strict=True)
+    )
     body = "\n".join(_section(s, 2, used, a) for a, s in zip(anchors, sections, strict=True))
     return (
         "<!DOCTYPE html>\n"

@@ -33,7 +33,7 @@ def _paragraph(text: str) -> str:
     """Plain text; a status marker (``[[PASS]] `` ...) becomes a block quote."""
     for marker, prefix in _MARKERS.items():
         if text.startswith(marker):
-            return prefix + text[len(marker):]
+            return prefix + text[len(marker) :]
     return text
 
 

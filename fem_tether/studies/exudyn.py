@@ -23,9 +23,23 @@ from fem_tether import exact
 from fem_tether.checks import Check, make_check
 from fem_tether.model import Case, Tether, UniformTension
 
-__all__ = ["LENGTH", "RHO", "EA", "TENSION", "ELEMENTS", "MODES", "MASS_RATIOS",
-           "ORDER_TOLERANCE", "EXPECTED_ORDER", "EigenConvergence", "EndMassPoint",
-           "ExudynStudy", "eigen_convergence", "end_mass_series", "run"]
+__all__ = [
+    "LENGTH",
+    "RHO",
+    "EA",
+    "TENSION",
+    "ELEMENTS",
+    "MODES",
+    "MASS_RATIOS",
+    "ORDER_TOLERANCE",
+    "EXPECTED_ORDER",
+    "EigenConvergence",
+    "EndMassPoint",
+    "ExudynStudy",
+    "eigen_convergence",
+    "end_mass_series",
+    "run",
+]
 
 #: The taut cable of the study: L [m], rho [kg/m], EA [N], T [N].
 LENGTH, RHO, EA, TENSION = 100.0, 0.5, 1.0e6, 100.0
@@ -104,13 +118,19 @@ def eigen_convergence(elements=ELEMENTS) -> EigenConvergence:
 
     case = _taut_case()
     ref = exact.taut_string_omega(np.arange(1, MODES + 1), LENGTH, TENSION, RHO, EA)
-    errors = np.array([np.abs(linearized_modes(case, elements=n, n_modes=MODES).omega / ref
-                              - 1.0) for n in elements])
+    errors = np.array(
+        [
+            np.abs(linearized_modes(case, elements=n, n_modes=MODES).omega / ref - 1.0)
+            for n in elements
+        ]
+    )
     # observed order on mode 2 (asymptotic at these meshes, above round-off)
     rate = -np.polyfit(np.log(elements), np.log(errors[:, 1]), 1)[0]
-    bound = err.SAFETY * float(err.eigen_error(
-        np.array([MODES]), elements[-1], length=LENGTH, tension=TENSION,
-        axial_stiffness=EA)[0])
+    bound = err.SAFETY * float(
+        err.eigen_error(
+            np.array([MODES]), elements[-1], length=LENGTH, tension=TENSION, axial_stiffness=EA
+        )[0]
+    )
     return EigenConvergence(np.array(elements), errors, float(rate), bound)
 
 
@@ -122,8 +142,9 @@ def end_mass_series(mass_ratios=MASS_RATIOS, elements: int = 32) -> tuple[EndMas
     rows = []
     for ratio in mass_ratios:
         mass = ratio * RHO * LENGTH
-        case = Case(name="m", tether=Tether(LENGTH, RHO, EA),
-                    tension=UniformTension(TENSION, "free", mass))
+        case = Case(
+            name="m", tether=Tether(LENGTH, RHO, EA), tension=UniformTension(TENSION, "free", mass)
+        )
         spectrum = exact.end_mass_string_omega(4, LENGTH, TENSION, RHO, mass, EA)
         # first symmetric flexible mode: third of the interlaced spectrum
         ex = linearized_modes(case, elements=elements, n_modes=4).omega[2]
@@ -137,15 +158,27 @@ def convergence_checks(conv: EigenConvergence) -> tuple[Check, ...]:
 
     elements = conv.elements
     return (
-        make_check("exudyn.convergence.eigen_order", "consistency", conv.observed_order,
-                   EXPECTED_ORDER, ORDER_TOLERANCE, ceiling=ORDER_TOLERANCE,
-                   error_model="least-squares slope of log error vs log elements (cubic "
-                   "ANCF: order 6 in the eigenvalues); pre-asymptotic curvature ~0.3 at "
-                   f"N = {elements[0]}"),
-        make_check("exudyn.convergence.finest_mode_6", "consistency",
-                   float(conv.errors[-1, -1]), 0.0, conv.finest_bound, scale=1.0,
-                   error_model=f"{err.SAFETY:g} x (0.016 ({MODES}/{elements[-1]})^6 + "
-                   "round-off), the eigen checks' model"),
+        make_check(
+            "exudyn.convergence.eigen_order",
+            "consistency",
+            conv.observed_order,
+            EXPECTED_ORDER,
+            ORDER_TOLERANCE,
+            ceiling=ORDER_TOLERANCE,
+            error_model="least-squares slope of log error vs log elements (cubic "
+            "ANCF: order 6 in the eigenvalues); pre-asymptotic curvature ~0.3 at "
+            f"N = {elements[0]}",
+        ),
+        make_check(
+            "exudyn.convergence.finest_mode_6",
+            "consistency",
+            float(conv.errors[-1, -1]),
+            0.0,
+            conv.finest_bound,
+            scale=1.0,
+            error_model=f"{err.SAFETY:g} x (0.016 ({MODES}/{elements[-1]})^6 + "
+            "round-off), the eigen checks' model",
+        ),
     )
 
 

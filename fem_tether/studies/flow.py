@@ -23,13 +23,33 @@ from fem_tether.checks import Check, make_check
 from fem_tether.galerkin import FlowParameters, steady_flow_omega
 from fem_tether.model import Case
 
-__all__ = ["REFERENCE", "ORDER_MODES", "TABLE_MODES", "EXPECTED_ORDER", "ORDER_TOLERANCE",
-           "FLOQUET_MODES", "SPEEDS", "SteadyFlowStudy", "FloquetConvergence", "FlowStudy",
-           "exact_omega", "eq30_omega", "steady_flow", "floquet_convergence", "run"]
+__all__ = [
+    "REFERENCE",
+    "ORDER_MODES",
+    "TABLE_MODES",
+    "EXPECTED_ORDER",
+    "ORDER_TOLERANCE",
+    "FLOQUET_MODES",
+    "SPEEDS",
+    "SteadyFlowStudy",
+    "FloquetConvergence",
+    "FlowStudy",
+    "exact_omega",
+    "eq30_omega",
+    "steady_flow",
+    "floquet_convergence",
+    "run",
+]
 
 #: Reference line of the study (the hose of the bundled flow cases).
-REFERENCE = FlowParameters(length=100.0, tension=40.0, tether_mass_per_length=0.5,
-                           fluid_mass_per_length=0.3, axial_stiffness=1.0e5, velocity=5.0)
+REFERENCE = FlowParameters(
+    length=100.0,
+    tension=40.0,
+    tether_mass_per_length=0.5,
+    fluid_mass_per_length=0.3,
+    axial_stiffness=1.0e5,
+    velocity=5.0,
+)
 #: Numbers of modes N the order in N is fitted over.
 ORDER_MODES = (16, 32, 64, 128)
 #: Numbers of modes N tabulated.
@@ -45,15 +65,17 @@ SPEEDS = (0.0, 1.0, 2.0, 5.0, 8.0, 10.0, 11.0)
 def exact_omega(p: FlowParameters, n, velocity=None) -> np.ndarray:
     """Exact pinned-pinned string with flow, mode(s) ``n`` [rad/s] (speed default p's)."""
     c = p.velocity if velocity is None else velocity
-    return exact.fluid_string_omega(n, p.length, p.tension, p.tether_mass_per_length,
-                                    p.fluid_mass_per_length, c)
+    return exact.fluid_string_omega(
+        n, p.length, p.tension, p.tether_mass_per_length, p.fluid_mass_per_length, c
+    )
 
 
 def eq30_omega(p: FlowParameters, n, velocity=None) -> np.ndarray:
     """The paper's eq. (30) (no gyroscopic term), mode(s) ``n`` [rad/s]."""
     c = p.velocity if velocity is None else velocity
-    return exact.fluid_string_omega_no_gyro(n, p.length, p.tension, p.tether_mass_per_length,
-                                            p.fluid_mass_per_length, c)
+    return exact.fluid_string_omega_no_gyro(
+        n, p.length, p.tension, p.tether_mass_per_length, p.fluid_mass_per_length, c
+    )
 
 
 @dataclass(frozen=True)
@@ -123,26 +145,46 @@ def steady_flow(params: FlowParameters = REFERENCE) -> SteadyFlowStudy:
     """Galerkin steady-flow eigenvalues, their convergence in N and eq. (30)."""
     n = np.arange(1, 5)
     ex = exact_omega(params, n)
-    errors = np.array([[abs(steady_flow_omega(params, m)[k] - ex[k]) / ex[k] for k in (0, 1)]
-                       for m in TABLE_MODES])
+    errors = np.array(
+        [
+            [abs(steady_flow_omega(params, m)[k] - ex[k]) / ex[k] for k in (0, 1)]
+            for m in TABLE_MODES
+        ]
+    )
     sel = np.isin(TABLE_MODES, ORDER_MODES)
-    rates = np.array([-np.polyfit(np.log(np.array(TABLE_MODES)[sel]), np.log(errors[sel, k]),
-                                  1)[0] for k in (0, 1)])
+    rates = np.array(
+        [
+            -np.polyfit(np.log(np.array(TABLE_MODES)[sel]), np.log(errors[sel, k]), 1)[0]
+            for k in (0, 1)
+        ]
+    )
     return SteadyFlowStudy(
-        params, ex, eq30_omega(params, n), steady_flow_omega(params, 4)[:4],
-        steady_flow_omega(params, 16)[:4], np.array(TABLE_MODES), errors, rates,
+        params,
+        ex,
+        eq30_omega(params, n),
+        steady_flow_omega(params, 4)[:4],
+        steady_flow_omega(params, 16)[:4],
+        np.array(TABLE_MODES),
+        errors,
+        rates,
         np.array(SPEEDS),
         np.array([float(exact_omega(params, 1, c)) for c in SPEEDS]),
-        np.array([float(eq30_omega(params, 1, c)) for c in SPEEDS]))
+        np.array([float(eq30_omega(params, 1, c)) for c in SPEEDS]),
+    )
 
 
 def order_check(steady: SteadyFlowStudy) -> Check:
     """The measured order in N of mode 1 (verification, 3 expected)."""
-    return make_check("flow.galerkin.steady_omega_1.order_in_modes", "verification",
-                      steady.observed_orders[0], EXPECTED_ORDER, ORDER_TOLERANCE,
-                      ceiling=ORDER_TOLERANCE,
-                      error_model="least-squares slope of log error vs log N on the exact "
-                      "gyroscopic string; pre-asymptotic curvature of the log-log line")
+    return make_check(
+        "flow.galerkin.steady_omega_1.order_in_modes",
+        "verification",
+        steady.observed_orders[0],
+        EXPECTED_ORDER,
+        ORDER_TOLERANCE,
+        ceiling=ORDER_TOLERANCE,
+        error_model="least-squares slope of log error vs log N on the exact "
+        "gyroscopic string; pre-asymptotic curvature of the log-log line",
+    )
 
 
 def floquet_convergence(case: Case, modes=FLOQUET_MODES) -> FloquetConvergence:
@@ -151,8 +193,12 @@ def floquet_convergence(case: Case, modes=FLOQUET_MODES) -> FloquetConvergence:
     from fem_tether.stability import floquet_multipliers
 
     results = [floquet_multipliers(GalerkinModel.from_case(case, n)) for n in modes]
-    return FloquetConvergence(case, np.array(modes), np.array([r.max_abs for r in results]),
-                              np.array([r.exponent for r in results]))
+    return FloquetConvergence(
+        case,
+        np.array(modes),
+        np.array([r.max_abs for r in results]),
+        np.array([r.exponent for r in results]),
+    )
 
 
 def run(params: FlowParameters = REFERENCE, floquet_case: Case | None = None) -> FlowStudy:

@@ -30,14 +30,43 @@ from fem_tether.model import Case, GravityGradientTension, RotatingTension, Solv
 from fem_tether.resources import validation_file
 
 __all__ = [
-    "LENGTH", "RHO", "SPIN", "STIFF", "SHAPE_MASS_RATIO", "R_1", "M_1", "M_2", "EA_TABLE",
-    "FIG1_MASS_RATIOS", "FIG1_TABLE_MASS_RATIOS", "MAP_MASS_RATIOS", "MAP_MODES",
-    "RITZ_BASIS", "ROW_SWAP", "BEST_READING",
-    "RotatingSweep", "Fig1Study", "ModeShape", "GravityPoint", "Table1Study",
-    "AccuracyMap", "PerturbationStudy",
-    "rotating_sweep", "ratio_error", "percent", "table1_data", "table1_reading",
-    "table1_reading_eq20", "gravity_case", "gravity_point", "fig1_check",
-    "fig1", "mode_shapes", "table1", "accuracy_map", "run",
+    "LENGTH",
+    "RHO",
+    "SPIN",
+    "STIFF",
+    "SHAPE_MASS_RATIO",
+    "R_1",
+    "M_1",
+    "M_2",
+    "EA_TABLE",
+    "FIG1_MASS_RATIOS",
+    "FIG1_TABLE_MASS_RATIOS",
+    "MAP_MASS_RATIOS",
+    "MAP_MODES",
+    "RITZ_BASIS",
+    "ROW_SWAP",
+    "BEST_READING",
+    "RotatingSweep",
+    "Fig1Study",
+    "ModeShape",
+    "GravityPoint",
+    "Table1Study",
+    "AccuracyMap",
+    "PerturbationStudy",
+    "rotating_sweep",
+    "ratio_error",
+    "percent",
+    "table1_data",
+    "table1_reading",
+    "table1_reading_eq20",
+    "gravity_case",
+    "gravity_point",
+    "fig1_check",
+    "fig1",
+    "mode_shapes",
+    "table1",
+    "accuracy_map",
+    "run",
 ]
 
 #: The rotating tether of Figs. 1-4 (the bundled rotating cases): l [m], rho [kg/m],
@@ -103,9 +132,16 @@ def rotating_sweep(mass_ratios, n_modes: int, plane: str) -> RotatingSweep:
         paper_b.append(pt.rotating_beta_printed(sol.modes, float(mu)))
         term2.append(sol.b2 * sol.omega_reference_squared)
         term3.append(sol.b3 * sol.omega_reference_squared)
-    return RotatingSweep(np.asarray(mass_ratios, dtype=float), np.array(ref), np.array(first),
-                         np.array(second), np.array(exact), np.array(paper_b), np.array(term2),
-                         np.array(term3))
+    return RotatingSweep(
+        np.asarray(mass_ratios, dtype=float),
+        np.array(ref),
+        np.array(first),
+        np.array(second),
+        np.array(exact),
+        np.array(paper_b),
+        np.array(term2),
+        np.array(term3),
+    )
 
 
 def ratio_error(approx_sq, exact_sq) -> np.ndarray:
@@ -129,11 +165,16 @@ def fig1_check(sweep: RotatingSweep, i: int) -> Check:
     term2, term3 = abs(sweep.second_term[i, 0]), abs(sweep.third_term[i, 0])
     r = term3 / term2
     expected = (term2 + term3 / (1.0 - r)) / (2.0 * sweep.first[i, 0])
-    return make_check("perturbation.fig1.first_order_mu_0p1_mode_1.vs_exact", "comparison",
-                      np.sqrt(sweep.first[i, 0]), np.sqrt(sweep.exact[i, 0]), 3.0 * expected,
-                      error_model=f"3 x the next orders b2 + b3/(1 - r) of the theory "
-                                  f"(r = |b3/b2| = {r:.3g}) = {expected:.3g} in omega; "
-                                  "exact = continuum solver, inextensible")
+    return make_check(
+        "perturbation.fig1.first_order_mu_0p1_mode_1.vs_exact",
+        "comparison",
+        np.sqrt(sweep.first[i, 0]),
+        np.sqrt(sweep.exact[i, 0]),
+        3.0 * expected,
+        error_model=f"3 x the next orders b2 + b3/(1 - r) of the theory "
+        f"(r = |b3/b2| = {r:.3g}) = {expected:.3g} in omega; "
+        "exact = continuum solver, inextensible",
+    )
 
 
 @dataclass(frozen=True)
@@ -225,8 +266,7 @@ class ModeShape:
     peak_exact: float
 
 
-def mode_shapes(mass_ratio: float = SHAPE_MASS_RATIO, count: int = 3
-                ) -> tuple[ModeShape, ...]:
+def mode_shapes(mass_ratio: float = SHAPE_MASS_RATIO, count: int = 3) -> tuple[ModeShape, ...]:
     """Figs. 2-4: modes 1..count of the rotating tether at ``mass_ratio``, in plane."""
     tether, model = _rotating(mass_ratio)
     sol = pt.solve_perturbation(pt.rotating_problem(tether, model, "in_plane"), count)
@@ -237,10 +277,22 @@ def mode_shapes(mass_ratio: float = SHAPE_MASS_RATIO, count: int = 3
         sine = pt.normalise_shape(x, np.sin(n * np.pi * x / LENGTH))
         first = pt.normalise_shape(x, sol.shape(n, x))
         ex = exact.shapes[n - 1]
-        out.append(ModeShape(n, x, sine, first, exact.s, ex, LENGTH * np.arange(1, n) / n,
-                             pt.node_positions(x, first), pt.node_positions(exact.s, ex),
-                             LENGTH / (2 * n), pt.peak_position(x, first, 0),
-                             pt.peak_position(exact.s, ex, 0)))
+        out.append(
+            ModeShape(
+                n,
+                x,
+                sine,
+                first,
+                exact.s,
+                ex,
+                LENGTH * np.arange(1, n) / n,
+                pt.node_positions(x, first),
+                pt.node_positions(exact.s, ex),
+                LENGTH / (2 * n),
+                pt.peak_position(x, first, 0),
+                pt.peak_position(exact.s, ex, 0),
+            )
+        )
     return tuple(out)
 
 
@@ -257,14 +309,16 @@ def table1_reading(data: dict, swap_rows: bool, formula: str, printed: bool) -> 
         big_l = row["length_ratio"]
         if swap_rows:
             big_l = ROW_SWAP.get(big_l, big_l)
-        b = pt.gravity_gradient_beta_small_rate(row["n"], np.array(data["mass_ratios"]), big_l,
-                                                printed=printed)
+        b = pt.gravity_gradient_beta_small_rate(
+            row["n"], np.array(data["mass_ratios"]), big_l, printed=printed
+        )
         out.append(pt.percent_change(b, formula))
     return np.array(out)
 
 
-def table1_reading_eq20(data: dict, printed: bool, formula: str = "sqrt",
-                        upper_mass: float = M_2) -> np.ndarray:
+def table1_reading_eq20(
+    data: dict, printed: bool, formula: str = "sqrt", upper_mass: float = M_2
+) -> np.ndarray:
     """Eq. (20) with c = Omega^2 r_1^3/GM from the equilibrium eq. (16), rows swapped, as
     the table's rows x columns [%] (c depends on l/r_1, M_T/M_1 and M_2/M_1 only)."""
     out = []
@@ -280,14 +334,20 @@ def table1_reading_eq20(data: dict, printed: bool, formula: str = "sqrt",
     return np.array(out)
 
 
-def gravity_case(big_l: float, mu: float, ea: float = EA_TABLE, modes: int = 5,
-                 upper_mass: float = M_2) -> Case:
+def gravity_case(
+    big_l: float, mu: float, ea: float = EA_TABLE, modes: int = 5, upper_mass: float = M_2
+) -> Case:
     """The gravity-gradient tether of Table 1 at l/r_1 = ``big_l``, M_T/M_1 = ``mu``."""
     length = big_l * R_1
     tether = Tether(length=length, mass_per_length=mu * M_1 / length, axial_stiffness=ea)
     model = GravityGradientTension(lower_mass=M_1, upper_mass=upper_mass, lower_radius=R_1)
-    return Case(name=f"table1-{big_l}-{mu}", tether=tether, tension=model,
-                analyses=("modal",), solver=Solver(modes=modes))
+    return Case(
+        name=f"table1-{big_l}-{mu}",
+        tether=tether,
+        tension=model,
+        analyses=("modal",),
+        solver=Solver(modes=modes),
+    )
 
 
 @dataclass(frozen=True)
@@ -370,20 +430,30 @@ class Table1Study:
     @property
     def worst_second_vs_fem(self) -> float:
         """Largest |second order - FEM| over the grid and planes [% points]."""
-        return max(float(np.max(np.abs(gp.second[p] - gp.fem[p])))
-                   for gp in self.points.values() for p in pt.PLANES)
+        return max(
+            float(np.max(np.abs(gp.second[p] - gp.fem[p])))
+            for gp in self.points.values()
+            for p in pt.PLANES
+        )
 
     @property
     def worst_first_vs_fem(self) -> float:
         """Largest |first order - FEM| [% points]."""
-        return max(float(np.max(np.abs(gp.first[p] - gp.fem[p])))
-                   for gp in self.points.values() for p in pt.PLANES)
+        return max(
+            float(np.max(np.abs(gp.first[p] - gp.fem[p])))
+            for gp in self.points.values()
+            for p in pt.PLANES
+        )
 
     @property
     def gravity_effects(self) -> list[float]:
         """GM/r^3 effect of modes 1 and 5, both planes, every point [% points]."""
-        return [gp.gravity_effect(p)[k] for gp in self.points.values() for p in pt.PLANES
-                for k in (0, 4)]
+        return [
+            gp.gravity_effect(p)[k]
+            for gp in self.points.values()
+            for p in pt.PLANES
+            for k in (0, 4)
+        ]
 
     @property
     def rate_parameters(self) -> list[float]:
@@ -404,32 +474,49 @@ def table1(length_ratios=(0.005, 0.010, 0.015)) -> Table1Study:
     printed = np.array([row["values"] for row in data["row"]])
     readings = {
         BEST_READING: table1_reading(data, True, "series3", True),
-        "eq. (21) corrected, same percent formula, rows swapped":
-            table1_reading(data, True, "series3", False),
-        "eq. (21) printed, series, labels as printed": table1_reading(data, False, "series3",
-                                                                      True),
-        "eq. (21) printed, 100(sqrt(1+b)-1), rows swapped": table1_reading(data, True, "sqrt",
-                                                                           True),
+        "eq. (21) corrected, same percent formula, rows swapped": table1_reading(
+            data, True, "series3", False
+        ),
+        "eq. (21) printed, series, labels as printed": table1_reading(data, False, "series3", True),
+        "eq. (21) printed, 100(sqrt(1+b)-1), rows swapped": table1_reading(
+            data, True, "sqrt", True
+        ),
         "eq. (21) printed, 100 b/2": table1_reading(data, True, "half", True),
         "eq. (21) printed, 100 b": table1_reading(data, True, "linear", True),
-        "eq. (20) printed, Omega from eq. (16) with M_2 = M_1, 100(sqrt(1+b)-1)":
-            table1_reading_eq20(data, True),
-        "eq. (20) printed, Omega from eq. (16), series": table1_reading_eq20(data, True,
-                                                                               "series3"),
-        "eq. (20) corrected, Omega from eq. (16), 100(sqrt(1+b)-1)":
-            table1_reading_eq20(data, False),
+        (
+            "eq. (20) printed, Omega from eq. (16) with M_2 = M_1, 100(sqrt(1+b)-1)"
+        ): table1_reading_eq20(data, True),
+        "eq. (20) printed, Omega from eq. (16), series": table1_reading_eq20(data, True, "series3"),
+        "eq. (20) corrected, Omega from eq. (16), 100(sqrt(1+b)-1)": table1_reading_eq20(
+            data, False
+        ),
     }
-    m2_best = min(float(np.max(np.abs(table1_reading_eq20(data, printed_form, formula,
-                                                          ratio * M_1) - printed)))
-                  for ratio in (1e-3, 1e-1, 1.0, 10.0, 1e3, 1e6)
-                  for printed_form in (True, False) for formula in ("sqrt", "series3"))
+    m2_best = min(
+        float(
+            np.max(np.abs(table1_reading_eq20(data, printed_form, formula, ratio * M_1) - printed))
+        )
+        for ratio in (1e-3, 1e-1, 1.0, 10.0, 1e3, 1e6)
+        for printed_form in (True, False)
+        for formula in ("sqrt", "series3")
+    )
     residual = float(np.max(np.abs(readings[BEST_READING] - printed)))
-    checks = (make_check("perturbation.table1.reading_max_residual", "comparison", residual,
-                         0.0, 0.5 * data["precision"] + 1e-9, scale=1.0,
-                         error_model="the printed precision of Table 1: half a unit of its "
-                                     "last digit, in percentage points (+ 1e-9 round-off)"),)
-    points = {(big_l, mu): gravity_point(big_l, mu)
-              for big_l in length_ratios for mu in data["mass_ratios"]}
+    checks = (
+        make_check(
+            "perturbation.table1.reading_max_residual",
+            "comparison",
+            residual,
+            0.0,
+            0.5 * data["precision"] + 1e-9,
+            scale=1.0,
+            error_model="the printed precision of Table 1: half a unit of its "
+            "last digit, in percentage points (+ 1e-9 round-off)",
+        ),
+    )
+    points = {
+        (big_l, mu): gravity_point(big_l, mu)
+        for big_l in length_ratios
+        for mu in data["mass_ratios"]
+    }
     return Table1Study(data, printed, readings, residual, m2_best, points, checks)
 
 
@@ -486,20 +573,53 @@ def accuracy_map(plane: str, mass_ratios=MAP_MASS_RATIOS, modes=MAP_MODES) -> Ac
     sweep = rotating_sweep(mass_ratios, len(modes), plane)
     e1 = ratio_error(sweep.first, sweep.exact).T
     e2 = ratio_error(sweep.second, sweep.exact).T
-    within = [np.array([_upper(mass_ratios[np.nan_to_num(e[k], nan=1.0) <= 0.01], mass_ratios)
-                        for k in range(len(modes))]) for e in (e1, e2)]
+    within = [
+        np.array(
+            [
+                _upper(mass_ratios[np.nan_to_num(e[k], nan=1.0) <= 0.01], mass_ratios)
+                for k in range(len(modes))
+            ]
+        )
+        for e in (e1, e2)
+    ]
     slope1 = np.polyfit(np.log(mass_ratios[:8]), np.log(e1[0, :8]), 1)[0]
     slope2 = np.polyfit(np.log(mass_ratios[:8]), np.log(e2[0, :8]), 1)[0]
-    slope_model = ("least-squares slope of log error vs log mass ratio over the map; "
-                   "the next order's term bends the line by O(mass ratio)")
-    checks = (make_check(f"perturbation.accuracy_map.{plane}.first_order_slope",
-                         "verification", slope1, 2.0, 0.05, ceiling=0.05,
-                         error_model=slope_model),
-              make_check(f"perturbation.accuracy_map.{plane}.second_order_slope",
-                         "verification", slope2, 3.0, 0.05, ceiling=0.05,
-                         error_model=slope_model))
-    return AccuracyMap(plane, np.asarray(mass_ratios), np.asarray(modes), e1, e2,
-                       float(slope1), float(slope2), within[0], within[1], checks)
+    slope_model = (
+        "least-squares slope of log error vs log mass ratio over the map; "
+        "the next order's term bends the line by O(mass ratio)"
+    )
+    checks = (
+        make_check(
+            f"perturbation.accuracy_map.{plane}.first_order_slope",
+            "verification",
+            slope1,
+            2.0,
+            0.05,
+            ceiling=0.05,
+            error_model=slope_model,
+        ),
+        make_check(
+            f"perturbation.accuracy_map.{plane}.second_order_slope",
+            "verification",
+            slope2,
+            3.0,
+            0.05,
+            ceiling=0.05,
+            error_model=slope_model,
+        ),
+    )
+    return AccuracyMap(
+        plane,
+        np.asarray(mass_ratios),
+        np.asarray(modes),
+        e1,
+        e2,
+        float(slope1),
+        float(slope2),
+        within[0],
+        within[1],
+        checks,
+    )
 
 
 # --------------------------------------------------------------------------- the study
@@ -517,11 +637,15 @@ class PerturbationStudy:
 
     @property
     def checks(self) -> tuple[Check, ...]:
-        return (self.fig1.checks + self.table1.checks
-                + tuple(c for m in self.accuracy for c in m.checks))
+        return (
+            self.fig1.checks
+            + self.table1.checks
+            + tuple(c for m in self.accuracy for c in m.checks)
+        )
 
 
 def run() -> PerturbationStudy:
     """The Section II study (about 10 s on one core)."""
-    return PerturbationStudy(fig1(), mode_shapes(), table1(),
-                             tuple(accuracy_map(plane) for plane in pt.PLANES))
+    return PerturbationStudy(
+        fig1(), mode_shapes(), table1(), tuple(accuracy_map(plane) for plane in pt.PLANES)
+    )

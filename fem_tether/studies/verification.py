@@ -140,12 +140,22 @@ class VerificationStudy:
 def taut_string_problem() -> Problem:
     """Taut string L = 100 m, rho = 0.5 kg/m, T = 100 N, EA = 1e6 N; modes 1-3."""
     tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=1.0e6)
-    case = Case(name="verification-taut-string", tether=tether,
-                tension=UniformTension(value=100.0), solver=Solver(modes=3))
+    case = Case(
+        name="verification-taut-string",
+        tether=tether,
+        tension=UniformTension(value=100.0),
+        solver=Solver(modes=3),
+    )
     n = np.arange(1, 4)
-    return Problem("taut_string", "Taut string, fixed ends", case, "in_plane", (0, 1, 2),
-                   exact.taut_string_omega(n, 100.0, 100.0, 0.5, 1.0e6),
-                   {1: (16, 32, 64, 128), 2: (8, 16, 32, 64), 3: (4, 8, 16, 32)})
+    return Problem(
+        "taut_string",
+        "Taut string, fixed ends",
+        case,
+        "in_plane",
+        (0, 1, 2),
+        exact.taut_string_omega(n, 100.0, 100.0, 0.5, 1.0e6),
+        {1: (16, 32, 64, 128), 2: (8, 16, 32, 64), 3: (4, 8, 16, 32)},
+    )
 
 
 def rotating_free_tip_problem() -> Problem:
@@ -157,17 +167,27 @@ def rotating_free_tip_problem() -> Problem:
     """
     spin = 0.2
     tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=1.0e12)
-    case = Case(name="verification-rotating-free-tip", tether=tether,
-                tension=RotatingTension(spin_rate=spin, end_mass=0.0, boundary="free"),
-                solver=Solver(modes=4))
+    case = Case(
+        name="verification-rotating-free-tip",
+        tether=tether,
+        tension=RotatingTension(spin_rate=spin, end_mass=0.0, boundary="free"),
+        solver=Solver(modes=4),
+    )
     omega = exact.rotating_free_tip_omega(4, spin, "out_of_plane")  # k = 1, 3, 5, 7
-    return Problem("rotating_free_tip", "Rotating tether, free tip (Legendre modes)", case,
-                   "out_of_plane", (1, 2, 3), omega[1:],
-                   {1: (16, 32, 64, 128), 2: (8, 16, 32, 64), 3: (4, 8, 16, 32)})
+    return Problem(
+        "rotating_free_tip",
+        "Rotating tether, free tip (Legendre modes)",
+        case,
+        "out_of_plane",
+        (1, 2, 3),
+        omega[1:],
+        {1: (16, 32, 64, 128), 2: (8, 16, 32, 64), 3: (4, 8, 16, 32)},
+    )
 
 
-def observed_order(dofs: np.ndarray, errors: np.ndarray, floor: float = ERROR_FLOOR,
-                   points: int = FIT_POINTS) -> float:
+def observed_order(
+    dofs: np.ndarray, errors: np.ndarray, floor: float = ERROR_FLOOR, points: int = FIT_POINTS
+) -> float:
     """-slope of the least-squares line of log(error) against log(DOFs).
 
     Fitted through the ``points`` finest meshes whose error is above ``floor`` (the
@@ -194,11 +214,11 @@ def converge(problem: Problem) -> list[ConvergenceSeries]:
             om = np.asarray(getattr(sol, problem.plane).omega, dtype=float)
             omega = om[list(problem.modes)]
             dofs.append(int(sol.dofs))
-            errors.append(float(np.max(np.abs(omega - problem.exact_omega)
-                                       / problem.exact_omega)))
+            errors.append(float(np.max(np.abs(omega - problem.exact_omega) / problem.exact_omega)))
         d, e = np.array(dofs), np.array(errors)
-        series.append(ConvergenceSeries(order, np.array(element_counts), d, e, omega,
-                                        observed_order(d, e)))
+        series.append(
+            ConvergenceSeries(order, np.array(element_counts), d, e, omega, observed_order(d, e))
+        )
     return series
 
 
@@ -207,20 +227,34 @@ def problem_checks(problem: Problem, series: Sequence[ConvergenceSeries]) -> lis
     out = []
     for s in series:
         base = f"verification.{problem.key}.p{s.order}"
-        out.append(make_check(f"{base}.observed_order", "verification", s.observed_order,
-                              2.0 * s.order, ORDER_TOLERANCE, ceiling=ORDER_TOLERANCE,
-                              error_model="least-squares slope of log error vs log DOFs over "
-                              "the mesh sequence (pre-asymptotic and round-off points left "
-                              "out); an element one order lower shifts 2p by 2, >= 12 %"))
+        out.append(
+            make_check(
+                f"{base}.observed_order",
+                "verification",
+                s.observed_order,
+                2.0 * s.order,
+                ORDER_TOLERANCE,
+                ceiling=ORDER_TOLERANCE,
+                error_model="least-squares slope of log error vs log DOFs over "
+                "the mesh sequence (pre-asymptotic and round-off points left "
+                "out); an element one order lower shifts 2p by 2, >= 12 %",
+            )
+        )
     finest = max(series, key=lambda s: s.order)
     for i, (om, ref) in enumerate(zip(finest.omega_finest, problem.exact_omega, strict=True)):
-        out.append(make_check(f"verification.{problem.key}.p{finest.order}.finest."
-                              f"omega_{problem.modes[i] + 1}", "verification", om, ref,
-                              FINEST_TOLERANCE,
-                              error_model="discretisation target of the finest mesh of the "
-                                          f"highest order ({FINEST_TOLERANCE:g}; its error "
-                                          "falls as DOFs^-2p, the observed-order checks "
-                                          "above) plus the eigen round-off (< 1e-12 here)"))
+        out.append(
+            make_check(
+                f"verification.{problem.key}.p{finest.order}.finest.omega_{problem.modes[i] + 1}",
+                "verification",
+                om,
+                ref,
+                FINEST_TOLERANCE,
+                error_model="discretisation target of the finest mesh of the "
+                f"highest order ({FINEST_TOLERANCE:g}; its error "
+                "falls as DOFs^-2p, the observed-order checks "
+                "above) plus the eigen round-off (< 1e-12 here)",
+            )
+        )
     return out
 
 

@@ -45,15 +45,16 @@ def in_process(fn: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[Any]:
         yield fn(item)
 
 
-def process_pool(fn: Callable[[Any], Any], items: Sequence[Any], workers: int
-                 ) -> Iterator[Any]:
+def process_pool(fn: Callable[[Any], Any], items: Sequence[Any], workers: int) -> Iterator[Any]:
     """Run ``fn`` on the items in a pool of ``workers`` processes, yield as they finish."""
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-    pool = ProcessPoolExecutor(max_workers=workers,
-                               mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_ignore_interrupts)
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_ignore_interrupts,
+    )
     try:
         pending = {pool.submit(fn, item) for item in items}
         while pending:
@@ -75,14 +76,18 @@ def dask_client(address: str):
     try:
         from dask.distributed import Client
     except ImportError:
-        raise CaseError(f"--scheduler {address}: needs Dask distributed, which is not "
-                        "installed; install it with pip install \"fem-tether[dask]\" (or run "
-                        "without --scheduler: a local process pool)") from None
+        raise CaseError(
+            f"--scheduler {address}: needs Dask distributed, which is not "
+            'installed; install it with pip install "fem-tether[dask]" (or run '
+            "without --scheduler: a local process pool)"
+        ) from None
     try:
         return Client(address, timeout=CONNECT_TIMEOUT)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise CaseError(f"--scheduler {address}: no Dask scheduler answered: {exc} "
-                        "(expected an address such as tcp://host:8786)") from None
+        raise CaseError(
+            f"--scheduler {address}: no Dask scheduler answered: {exc} "
+            "(expected an address such as tcp://host:8786)"
+        ) from None
 
 
 def dask_cluster(fn: Callable[[Any], Any], items: Sequence[Any], client) -> Iterator[Any]:
@@ -101,8 +106,13 @@ def dask_cluster(fn: Callable[[Any], Any], items: Sequence[Any], client) -> Iter
         client.close()
 
 
-def execute(fn: Callable[[Any], Any], items: Sequence[Any], *, workers: int = 1,
-            scheduler: str | None = None) -> Iterator[Any]:
+def execute(
+    fn: Callable[[Any], Any],
+    items: Sequence[Any],
+    *,
+    workers: int = 1,
+    scheduler: str | None = None,
+) -> Iterator[Any]:
     """The executor for the options of ``fem-tether sweep`` (module docstring)."""
     if scheduler is not None:  # connected here: a missing Dask is exit 2 before any point
         return dask_cluster(fn, items, dask_client(scheduler))

@@ -141,8 +141,7 @@ def _flatten(raw: Mapping, prefix: str = "") -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key, value in raw.items():
         name = f"{prefix}{key}"
-        if isinstance(value, Mapping) and not (set(value) & {*RANGES, *DISTRIBUTIONS}) \
-                and value:
+        if isinstance(value, Mapping) and not (set(value) & {*RANGES, *DISTRIBUTIONS}) and value:
             out.update(_flatten(value, f"{name}."))
         else:
             out[name] = value
@@ -160,18 +159,27 @@ def _fmt(value: Any) -> str:
 
 
 def _range_values(kind: str, args: list, where: str, errors: list[str]) -> list | None:
-    if not (isinstance(args, list) and len(args) == 3 and all(_number(a) for a in args[:2])
-            and isinstance(args[2], int) and not isinstance(args[2], bool)):
-        errors.append(f"{where}: expected {{{kind} = [a, b, n]}} with finite numbers a, b "
-                      "(in the key's unit) and an integer count n >= 1")
+    if not (
+        isinstance(args, list)
+        and len(args) == 3
+        and all(_number(a) for a in args[:2])
+        and isinstance(args[2], int)
+        and not isinstance(args[2], bool)
+    ):
+        errors.append(
+            f"{where}: expected {{{kind} = [a, b, n]}} with finite numbers a, b "
+            "(in the key's unit) and an integer count n >= 1"
+        )
         return None
     a, b, n = args
     if n < 1 or n > MAX_POINTS:
         errors.append(f"{where}: expected a count n in 1..{MAX_POINTS}, got {n}")
         return None
     if kind == "logspace" and (a <= 0 or b <= 0):
-        errors.append(f"{where}: expected end points a, b > 0 for a logarithmic range (they "
-                      "are values, like numpy.geomspace, not exponents)")
+        errors.append(
+            f"{where}: expected end points a, b > 0 for a logarithmic range (they "
+            "are values, like numpy.geomspace, not exponents)"
+        )
         return None
     import numpy as np
 
@@ -185,12 +193,14 @@ def _range_values(kind: str, args: list, where: str, errors: list[str]) -> list 
     return [float(v) for v in np.geomspace(float(a), float(b), n)]
 
 
-def _draws(kind: str, args: list, key: str, samples: int, seed: int, where: str,
-           errors: list[str]) -> list | None:
+def _draws(
+    kind: str, args: list, key: str, samples: int, seed: int, where: str, errors: list[str]
+) -> list | None:
     if not (isinstance(args, list) and len(args) == 2 and all(_number(a) for a in args)):
         names = "mean, sd" if kind == "normal" else "a, b"
-        errors.append(f"{where}: expected {{{kind} = [{names}]}} with two finite numbers "
-                      "(in the key's unit)")
+        errors.append(
+            f"{where}: expected {{{kind} = [{names}]}} with two finite numbers (in the key's unit)"
+        )
         return None
     p, q = float(args[0]), float(args[1])
     if kind == "normal" and q < 0:
@@ -217,8 +227,11 @@ def _set(tables: dict, key: str, value: Any) -> None:
 
 def point_key(tables: Mapping, outputs: Sequence[str]) -> str:
     """SHA-256 of a point's content: its case tables, the outputs, fem-tether's version."""
-    text = json.dumps({"tables": tables, "outputs": list(outputs), "version": __version__},
-                      sort_keys=True, separators=(",", ":"))
+    text = json.dumps(
+        {"tables": tables, "outputs": list(outputs), "version": __version__},
+        sort_keys=True,
+        separators=(",", ":"),
+    )
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
@@ -267,15 +280,19 @@ def _check_outputs(raw: Any, source: str, errors: list[str]) -> tuple[str, ...]:
         return DEFAULT_OUTPUTS
     where = f"{source}: sweep.outputs = {_fmt(raw)}"
     if not isinstance(raw, list) or not raw or not all(isinstance(v, str) for v in raw):
-        errors.append(f"{where}: expected a non-empty list of strings: "
-                      f"{', '.join(OUTPUT_GROUPS)} or dotted paths into results.json")
+        errors.append(
+            f"{where}: expected a non-empty list of strings: "
+            f"{', '.join(OUTPUT_GROUPS)} or dotted paths into results.json"
+        )
         return DEFAULT_OUTPUTS
     for item in raw:
         if item not in OUTPUT_GROUPS and item.split(".", 1)[0] not in ANALYSES:
-            errors.append(f"{where}: unknown output {item!r}; expected one of "
-                          f"{', '.join(OUTPUT_GROUPS)} or a results.json path starting with "
-                          f"an analysis ({', '.join(ANALYSES)}), e.g. "
-                          "'modal.in_plane.perturbation.omega'")
+            errors.append(
+                f"{where}: unknown output {item!r}; expected one of "
+                f"{', '.join(OUTPUT_GROUPS)} or a results.json path starting with "
+                f"an analysis ({', '.join(ANALYSES)}), e.g. "
+                "'modal.in_plane.perturbation.omega'"
+            )
     if len(set(raw)) != len(raw):
         errors.append(f"{where}: lists an output twice")
     return tuple(raw)
@@ -334,35 +351,44 @@ def parse_sweep(data: Mapping, source: str = "<sweep>") -> SweepPlan:
     data = plain_tables(data)
     raw = data.get("sweep")
     if not isinstance(raw, dict):
-        raise CaseError(f"{source}: [sweep]: missing; expected a table of swept keys, e.g. "
-                        "\"tension.spin_rate\" = {linspace = [0.1, 1.0, 10]} (a single case "
-                        "is solved by `fem-tether run`)")
+        raise CaseError(
+            f"{source}: [sweep]: missing; expected a table of swept keys, e.g. "
+            '"tension.spin_rate" = {linspace = [0.1, 1.0, 10]} (a single case '
+            "is solved by `fem-tether run`)"
+        )
     base = {k: v for k, v in data.items() if k != "sweep"}
     errors: list[str] = []
     grid = raw.get("grid", "product")
     if grid not in GRIDS:
-        errors.append(f"{source}: sweep.grid = {_fmt(grid)}: expected one of "
-                      f"{', '.join(map(repr, GRIDS))}")
+        errors.append(
+            f"{source}: sweep.grid = {_fmt(grid)}: expected one of {', '.join(map(repr, GRIDS))}"
+        )
         grid = "product"
     samples = _integer(raw.get("samples"), "samples", 1, source, errors)
     seed = _integer(raw.get("seed"), "seed", 0, source, errors)
     outputs = _check_outputs(raw.get("outputs"), source, errors)
     params = _flatten({k: v for k, v in raw.items() if k not in SWEEP_KEYS})
     if not params:
-        errors.append(f"{source}: [sweep]: no parameter; expected at least one dotted case "
-                      "key, e.g. \"tension.spin_rate\" = {linspace = [0.1, 1.0, 10]}")
+        errors.append(
+            f"{source}: [sweep]: no parameter; expected at least one dotted case "
+            'key, e.g. "tension.spin_rate" = {linspace = [0.1, 1.0, 10]}'
+        )
     listed: dict[str, list] = {}
     random_specs: dict[str, tuple[str, list]] = {}
     for key, value in params.items():
         where = f"{source}: sweep.{key} = {_fmt(value)}"
         table, dot, name = key.partition(".")
         if not dot or not name or table == "sweep":
-            errors.append(f"{where}: expected a dotted case key 'table.key' such as "
-                          "'tension.spin_rate' (sweep keys: grid, samples, seed, outputs)")
+            errors.append(
+                f"{where}: expected a dotted case key 'table.key' such as "
+                "'tension.spin_rate' (sweep keys: grid, samples, seed, outputs)"
+            )
             continue
         if key in _FIXED_KEYS:
-            errors.append(f"{where}: {key} cannot be swept (one sweep is one case name and "
-                          "one list of analyses)")
+            errors.append(
+                f"{where}: {key} cannot be swept (one sweep is one case name and "
+                "one list of analyses)"
+            )
             continue
         if isinstance(value, list):
             if not value:
@@ -377,23 +403,36 @@ def parse_sweep(data: Mapping, source: str = "<sweep>") -> SweepPlan:
         elif isinstance(value, dict) and len(value) == 1 and next(iter(value)) in DISTRIBUTIONS:
             random_specs[key] = next(iter(value.items()))
         else:
-            errors.append(f"{where}: expected a list of values, {{linspace = [a, b, n]}}, "
-                          "{logspace = [a, b, n]}, {normal = [mean, sd]} or "
-                          "{uniform = [a, b]}")
+            errors.append(
+                f"{where}: expected a list of values, {{linspace = [a, b, n]}}, "
+                "{logspace = [a, b, n]}, {normal = [mean, sd]} or "
+                "{uniform = [a, b]}"
+            )
     if random_specs and samples is None and "samples" not in raw:
-        errors.append(f"{source}: sweep.samples: missing; the random parameters "
-                      f"{', '.join(random_specs)} need the number of draws (an integer >= 1)")
+        errors.append(
+            f"{source}: sweep.samples: missing; the random parameters "
+            f"{', '.join(random_specs)} need the number of draws (an integer >= 1)"
+        )
     if not random_specs:
         for key in ("samples", "seed"):
             if key in raw:
-                errors.append(f"{source}: sweep.{key} = {_fmt(raw[key])}: applies only to "
-                              "random parameters ({normal = [mean, sd]}, {uniform = [a, b]}),"
-                              " and there is none")
+                errors.append(
+                    f"{source}: sweep.{key} = {_fmt(raw[key])}: applies only to "
+                    "random parameters ({normal = [mean, sd]}, {uniform = [a, b]}),"
+                    " and there is none"
+                )
     drawn: dict[str, list] = {}
     if random_specs and samples is not None:
         for key, (kind, args) in random_specs.items():
-            values = _draws(kind, args, key, samples, seed or 0, f"{source}: sweep.{key} = "
-                            f"{_fmt({kind: args})}", errors)
+            values = _draws(
+                kind,
+                args,
+                key,
+                samples,
+                seed or 0,
+                f"{source}: sweep.{key} = {_fmt({kind: args})}",
+                errors,
+            )
             if values is not None:
                 drawn[key] = values
     order = [k for k in params if k in listed or k in drawn]
@@ -404,23 +443,25 @@ def parse_sweep(data: Mapping, source: str = "<sweep>") -> SweepPlan:
         if grid == "zip":
             lengths = {k: len(v) for k, v in {**listed, **drawn}.items()}
             if len(set(lengths.values())) > 1:
-                errors.append(f"{source}: sweep.grid = 'zip': expected parameters of one "
-                              "length, got " + ", ".join(f"{k}: {n}" for k, n in
-                                                         lengths.items()))
+                errors.append(
+                    f"{source}: sweep.grid = 'zip': expected parameters of one "
+                    "length, got " + ", ".join(f"{k}: {n}" for k, n in lengths.items())
+                )
             else:
                 n = next(iter(lengths.values()))
                 combos = [{k: {**listed, **drawn}[k][i] for k in order} for i in range(n)]
                 shape = (n,)
-                chain = (_nearest_chain(combos, order) if drawn
-                         else list(range(n)))
+                chain = _nearest_chain(combos, order) if drawn else list(range(n))
         else:
             axes = [k for k in order if k in listed]
             shape = tuple(len(listed[k]) for k in axes) + ((samples,) if drawn else ())
             total = math.prod(shape)
             if total > MAX_POINTS:
-                errors.append(f"{source}: [sweep]: the product grid has {total} points "
-                              f"({' x '.join(map(str, shape))}); expected at most "
-                              f"{MAX_POINTS}")
+                errors.append(
+                    f"{source}: [sweep]: the product grid has {total} points "
+                    f"({' x '.join(map(str, shape))}); expected at most "
+                    f"{MAX_POINTS}"
+                )
             else:
                 import itertools
 
@@ -432,9 +473,11 @@ def parse_sweep(data: Mapping, source: str = "<sweep>") -> SweepPlan:
                 if drawn:
                     chain = _nearest_chain(combos, order)
                 else:
-                    strides = [math.prod(shape[i + 1:]) for i in range(len(shape))]
-                    chain = [sum(i * s for i, s in zip(idx, strides, strict=True))
-                             for idx in _serpentine(shape)]
+                    strides = [math.prod(shape[i + 1 :]) for i in range(len(shape))]
+                    chain = [
+                        sum(i * s for i, s in zip(idx, strides, strict=True))
+                        for idx in _serpentine(shape)
+                    ]
     if errors:
         raise CaseError(errors)
     points, problems = [], []
@@ -448,14 +491,21 @@ def parse_sweep(data: Mapping, source: str = "<sweep>") -> SweepPlan:
             parse_case(tables, source=where)
         except CaseError as exc:
             problems += [(index, label, m.removeprefix(f"{where}: ")) for m in exc.problems]
-        points.append(SweepPoint(index, dict(values), tables, point_key(tables, outputs),
-                                 where))
+        points.append(SweepPoint(index, dict(values), tables, point_key(tables, outputs), where))
     if problems:
         raise CaseError(_group(problems, len(combos), source))
     name = base.get("case", {}).get("name", "sweep")
-    return SweepPlan(name=name, source=source, parameters=tuple(order), grid=grid,
-                     points=tuple(points), outputs=outputs, shape=shape,
-                     random=tuple(drawn), chain=tuple(chain))
+    return SweepPlan(
+        name=name,
+        source=source,
+        parameters=tuple(order),
+        grid=grid,
+        points=tuple(points),
+        outputs=outputs,
+        shape=shape,
+        random=tuple(drawn),
+        chain=tuple(chain),
+    )
 
 
 def read_toml(spec: str | os.PathLike) -> tuple[Path, dict]:
@@ -499,8 +549,9 @@ def is_sweep_file(spec: str | os.PathLike) -> bool:
         return False
 
 
-def load_sweep(spec: str | os.PathLike | Mapping[str, Any], *,
-               origin: str | None = None) -> SweepPlan:
+def load_sweep(
+    spec: str | os.PathLike | Mapping[str, Any], *, origin: str | None = None
+) -> SweepPlan:
     """Read, expand and validate a sweep file (or a mapping of its tables).
 
     Parameters

@@ -32,12 +32,21 @@ from fem_tether.vocabulary import PLANES
 #: Excitation orders drawn in the Campbell diagram (multiples of the spin rate).
 ORDERS = (1, 2)
 _LABELS = {"in_plane": "in plane", "out_of_plane": "out of plane"}
-_UNITS = {"tension.spin_rate": "rad/s", "tension.end_mass": "kg", "tension.value": "N",
-          "tether.length": "m", "tether.mass_per_length": "kg/m",
-          "tether.axial_stiffness": "N", "tether.bending_stiffness": "N m^2",
-          "fluid.velocity": "m/s", "fluid.mass_per_length": "kg/m",
-          "fluid.pulsation_frequency": "rad/s", "tension.lower_mass": "kg",
-          "tension.upper_mass": "kg", "tension.lower_radius": "m"}
+_UNITS = {
+    "tension.spin_rate": "rad/s",
+    "tension.end_mass": "kg",
+    "tension.value": "N",
+    "tether.length": "m",
+    "tether.mass_per_length": "kg/m",
+    "tether.axial_stiffness": "N",
+    "tether.bending_stiffness": "N m^2",
+    "fluid.velocity": "m/s",
+    "fluid.mass_per_length": "kg/m",
+    "fluid.pulsation_frequency": "rad/s",
+    "tension.lower_mass": "kg",
+    "tension.upper_mass": "kg",
+    "tension.lower_radius": "m",
+}
 
 
 def _save(fig: Figure, path: Path) -> Path:
@@ -58,15 +67,24 @@ def _axis_label(key: str) -> str:
     return f"{key} [{unit}]" if unit else key
 
 
-def branch_series(rows: Sequence[Mapping], parameter: str, plane: str
-                  ) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+def branch_series(
+    rows: Sequence[Mapping], parameter: str, plane: str
+) -> tuple[np.ndarray, dict[int, np.ndarray]]:
     """The parameter and each branch's omega over the rows, sorted by the parameter."""
     x = np.array([float(r[parameter]) for r in rows])
     order = np.argsort(x, kind="stable")
-    names = sorted({int(k.split(".")[1].removeprefix("branch_")) for r in rows for k in r
-                    if k.startswith(f"{plane}.branch_") and k.endswith(".omega")})
-    series = {k: np.array([float(rows[i].get(f"{plane}.branch_{k}.omega", np.nan))
-                           for i in order]) for k in names}
+    names = sorted(
+        {
+            int(k.split(".")[1].removeprefix("branch_"))
+            for r in rows
+            for k in r
+            if k.startswith(f"{plane}.branch_") and k.endswith(".omega")
+        }
+    )
+    series = {
+        k: np.array([float(rows[i].get(f"{plane}.branch_{k}.omega", np.nan)) for i in order])
+        for k in names
+    }
     return x[order], series
 
 
@@ -128,22 +146,34 @@ def campbell_figure(rows: Sequence[Mapping], path: Path) -> Path:
     for plane, style in zip(PLANES, ("-", "--"), strict=True):
         x, series = branch_series(rows, parameter, plane)
         for k, omega in series.items():
-            line, = rotating.plot(x, omega, style, label=f"{_LABELS[plane]} {k}")
+            (line,) = rotating.plot(x, omega, style, label=f"{_LABELS[plane]} {k}")
             inertial.plot(x, omega + x, style, color=line.get_color())
             inertial.plot(x, np.abs(omega - x), style, color=line.get_color(), alpha=0.5)
             for order in ORDERS:
                 points = crossings(x, omega, order)
                 if points:
                     cx, cy = zip(*points, strict=True)
-                    rotating.plot(cx, cy, "o", mfc="none", color="k",
-                                  label=None if marked else "crossing with k Omega")
+                    rotating.plot(
+                        cx,
+                        cy,
+                        "o",
+                        mfc="none",
+                        color="k",
+                        label=None if marked else "crossing with k Omega",
+                    )
                     marked = True
     for ax in (rotating, inertial):
         for order in ORDERS:
             ax.plot(x, order * x, ":", color="0.4", lw=1.0)
             if x.size:
-                ax.annotate(f"{order}x Omega", (x[-1], order * x[-1]), fontsize="small",
-                            color="0.3", ha="right", va="bottom")
+                ax.annotate(
+                    f"{order}x Omega",
+                    (x[-1], order * x[-1]),
+                    fontsize="small",
+                    color="0.3",
+                    ha="right",
+                    va="bottom",
+                )
         ax.set_xlabel("spin rate Omega [rad/s]")
         ax.set_ylabel("omega [rad/s]")
     rotating.set_title("rotating frame (as solved)")
@@ -173,8 +203,9 @@ def heatmap_figure(plan: SweepPlan, rows: Sequence[Mapping], plane: str, path: P
 
 
 def _numeric(rows: Sequence[Mapping], key: str) -> bool:
-    return all(isinstance(r.get(key), (int, float)) and not isinstance(r.get(key), bool)
-               for r in rows)
+    return all(
+        isinstance(r.get(key), (int, float)) and not isinstance(r.get(key), bool) for r in rows
+    )
 
 
 def write_figures(plan: SweepPlan, rows: Sequence[Mapping], folder: Path) -> list[Path]:
@@ -188,8 +219,11 @@ def write_figures(plan: SweepPlan, rows: Sequence[Mapping], folder: Path) -> lis
         out.append(branches_figure(solved, plan.parameters[0], folder / "branches.png"))
         if plan.parameters[0] == "tension.spin_rate":
             out.append(campbell_figure(solved, folder / "campbell.png"))
-    elif len(plan.parameters) == 2 and plan.grid == "product" \
-            and all(_numeric(solved, k) for k in plan.parameters):
+    elif (
+        len(plan.parameters) == 2
+        and plan.grid == "product"
+        and all(_numeric(solved, k) for k in plan.parameters)
+    ):
         for plane in PLANES:
             out.append(heatmap_figure(plan, solved, plane, folder / f"heatmap_{plane}.png"))
     return out

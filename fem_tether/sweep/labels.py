@@ -91,8 +91,9 @@ def mode_kind(omega: float, s: np.ndarray, shape: np.ndarray) -> str:
     return "libration" if is_straight(s, shape) else "string"
 
 
-def plane_labels(plane: str, omega: Sequence[float], s: np.ndarray,
-                 shapes: np.ndarray) -> tuple[ModeLabel, ...]:
+def plane_labels(
+    plane: str, omega: Sequence[float], s: np.ndarray, shapes: np.ndarray
+) -> tuple[ModeLabel, ...]:
     """Labels of one plane's modes.
 
     Parameters
@@ -104,5 +105,7 @@ def plane_labels(plane: str, omega: Sequence[float], s: np.ndarray,
         Stations of the shapes.
     shapes : ndarray, shape (modes, stations) [-]
     """
-    return tuple(ModeLabel(plane, i + 1, node_count(shape), mode_kind(float(w), s, shape))
-                 for i, (w, shape) in enumerate(zip(omega, shapes, strict=True)))
+    return tuple(
+        ModeLabel(plane, i + 1, node_count(shape), mode_kind(float(w), s, shape))
+        for i, (w, shape) in enumerate(zip(omega, shapes, strict=True))
+    )

@@ -25,8 +25,13 @@ from fem_tether.vocabulary import (
 )
 
 #: The ``status`` column: the exit code in words.
-STATUS = {EXIT_OK: "ok", EXIT_CHECK_FAILED: "check failed", EXIT_BAD_INPUT: "bad input",
-          EXIT_NO_SOLUTION: "no solution", EXIT_INTERNAL: "internal error"}
+STATUS = {
+    EXIT_OK: "ok",
+    EXIT_CHECK_FAILED: "check failed",
+    EXIT_BAD_INPUT: "bad input",
+    EXIT_NO_SOLUTION: "no solution",
+    EXIT_INTERNAL: "internal error",
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,14 +69,26 @@ class PointOutcome:
 
     def to_record(self) -> dict:
         """A JSON-ready record (what the resume files hold)."""
-        return {"index": self.index, "key": self.key, "exit_code": self.exit_code,
-                "reason": self.reason, "values": self.values, "modes": self.modes}
+        return {
+            "index": self.index,
+            "key": self.key,
+            "exit_code": self.exit_code,
+            "reason": self.reason,
+            "values": self.values,
+            "modes": self.modes,
+        }
 
     @classmethod
     def from_record(cls, record: Mapping[str, Any]) -> PointOutcome:
         """The inverse of :meth:`to_record`."""
-        return cls(int(record["index"]), str(record["key"]), int(record["exit_code"]),
-                   str(record["reason"]), dict(record["values"]), dict(record["modes"]))
+        return cls(
+            int(record["index"]),
+            str(record["key"]),
+            int(record["exit_code"]),
+            str(record["reason"]),
+            dict(record["values"]),
+            dict(record["modes"]),
+        )
 
 
 def _path(results: Mapping, path: str) -> Any:
@@ -116,7 +133,8 @@ def output_values(results: Mapping, outputs: Sequence[str]) -> dict:
         elif item == "checks":
             checks = results.get("checks", [])
             out["checks.verification_failed"] = sum(
-                1 for c in checks if c["kind"] == "verification" and not c["passed"])
+                1 for c in checks if c["kind"] == "verification" and not c["passed"]
+            )
             for c in checks:
                 out[f"check.{c['name']}"] = bool(c["passed"])
         else:
@@ -136,11 +154,15 @@ def _modes(results: Mapping) -> dict:
         fem = _path(results, f"modal.{plane}.fem")
         if not fem or not fem.get("omega"):
             continue
-        shapes = on_common_stations(np.asarray(fem["shapes"]["s"], dtype=float),
-                                    np.asarray(fem["shapes"]["modes"], dtype=float))
-        modes[plane] = {"omega": [float(w) for w in fem["omega"]],
-                        "shapes": [[float(v) for v in row] for row in shapes],
-                        "nodes": [int(label["nodes"]) for label in fem.get("labels", [])]}
+        shapes = on_common_stations(
+            np.asarray(fem["shapes"]["s"], dtype=float),
+            np.asarray(fem["shapes"]["modes"], dtype=float),
+        )
+        modes[plane] = {
+            "omega": [float(w) for w in fem["omega"]],
+            "shapes": [[float(v) for v in row] for row in shapes],
+            "nodes": [int(label["nodes"]) for label in fem.get("labels", [])],
+        }
     return modes
 
 
@@ -168,13 +190,21 @@ def solve_point(point: SweepPoint, outputs: Sequence[str]) -> PointOutcome:
         failed = [c.name for c in result.failed_checks]
         reason = ""
         if failed:
-            shown = ", ".join(failed[:3]) + (f" and {len(failed) - 3} more"
-                                             if len(failed) > 3 else "")
+            shown = ", ".join(failed[:3]) + (
+                f" and {len(failed) - 3} more" if len(failed) > 3 else ""
+            )
             reason = f"{len(failed)} verification check(s) failed: {shown}"
-        return PointOutcome(point.index, point.key, result.exit_code, reason,
-                            output_values(result.results, outputs), _modes(result.results))
+        return PointOutcome(
+            point.index,
+            point.key,
+            result.exit_code,
+            reason,
+            output_values(result.results, outputs),
+            _modes(result.results),
+        )
     except CaseError as exc:
         return PointOutcome(point.index, point.key, EXIT_BAD_INPUT, "; ".join(exc.problems))
     except Exception as exc:  # noqa: BLE001 - a bug at one point: its row says where
-        return PointOutcome(point.index, point.key, EXIT_INTERNAL,
-                            internal_error_message(exc, f"{point.source}"))
+        return PointOutcome(
+            point.index, point.key, EXIT_INTERNAL, internal_error_message(exc, f"{point.source}")
+        )

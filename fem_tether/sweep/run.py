@@ -78,25 +78,35 @@ class SweepResult:
 
     def column(self, name: str) -> np.ndarray:
         """One column over the rows, as floats (NaN where empty)."""
-        return np.array([float(row[name]) if row.get(name) is not None else np.nan
-                         for row in self.rows])
+        return np.array(
+            [float(row[name]) if row.get(name) is not None else np.nan for row in self.rows]
+        )
 
 
-def build_rows(plan: SweepPlan, outcomes: Mapping[int, PointOutcome]
-               ) -> tuple[list[dict], list[str]]:
+def build_rows(
+    plan: SweepPlan, outcomes: Mapping[int, PointOutcome]
+) -> tuple[list[dict], list[str]]:
     """The table's rows (finished points, by index) with the tracked branches."""
     rows: dict[int, dict] = {}
     for point in plan.points:
         outcome = outcomes.get(point.index)
         if outcome is None:
             continue
-        rows[point.index] = {"point": point.index, "point_key": point.key, **point.values,
-                             "exit_code": outcome.exit_code, "status": outcome.status,
-                             "reason": outcome.reason, **outcome.values}
+        rows[point.index] = {
+            "point": point.index,
+            "point_key": point.key,
+            **point.values,
+            "exit_code": outcome.exit_code,
+            "status": outcome.status,
+            "reason": outcome.reason,
+            **outcome.values,
+        }
     if "frequencies" in plan.outputs:
         for plane in PLANES:
-            modes = [outcomes[p.index].modes.get(plane) if p.index in outcomes else None
-                     for p in plan.points]
+            modes = [
+                outcomes[p.index].modes.get(plane) if p.index in outcomes else None
+                for p in plan.points
+            ]
             omegas = [None if m is None else np.asarray(m["omega"]) for m in modes]
             shapes = [None if m is None else np.asarray(m["shapes"]) for m in modes]
             branches = track_branches(omegas, shapes, plan.chain or None)
@@ -125,13 +135,20 @@ def _read_records(folder: Path, plan: SweepPlan) -> dict[int, PointOutcome]:
         except (OSError, ValueError, KeyError, TypeError):
             continue  # not done (or an unreadable file: run the point again)
         if outcome.key == point.key and outcome.exit_code != EXIT_INTERNAL:
-            done[point.index] = PointOutcome(point.index, outcome.key, outcome.exit_code,
-                                             outcome.reason, outcome.values, outcome.modes)
+            done[point.index] = PointOutcome(
+                point.index,
+                outcome.key,
+                outcome.exit_code,
+                outcome.reason,
+                outcome.values,
+                outcome.modes,
+            )
     return done
 
 
-def _write_tables(folder: Path, plan: SweepPlan, outcomes: Mapping[int, PointOutcome]
-                  ) -> tuple[list[dict], list[str], Path, Path | None]:
+def _write_tables(
+    folder: Path, plan: SweepPlan, outcomes: Mapping[int, PointOutcome]
+) -> tuple[list[dict], list[str], Path, Path | None]:
     rows, names = build_rows(plan, outcomes)
     csv_path = tables.write_csv(folder / "sweep.csv", rows, names)
     parquet = None
@@ -144,9 +161,15 @@ def _no_progress(done: int, total: int, failed: int) -> None:
     pass
 
 
-def run_sweep(plan: SweepPlan, out_dir: str | Path, *, workers: int | None = None,
-              scheduler: str | None = None, figures: bool = True,
-              progress: Callable[[int, int, int], None] = _no_progress) -> SweepResult:
+def run_sweep(
+    plan: SweepPlan,
+    out_dir: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    figures: bool = True,
+    progress: Callable[[int, int, int], None] = _no_progress,
+) -> SweepResult:
     """Run every point of a sweep not done yet and write the table (module docstring).
 
     Parameters
@@ -186,15 +209,21 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, *, workers: int | None = Non
         return sum(1 for o in outcomes.values() if o.exit_code != EXIT_OK)
 
     progress(len(outcomes), total, failed())
-    results = execute(bind(solve_point, plan.outputs), todo,
-                      workers=default_workers() if workers is None else workers,
-                      scheduler=scheduler) if todo else iter(())
+    results = (
+        execute(
+            bind(solve_point, plan.outputs),
+            todo,
+            workers=default_workers() if workers is None else workers,
+            scheduler=scheduler,
+        )
+        if todo
+        else iter(())
+    )
     records.mkdir(parents=True, exist_ok=True)  # after the executor is there (Dask: exit 2)
     last_write, interval = time.monotonic(), WRITE_INTERVAL
     try:
         for outcome in results:
-            atomic_write_text(records / f"{outcome.key}.json",
-                              json.dumps(outcome.to_record()))
+            atomic_write_text(records / f"{outcome.key}.json", json.dumps(outcome.to_record()))
             outcomes[outcome.index] = outcome
             progress(len(outcomes), total, failed())
             if time.monotonic() - last_write > interval:
@@ -214,5 +243,14 @@ def run_sweep(plan: SweepPlan, out_dir: str | Path, *, workers: int | None = Non
 
         written = tuple(write_figures(plan, rows, folder))
     ordered = tuple(outcomes[i] for i in sorted(outcomes))
-    return SweepResult(plan, ordered, tuple(rows), tuple(names), csv_path, parquet, written,
-                       resumed, worst_exit_code(o.exit_code for o in ordered))
+    return SweepResult(
+        plan,
+        ordered,
+        tuple(rows),
+        tuple(names),
+        csv_path,
+        parquet,
+        written,
+        resumed,
+        worst_exit_code(o.exit_code for o in ordered),
+    )

@@ -84,8 +84,7 @@ def _column(values: list) -> list:
     return clean
 
 
-def write_parquet(path: Path, rows: Sequence[Mapping[str, Any]], names: Sequence[str]
-                  ) -> Path:
+def write_parquet(path: Path, rows: Sequence[Mapping[str, Any]], names: Sequence[str]) -> Path:
     """Write the table as Parquet atomically (needs pyarrow)."""
     import pyarrow as pa
     import pyarrow.parquet as pq

@@ -94,8 +94,12 @@ class Branches:
         return self.omega.shape[1]
 
 
-def track_branches(omegas: Sequence[np.ndarray | None], shapes: Sequence[np.ndarray | None],
-                   chain: Sequence[int] | None = None, mac_min: float = MAC_MIN) -> Branches:
+def track_branches(
+    omegas: Sequence[np.ndarray | None],
+    shapes: Sequence[np.ndarray | None],
+    chain: Sequence[int] | None = None,
+    mac_min: float = MAC_MIN,
+) -> Branches:
     """Follow the branches of one plane through a sweep.
 
     Parameters
@@ -117,7 +121,7 @@ def track_branches(omegas: Sequence[np.ndarray | None], shapes: Sequence[np.ndar
     """
     n_points = len(omegas)
     order = list(range(n_points)) if chain is None else list(chain)
-    latest: list[np.ndarray] = []   # each branch's latest shape
+    latest: list[np.ndarray] = []  # each branch's latest shape
     columns: list[dict[int, tuple[float, float, int]]] = []  # point -> (omega, mac, mode)
     for point in order:
         omega, shape = omegas[point], shapes[point]

@@ -25,11 +25,16 @@ def _frequency_table(results: dict) -> Table | None:
     if not columns:
         return None
     n = min(_SHOWN_MODES, max(len(c[1]) for c in columns))
-    rows = tuple((str(i + 1), *(fmt.number(c[1][i]) if i < len(c[1]) else "-"
-                                for c in columns)) for i in range(n))
-    return Table(("mode", *(c[0] for c in columns)), rows,
-                 caption="Natural frequencies ω [rad/s] (rotating frame for rotating and "
-                         "orbiting tethers; 0 = rigid-body mode)")
+    rows = tuple(
+        (str(i + 1), *(fmt.number(c[1][i]) if i < len(c[1]) else "-" for c in columns))
+        for i in range(n)
+    )
+    return Table(
+        ("mode", *(c[0] for c in columns)),
+        rows,
+        caption="Natural frequencies ω [rad/s] (rotating frame for rotating and "
+        "orbiting tethers; 0 = rigid-body mode)",
+    )
 
 
 def _figure_caption(case_name: str, path: Path) -> str:
@@ -44,10 +49,14 @@ def build(runs: Sequence, figure_dir: Path) -> Section:
         case = getattr(run.result, "case", None)
         if case is not None:
             text = case.description or "(no description)"
-            blocks.append(Paragraph(f"{text}. Tension model `{case.tension.model}` "
-                                    f"(`{case.tension.boundary}` ends); analyses: "
-                                    f"{', '.join(f'`{a}`' for a in case.analyses)}; file "
-                                    f"`{run.path.name}`; exit code {run.exit_code}."))
+            blocks.append(
+                Paragraph(
+                    f"{text}. Tension model `{case.tension.model}` "
+                    f"(`{case.tension.boundary}` ends); analyses: "
+                    f"{', '.join(f'`{a}`' for a in case.analyses)}; file "
+                    f"`{run.path.name}`; exit code {run.exit_code}."
+                )
+            )
         if run.error:
             blocks.append(Paragraph("[[ERROR]] " + run.error.splitlines()[0]))
         if run.result is not None:
@@ -56,8 +65,13 @@ def build(runs: Sequence, figure_dir: Path) -> Section:
                 blocks.append(table)
             timing = run.result.results.get("timing") or {}
             if timing:
-                blocks.append(Paragraph("Solve time: " + ", ".join(
-                    f"{k} {fmt.seconds(float(v))}" for k, v in timing.items()) + "."))
+                blocks.append(
+                    Paragraph(
+                        "Solve time: "
+                        + ", ".join(f"{k} {fmt.seconds(float(v))}" for k, v in timing.items())
+                        + "."
+                    )
+                )
             for path in run.result.figures:
                 path = Path(path)
                 if path.suffix.lower() == ".png" and path.is_file():
@@ -66,6 +80,13 @@ def build(runs: Sequence, figure_dir: Path) -> Section:
                     shutil.copyfile(path, target)
                     blocks.append(Figure(target, _figure_caption(run.name, path)))
         subsections.append(Section(f"Case {run.name}", tuple(blocks), collapsed=True))
-    return Section("Appendix: cases", (Paragraph(
-        "Each case's own output: frequencies and the figures the pipeline wrote "
-        "(`cases/<name>/` holds its results.json)."), *subsections))
+    return Section(
+        "Appendix: cases",
+        (
+            Paragraph(
+                "Each case's own output: frequencies and the figures the pipeline wrote "
+                "(`cases/<name>/` holds its results.json)."
+            ),
+            *subsections,
+        ),
+    )

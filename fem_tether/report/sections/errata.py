@@ -56,19 +56,34 @@ def load_errata(directory: Path | None = None) -> tuple[list[dict], list[str]]:
 def build(directory: Path | None = None) -> Section:
     """The errata section (equation, printed, corrected, evidence)."""
     errata, problems = load_errata(directory)
-    blocks = [Paragraph(
-        "The paper is available to us as a transcript with typos. No printed formula is "
-        "used on trust: each one below was derived again and checked against an independent "
-        "computation (FEM, exact solution or quadrature); where it differs, the corrected "
-        "form is what the code uses.")]
+    blocks = [
+        Paragraph(
+            "The paper is available to us as a transcript with typos. No printed formula is "
+            "used on trust: each one below was derived again and checked against an independent "
+            "computation (FEM, exact solution or quadrature); where it differs, the corrected "
+            "form is what the code uses."
+        )
+    ]
     blocks += [Paragraph("[[ERROR]] " + p) for p in problems]
     if errata:
-        rows = tuple((str(e["equation"]), f"`{e['printed']}`", f"`{e['corrected']}`",
-                      str(e["evidence"]) + (f" (test: `{e['test']}`)" if e.get("test") else ""),
-                      str(e["file"])) for e in errata)
+        rows = tuple(
+            (
+                str(e["equation"]),
+                f"`{e['printed']}`",
+                f"`{e['corrected']}`",
+                str(e["evidence"]) + (f" (test: `{e['test']}`)" if e.get("test") else ""),
+                str(e["file"]),
+            )
+            for e in errata
+        )
         files = len({e["file"] for e in errata})
-        blocks.append(Table(("equation", "printed", "corrected", "evidence", "source"), rows,
-                            caption=f"{len(errata)} errata, from {files} file(s)"))
+        blocks.append(
+            Table(
+                ("equation", "printed", "corrected", "evidence", "source"),
+                rows,
+                caption=f"{len(errata)} errata, from {files} file(s)",
+            )
+        )
     else:
         blocks.append(Paragraph("No errata recorded yet (`validation/errata/` is empty)."))
     return Section("Errata of the paper", tuple(blocks))

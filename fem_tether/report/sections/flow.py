@@ -26,8 +26,10 @@ from fem_tether.studies.flow import FloquetConvergence, SteadyFlowStudy
 
 TITLE = "Section III of the paper: flow-induced vibrations"
 #: The paper's verdicts for the reconstructed figures.
-PAPER = {"flow-fig5-bounded": ("Fig. 5", "bounded (steady state motion)", 0.98),
-         "flow-fig6-growing": ("Fig. 6", "grows exponentially", 1.02)}
+PAPER = {
+    "flow-fig5-bounded": ("Fig. 5", "bounded (steady state motion)", 0.98),
+    "flow-fig6-growing": ("Fig. 6", "grows exponentially", 1.02),
+}
 
 
 def _stem(name: str) -> str:
@@ -47,45 +49,81 @@ def _flow_results(results: Sequence) -> list:
 def _eigen_section(steady: SteadyFlowStudy, fem_omega) -> Section:
     p = steady.params
     ex, e30, g4, g16 = steady.exact, steady.eq30, steady.galerkin_4, steady.galerkin_16
-    header = ("mode", "exact [rad/s]", "Galerkin N=4", "err", "Galerkin N=16", "err",
-              "eq. (30)", "err")
+    header = (
+        "mode",
+        "exact [rad/s]",
+        "Galerkin N=4",
+        "err",
+        "Galerkin N=16",
+        "err",
+        "eq. (30)",
+        "err",
+    )
     if fem_omega is not None:
         header += ("FEM (stretched) [rad/s]", "err")
     rows = []
     for k in range(4):
-        row = (str(k + 1), fmt.number(ex[k]), fmt.number(g4[k]),
-               fmt.error((g4[k] - ex[k]) / ex[k]), fmt.number(g16[k]),
-               fmt.error((g16[k] - ex[k]) / ex[k]), fmt.number(e30[k]),
-               fmt.error((e30[k] - ex[k]) / ex[k]))
+        row = (
+            str(k + 1),
+            fmt.number(ex[k]),
+            fmt.number(g4[k]),
+            fmt.error((g4[k] - ex[k]) / ex[k]),
+            fmt.number(g16[k]),
+            fmt.error((g16[k] - ex[k]) / ex[k]),
+            fmt.number(e30[k]),
+            fmt.error((e30[k] - ex[k]) / ex[k]),
+        )
         if fem_omega is not None and len(fem_omega) > k:
             row += (fmt.number(fem_omega[k]), fmt.error((fem_omega[k] - ex[k]) / ex[k]))
         elif fem_omega is not None:
             row += ("", "")
         rows.append(row)
-    table = Table(header, tuple(rows), caption=(
-        f"Steady flow c_0 = {p.velocity:g} m/s, T = {p.tension:g} N, rho_F = "
-        f"{p.fluid_mass_per_length:g} kg/m, rho_T = {p.tether_mass_per_length:g} kg/m, "
-        f"L = {p.length:g} m: frequencies of the quadratic eigenproblem "
-        "(s^2 I + s c_0 G + K) q = 0 against the exact pinned-pinned string with flow; "
-        "err = relative error."))
+    table = Table(
+        header,
+        tuple(rows),
+        caption=(
+            f"Steady flow c_0 = {p.velocity:g} m/s, T = {p.tension:g} N, rho_F = "
+            f"{p.fluid_mass_per_length:g} kg/m, rho_T = {p.tether_mass_per_length:g} kg/m, "
+            f"L = {p.length:g} m: frequencies of the quadratic eigenproblem "
+            "(s^2 I + s c_0 G + K) q = 0 against the exact pinned-pinned string with flow; "
+            "err = relative error."
+        ),
+    )
     errs, rates = steady.errors, steady.observed_orders
-    conv = Table(("N (modes per plane)", "mode 1 rel. error", "mode 2 rel. error"),
-                 tuple((str(m), fmt.error(errs[i, 0]), fmt.error(errs[i, 1]))
-                       for i, m in enumerate(steady.table_modes)),
-                 caption=(f"Convergence in N: observed order {rates[0]:.3f} (mode 1), "
-                          f"{rates[1]:.3f} (mode 2), fitted over N = "
-                          f"{', '.join(map(str, study.ORDER_MODES))}; expected "
-                          f"{study.EXPECTED_ORDER:g}."))
+    conv = Table(
+        ("N (modes per plane)", "mode 1 rel. error", "mode 2 rel. error"),
+        tuple(
+            (str(m), fmt.error(errs[i, 0]), fmt.error(errs[i, 1]))
+            for i, m in enumerate(steady.table_modes)
+        ),
+        caption=(
+            f"Convergence in N: observed order {rates[0]:.3f} (mode 1), "
+            f"{rates[1]:.3f} (mode 2), fitted over N = "
+            f"{', '.join(map(str, study.ORDER_MODES))}; expected "
+            f"{study.EXPECTED_ORDER:g}."
+        ),
+    )
     e30_rows = []
-    for c, w_ex, w30 in zip(steady.speeds, steady.exact_vs_speed, steady.eq30_vs_speed,
-                            strict=True):
-        e30_rows.append((fmt.number(c, 3), fmt.number(w_ex), fmt.number(w30),
-                         f"{100 * (w30 - w_ex) / w_ex:.3g} %"))
-    e30_table = Table(("c [m/s]", "exact omega_1 [rad/s]", "eq. (30) [rad/s]", "eq. (30) error"),
-                      tuple(e30_rows), caption=(
-                          "Eq. (30) leaves out the gyroscopic (Coriolis) term 2 rho_F c v_xt; "
-                          "its error grows with the speed up to the divergence speed "
-                          f"sqrt(T/rho_F) = {p.divergence_speed:.4g} m/s, where both vanish."))
+    for c, w_ex, w30 in zip(
+        steady.speeds, steady.exact_vs_speed, steady.eq30_vs_speed, strict=True
+    ):
+        e30_rows.append(
+            (
+                fmt.number(c, 3),
+                fmt.number(w_ex),
+                fmt.number(w30),
+                f"{100 * (w30 - w_ex) / w_ex:.3g} %",
+            )
+        )
+    e30_table = Table(
+        ("c [m/s]", "exact omega_1 [rad/s]", "eq. (30) [rad/s]", "eq. (30) error"),
+        tuple(e30_rows),
+        caption=(
+            "Eq. (30) leaves out the gyroscopic (Coriolis) term 2 rho_F c v_xt; "
+            "its error grows with the speed up to the divergence speed "
+            f"sqrt(T/rho_F) = {p.divergence_speed:.4g} m/s, where both vanish."
+        ),
+    )
     text = Paragraph(
         "With one mode the Galerkin model gives eq. (30) exactly (the gyroscopic matrix has "
         "zero diagonal); with N modes the skew gyroscopic coupling lowers the frequencies "
@@ -93,7 +131,8 @@ def _eigen_section(steady: SteadyFlowStudy, fem_omega) -> Section:
         "- rho_F rho_T c^2)). The sine basis is not the flow mode shape (which carries a "
         "travelling phase), so convergence is algebraic, of order 3 in N. The FEM column "
         "(when the case ran its modal analysis) is the stretched cable with the moving "
-        "fluid: it differs from the inextensible exact values by O(T/EA).")
+        "fluid: it differs from the inextensible exact values by O(T/EA)."
+    )
     return Section("Steady-flow eigenvalues", (text, table, conv, e30_table))
 
 
@@ -128,19 +167,29 @@ def _figures_section(flows: list, figure_dir: Path) -> Section:
         name = r.case.name
         fig_no, verdict, margin = PAPER.get(name, ("", "", None))
         if g is not None:
-            title = (f"{fig_no + ' reconstructed: ' if fig_no else ''}{name}, c_0 = "
-                     f"{r.case.fluid.velocity:g} m/s, mu = {r.case.fluid.pulsation_amplitude:g}")
+            title = (
+                f"{fig_no + ' reconstructed: ' if fig_no else ''}{name}, c_0 = "
+                f"{r.case.fluid.velocity:g} m/s, mu = {r.case.fluid.pulsation_amplitude:g}"
+            )
             path = _case_figure(r, "midspan.png", figure_dir) or midspan_history(
-                name, g, r.case.tether.length, figure_dir / f"{_stem(name)}-midspan.png",
-                title=title)
-            cap = (f"{fig_no + ' reconstructed. ' if fig_no else ''}{name}: midspan "
-                   "deflection v(l/2)/l (and w(l/2)/l) against omega_1 t, "
-                   f"omega_1 = {g['omega1']:.5g} rad/s of eq. (30); {g['modes']} modes per "
-                   f"plane, {g['method']}.")
+                name,
+                g,
+                r.case.tether.length,
+                figure_dir / f"{_stem(name)}-midspan.png",
+                title=title,
+            )
+            cap = (
+                f"{fig_no + ' reconstructed. ' if fig_no else ''}{name}: midspan "
+                "deflection v(l/2)/l (and w(l/2)/l) against omega_1 t, "
+                f"omega_1 = {g['omega1']:.5g} rad/s of eq. (30); {g['modes']} modes per "
+                f"plane, {g['method']}."
+            )
             if "growth_rate" in g:
                 t0, t1 = g["growth_window"]
-                cap += (f" Envelope fit over t in [{t0:.0f}, {t1:.0f}] s: sigma = "
-                        f"{g['growth_rate']:.4g} 1/s.")
+                cap += (
+                    f" Envelope fit over t in [{t0:.0f}, {t1:.0f}] s: sigma = "
+                    f"{g['growth_rate']:.4g} 1/s."
+                )
             blocks.append(Figure(path, cap))
             if g.get("notes"):
                 blocks.append(Paragraph("**Warning** " + "; ".join(g["notes"])))
@@ -150,34 +199,69 @@ def _figures_section(flows: list, figure_dir: Path) -> Section:
         if st is not None and "chart" in st:
             points = []
             if not st.get("steady_flow"):
-                points.append((st["frequency_ratio"], r.case.fluid.pulsation_amplitude,
-                               f"{name} ({st['max_floquet_multiplier']:.3f})"))
+                points.append(
+                    (
+                        st["frequency_ratio"],
+                        r.case.fluid.pulsation_amplitude,
+                        f"{name} ({st['max_floquet_multiplier']:.3f})",
+                    )
+                )
             path = _case_figure(r, "stability_chart.png", figure_dir) or stability_map(
-                name, st["chart"], figure_dir / f"{_stem(name)}-chart.png", points)
-            blocks.append(Figure(path, (
-                f"Stability chart at c_0 = {r.case.fluid.velocity:g} m/s: largest |Floquet "
-                f"multiplier| over (lambda/omega_1, mu), {st['chart']['modes']} modes per "
-                "plane, the case marked; dotted lines at lambda/omega_1 = (r + s)/k "
-                "(principal tongues r = s, combination tongues r != s).")))
+                name, st["chart"], figure_dir / f"{_stem(name)}-chart.png", points
+            )
+            blocks.append(
+                Figure(
+                    path,
+                    (
+                        f"Stability chart at c_0 = {r.case.fluid.velocity:g} m/s: largest |Floquet "
+                        f"multiplier| over (lambda/omega_1, mu), {st['chart']['modes']} modes per "
+                        "plane, the case marked; dotted lines at lambda/omega_1 = (r + s)/k "
+                        "(principal tongues r = s, combination tongues r != s)."
+                    ),
+                )
+            )
             if not st.get("steady_flow"):
                 sigma_t = g.get("growth_rate") if g is not None else None
                 ok = ""
                 if margin is not None:
-                    good = (st["max_floquet_multiplier"] <= margin if margin < 1
-                            else st["max_floquet_multiplier"] >= margin)
+                    good = (
+                        st["max_floquet_multiplier"] <= margin
+                        if margin < 1
+                        else st["max_floquet_multiplier"] >= margin
+                    )
                     ok = f"{verdict}: {'reproduced' if good else 'NOT reproduced'}"
-                rows.append((name, fmt.number(r.case.fluid.velocity, 3),
-                             fmt.number(st["frequency_ratio"], 4),
-                             fmt.number(st["max_floquet_multiplier"], 5),
-                             "stable" if st["stable"] else "unstable",
-                             fmt.number(st["floquet_exponent"], 4),
-                             "" if sigma_t is None else fmt.number(sigma_t, 4), ok))
+                rows.append(
+                    (
+                        name,
+                        fmt.number(r.case.fluid.velocity, 3),
+                        fmt.number(st["frequency_ratio"], 4),
+                        fmt.number(st["max_floquet_multiplier"], 5),
+                        "stable" if st["stable"] else "unstable",
+                        fmt.number(st["floquet_exponent"], 4),
+                        "" if sigma_t is None else fmt.number(sigma_t, 4),
+                        ok,
+                    )
+                )
     if rows:
-        blocks.append(Table(("case", "c_0 [m/s]", "lambda/omega_1", "max |multiplier|",
-                             "Floquet", "exponent [1/s]", "transient sigma [1/s]",
-                             "paper"), tuple(rows), caption=(
-            "Floquet verdicts of the pulsating cases (margins: <= 0.98 bounded, >= 1.02 "
-            "growing) with the growth rate fitted to the direct transient.")))
+        blocks.append(
+            Table(
+                (
+                    "case",
+                    "c_0 [m/s]",
+                    "lambda/omega_1",
+                    "max |multiplier|",
+                    "Floquet",
+                    "exponent [1/s]",
+                    "transient sigma [1/s]",
+                    "paper",
+                ),
+                tuple(rows),
+                caption=(
+                    "Floquet verdicts of the pulsating cases (margins: <= 0.98 bounded, >= 1.02 "
+                    "growing) with the growth rate fitted to the direct transient."
+                ),
+            )
+        )
     if not blocks:
         blocks.append(Paragraph("No flow case was run (cases/flow-*.toml)."))
     intro = Paragraph(
@@ -190,24 +274,35 @@ def _figures_section(flows: list, figure_dir: Path) -> Section:
         "with c_0; at 5 m/s lambda lies inside the combination tongue near "
         "omega_1 + omega_2 ~ 3 omega_1, whose tip is at mu ~ 0.15, while at 1 m/s every "
         "tongue at mu = 0.4 is closed by the damping. The growth saturates later through "
-        "the stretching (EA) term, which detunes the resonance.")
+        "the stretching (EA) term, which detunes the resonance."
+    )
     return Section("Reconstruction of Figs. 5-6 and stability charts", (intro, *blocks))
 
 
 def _floquet_section(conv: FloquetConvergence) -> Section:
-    rows = tuple((str(n), fmt.number(m, 6), fmt.number(e, 5))
-                 for n, m, e in zip(conv.modes, conv.max_multiplier, conv.exponent,
-                                    strict=True))
+    rows = tuple(
+        (str(n), fmt.number(m, 6), fmt.number(e, 5))
+        for n, m, e in zip(conv.modes, conv.max_multiplier, conv.exponent, strict=True)
+    )
     n_case, n_last = conv.case.transient.modes, int(conv.modes[-1])
     at_case = conv.exponent_at(n_case) if n_case in conv.modes else conv.exponent_at(4)
     spread = 100 * (at_case - conv.exponent_at(n_last)) / conv.exponent_at(n_last)
-    return Section("Convergence of the Floquet verdict in N", (
-        Paragraph("The c_dot coupling entries 8 n^3 r / (n^2 - r^2)^2 decay only like 1/n, "
-                  "so the Floquet exponent converges slowly in N: the case's N = "
-                  f"{n_case} is {spread:+.1f} % from N = {n_last}. The multiplier, and with "
-                  "it the verdict, is settled from N = 3 on."),
-        Table(("N", "max |multiplier|", "Floquet exponent [1/s]"), rows,
-              caption=f"{conv.case.name}: largest multiplier per pulsation period.")))
+    return Section(
+        "Convergence of the Floquet verdict in N",
+        (
+            Paragraph(
+                "The c_dot coupling entries 8 n^3 r / (n^2 - r^2)^2 decay only like 1/n, "
+                "so the Floquet exponent converges slowly in N: the case's N = "
+                f"{n_case} is {spread:+.1f} % from N = {n_last}. The multiplier, and with "
+                "it the verdict, is settled from N = 3 on."
+            ),
+            Table(
+                ("N", "max |multiplier|", "Floquet exponent [1/s]"),
+                rows,
+                caption=f"{conv.case.name}: largest multiplier per pulsation period.",
+            ),
+        ),
+    )
 
 
 def _errata_table() -> Section:
@@ -217,12 +312,25 @@ def _errata_table() -> Section:
         data = tomllib.loads(validation_file("errata/galerkin.toml").read_text("utf-8"))
     except (OSError, tomllib.TOMLDecodeError) as exc:
         return Section("Errata of eqs. (26)-(30)", (Paragraph(f"[[ERROR]] {exc}"),))
-    rows = tuple((e["equation"], f"`{e['printed']}`", f"`{e['corrected']}`",
-                  e["evidence"] + (f" (test: `{e['test']}`)" if e.get("test") else ""))
-                 for e in data.get("erratum", []))
-    return Section("Errata of eqs. (26)-(30)", (Table(
-        ("equation", "printed", "corrected", "evidence"), rows,
-        caption="Derived again from PDE (26) with sine modes and checked by quadrature."),))
+    rows = tuple(
+        (
+            e["equation"],
+            f"`{e['printed']}`",
+            f"`{e['corrected']}`",
+            e["evidence"] + (f" (test: `{e['test']}`)" if e.get("test") else ""),
+        )
+        for e in data.get("erratum", [])
+    )
+    return Section(
+        "Errata of eqs. (26)-(30)",
+        (
+            Table(
+                ("equation", "printed", "corrected", "evidence"),
+                rows,
+                caption="Derived again from PDE (26) with sine modes and checked by quadrature.",
+            ),
+        ),
+    )
 
 
 def build(results: Sequence, figure_dir: Path) -> Section:
@@ -233,8 +341,7 @@ def build(results: Sequence, figure_dir: Path) -> Section:
     params = _case_params(steady) if steady is not None else study.REFERENCE
     fem = None
     if steady is not None:
-        fem = (steady.results.get("modal", {}).get("in_plane", {}).get("fem", {})
-               .get("omega"))
+        fem = steady.results.get("modal", {}).get("in_plane", {}).get("fem", {}).get("omega")
     growing = next((r for r in flows if r.case.name == "flow-fig6-growing"), None)
     result = study.run(params, None if growing is None else growing.case)
     blocks = [
@@ -254,7 +361,8 @@ def build(results: Sequence, figure_dir: Path) -> Section:
             "(consistency), its one-mode reduction against the first-order Mathieu tongue "
             "and its steady-flow limit against the exact string (verification). The model "
             "is a string: a bending stiffness EI of the case is left out (each case says so "
-            "in its notes)."),
+            "in its notes)."
+        ),
         _figures_section(flows, figure_dir),
         _eigen_section(result.steady, fem),
     ]

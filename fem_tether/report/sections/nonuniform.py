@@ -30,8 +30,13 @@ def _free_bodies(case) -> bool:
 
 
 def _selected(results: Sequence) -> list:
-    return [r for r in results if r.results and "modal" in r.results
-            and (not r.case.tether.uniform or _free_bodies(r.case))]
+    return [
+        r
+        for r in results
+        if r.results
+        and "modal" in r.results
+        and (not r.case.tether.uniform or _free_bodies(r.case))
+    ]
 
 
 def _spectrum_table(results: Sequence) -> Table | None:
@@ -40,32 +45,58 @@ def _spectrum_table(results: Sequence) -> Table | None:
         checks = res.results.get("checks", [])
         for plane in ("in_plane", "out_of_plane"):
             omega = res.results["modal"].get(plane, {}).get("fem", {}).get("omega", [])
-            worst = [c["rel_error"] for c in checks
-                     if c["kind"] == "verification" and c["name"].startswith(
-                         f"modal.{plane}.fem.omega_") and c["rel_error"] is not None]
+            worst = [
+                c["rel_error"]
+                for c in checks
+                if c["kind"] == "verification"
+                and c["name"].startswith(f"modal.{plane}.fem.omega_")
+                and c["rel_error"] is not None
+            ]
             theory = [c for c in checks if c["name"].startswith(f"perturbation.{plane}.")]
-            skipped = sum(1 for nv in res.results.get("not_verified", [])
-                          if nv["name"].startswith(f"perturbation.{plane}."))
-            pert = (f"{sum(c['passed'] for c in theory)}/{len(theory)} within the next "
-                    "order" if theory else
-                    f"outside its range ({skipped} not verified)" if skipped else "-")
-            rows.append((res.case.name, plane.replace("_", "-"),
-                         ", ".join(fmt.number(w, 5) for w in omega[:_SHOWN]),
-                         fmt.error(max(worst)) if worst else "-", pert))
+            skipped = sum(
+                1
+                for nv in res.results.get("not_verified", [])
+                if nv["name"].startswith(f"perturbation.{plane}.")
+            )
+            pert = (
+                f"{sum(c['passed'] for c in theory)}/{len(theory)} within the next order"
+                if theory
+                else f"outside its range ({skipped} not verified)"
+                if skipped
+                else "-"
+            )
+            rows.append(
+                (
+                    res.case.name,
+                    plane.replace("_", "-"),
+                    ", ".join(fmt.number(w, 5) for w in omega[:_SHOWN]),
+                    fmt.error(max(worst)) if worst else "-",
+                    pert,
+                )
+            )
     if not rows:
         return None
-    return Table(("case", "plane", f"FEM ω₁…ω{_SHOWN} [rad/s]",
-                  "worst FEM error vs reference", "perturbation (2nd order)"), tuple(rows),
-                 "Lowest frequencies of the non-uniform and free-body cases run; the "
-                 "reference is the exact sectioned string (uniform tension) or the piecewise "
-                 "collocation with interface and end-body conditions.")
+    return Table(
+        (
+            "case",
+            "plane",
+            f"FEM ω₁…ω{_SHOWN} [rad/s]",
+            "worst FEM error vs reference",
+            "perturbation (2nd order)",
+        ),
+        tuple(rows),
+        "Lowest frequencies of the non-uniform and free-body cases run; the "
+        "reference is the exact sectioned string (uniform tension) or the piecewise "
+        "collocation with interface and end-body conditions.",
+    )
 
 
 def _orbiting(results: Sequence) -> list:
     """Gravity-gradient cases run (free bodies, and the held-end ones such as the
     Table 1 grid) with a modal result."""
-    return [r for r in results if r.results and "modal" in r.results
-            and loads.orbiting(r.case.tension)]
+    return [
+        r for r in results if r.results and "modal" in r.results and loads.orbiting(r.case.tension)
+    ]
 
 
 def _held_table(results: Sequence) -> Table | None:
@@ -76,9 +107,8 @@ def _held_table(results: Sequence) -> Table | None:
         model = res.case.tension
         if model.boundary == "free":
             other = replace(res.case, tension=replace(model, boundary="fixed"))
-        else:   # the held-end case's free-body twin at its own equilibrium rate
-            other = replace(res.case, tension=replace(model, boundary="free",
-                                                      orbit_rate=None))
+        else:  # the held-end case's free-body twin at its own equilibrium rate
+            other = replace(res.case, tension=replace(model, boundary="free", orbit_rate=None))
         twin = solve_modal(other, n_modes=_SHOWN, coriolis=False)
         for plane in ("in_plane", "out_of_plane"):
             mine = res.results["modal"][plane]["fem"]["omega"]
@@ -88,37 +118,57 @@ def _held_table(results: Sequence) -> Table | None:
                 free, fixed = getattr(twin, plane).omega, mine
             # the free system's two lowest modes are its rigid/libration modes
             for n in range(min(_SHOWN - 2, len(free) - 2)):
-                rows.append((res.case.name, plane.replace("_", "-"), str(n + 1),
-                             fmt.number(free[n + 2], 6), fmt.number(fixed[n], 6),
-                             f"{100.0 * (free[n + 2] / fixed[n] - 1.0):+.2f} %"))
+                rows.append(
+                    (
+                        res.case.name,
+                        plane.replace("_", "-"),
+                        str(n + 1),
+                        fmt.number(free[n + 2], 6),
+                        fmt.number(fixed[n], 6),
+                        f"{100.0 * (free[n + 2] / fixed[n] - 1.0):+.2f} %",
+                    )
+                )
     if not rows:
         return None
-    return Table(("case", "plane", "string mode", "free bodies ω [rad/s]",
-                  "held ends ω [rad/s]", "free vs held"), tuple(rows),
-                 "String modes of each orbiting system run with both end bodies free against "
-                 "the same system with both ends held transversely (the paper's "
-                 "idealisation), each at its whole-system equilibrium rate (a held-end case "
-                 "with a given orbit_rate is compared at the equilibrium rate).")
+    return Table(
+        (
+            "case",
+            "plane",
+            "string mode",
+            "free bodies ω [rad/s]",
+            "held ends ω [rad/s]",
+            "free vs held",
+        ),
+        tuple(rows),
+        "String modes of each orbiting system run with both end bodies free against "
+        "the same system with both ends held transversely (the paper's "
+        "idealisation), each at its whole-system equilibrium rate (a held-end case "
+        "with a given orbit_rate is compared at the equilibrium rate).",
+    )
 
 
 def build(results: Sequence, figure_dir: Path) -> Section:
     """The non-uniform tethers section (see the module docstring)."""
     del figure_dir
     chosen = _selected(results)
-    blocks = [Paragraph(
-        "Sections (ρ and EA constant or linear in each), point masses along the line and "
-        "two free orbiting end bodies. The FEM puts element boundaries at every jump and "
-        "keeps its order 2p; it is verified against exact transfer-matrix roots (uniform "
-        "tension) or an independent piecewise Chebyshev collocation. The perturbation "
-        "theory is run with the tether's actual δ(s), ε(s) about its uniform mean and is "
-        "compared mode by mode where its gradients are below 0.5. With free bodies the "
-        "lowest modes of each plane are the along-track translation (0) and the pitch "
-        "libration (≈ √3 Ω) in plane, the out-of-plane translation (Ω) and the roll "
-        "libration (≈ 2 Ω) out of plane, each compared with the rigid dumbbell.")]
+    blocks = [
+        Paragraph(
+            "Sections (ρ and EA constant or linear in each), point masses along the line and "
+            "two free orbiting end bodies. The FEM puts element boundaries at every jump and "
+            "keeps its order 2p; it is verified against exact transfer-matrix roots (uniform "
+            "tension) or an independent piecewise Chebyshev collocation. The perturbation "
+            "theory is run with the tether's actual δ(s), ε(s) about its uniform mean and is "
+            "compared mode by mode where its gradients are below 0.5. With free bodies the "
+            "lowest modes of each plane are the along-track translation (0) and the pitch "
+            "libration (≈ √3 Ω) in plane, the out-of-plane translation (Ω) and the roll "
+            "libration (≈ 2 Ω) out of plane, each compared with the rigid dumbbell."
+        )
+    ]
     spectrum = _spectrum_table(chosen)
     if spectrum is None:
-        blocks.append(Paragraph("No case with sections, point masses or free orbiting "
-                                "bodies was run."))
+        blocks.append(
+            Paragraph("No case with sections, point masses or free orbiting bodies was run.")
+        )
         return Section(TITLE, tuple(blocks))
     blocks.append(spectrum)
     held = _held_table(_orbiting(results))

@@ -46,12 +46,20 @@ def build(runs: Sequence, timings: Sequence[tuple[str, float]] = ()) -> Section:
             except OSError:
                 sha = "(unreadable)"
         case_rows.append((f"`{run.name}`", f"`{run.path.name}`", f"`{sha}`"))
-    return Section("Provenance", (
-        Paragraph("Everything needed to reproduce this report: the package and library "
-                  "versions, the source revision, the SHA-256 of every case file, the date "
-                  "and the machine. Regenerate with `fem-tether report --out DIR`."),
-        Table(("item", "value"), rows, caption="Environment"),
-        Table(("case", "file", "sha256"), tuple(case_rows), caption="Case files"),
-        Table(("part", "wall time"), tuple((label, f"{t:.2f} s") for label, t in timings),
-              caption="Where the time went (this run)"),
-    ))
+    return Section(
+        "Provenance",
+        (
+            Paragraph(
+                "Everything needed to reproduce this report: the package and library "
+                "versions, the source revision, the SHA-256 of every case file, the date "
+                "and the machine. Regenerate with `fem-tether report --out DIR`."
+            ),
+            Table(("item", "value"), rows, caption="Environment"),
+            Table(("case", "file", "sha256"), tuple(case_rows), caption="Case files"),
+            Table(
+                ("part", "wall time"),
+                tuple((label, f"{t:.2f} s") for label, t in timings),
+                caption="Where the time went (this run)",
+            ),
+        ),
+    )

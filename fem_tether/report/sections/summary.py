@@ -15,8 +15,13 @@ from fem_tether.checks import OVERRIDE_FACTOR
 from fem_tether.report import format as fmt
 from fem_tether.report.blocks import Paragraph, Section, Table
 
-EXIT_MEANING = {0: "all verification checks passed", 1: "a verification check failed",
-                2: "bad case file", 3: "no solution", 4: "internal error (a bug)"}
+EXIT_MEANING = {
+    0: "all verification checks passed",
+    1: "a verification check failed",
+    2: "bad case file",
+    3: "no solution",
+    4: "internal error (a bug)",
+}
 #: What the case table says after "FAIL" for each exit code of a case.
 _CASE_RESULT = {1: "", 2: ": bad input", 3: ": no solution", 4: ": internal error"}
 
@@ -56,13 +61,28 @@ def _worst(checks: Sequence[dict]) -> dict | None:
 
 
 def _check_row(c: dict) -> tuple[str, ...]:
-    return (c["case"], f"`{c['name']}`", c["kind"], fmt.number(c["value"]),
-            fmt.number(c["reference"]), fmt.check_error(c), fmt.error(c["tolerance"]),
-            fmt.status(c))
+    return (
+        c["case"],
+        f"`{c['name']}`",
+        c["kind"],
+        fmt.number(c["value"]),
+        fmt.number(c["reference"]),
+        fmt.check_error(c),
+        fmt.error(c["tolerance"]),
+        fmt.status(c),
+    )
 
 
-CHECK_HEADER = ("case", "check", "kind", "value", "reference", "error",
-                "tolerance (comparison: expected size)", "result")
+CHECK_HEADER = (
+    "case",
+    "check",
+    "kind",
+    "value",
+    "reference",
+    "error",
+    "tolerance (comparison: expected size)",
+    "result",
+)
 
 
 @dataclass(frozen=True)
@@ -87,9 +107,12 @@ class Counts:
         return cls(v[0], v[1], c[0], c[1], k[0], k[1], len(not_verified))
 
     def cells(self) -> tuple[str, str, str, str]:
-        return (f"{self.verification_passed}/{self.verification}",
-                f"{self.consistency_passed}/{self.consistency}",
-                f"{self.comparison_within}/{self.comparison}", str(self.not_verified))
+        return (
+            f"{self.verification_passed}/{self.verification}",
+            f"{self.consistency_passed}/{self.consistency}",
+            f"{self.comparison_within}/{self.comparison}",
+            str(self.not_verified),
+        )
 
 
 def overrides(checks: Sequence[dict]) -> list[dict]:
@@ -99,23 +122,40 @@ def overrides(checks: Sequence[dict]) -> list[dict]:
 
 def _override_row(c: dict) -> tuple[str, ...]:
     reason = c.get("override_reason")
-    capped = (not reason and c["default_tolerance"] > 0
-              and math.isclose(c["tolerance"], OVERRIDE_FACTOR * c["default_tolerance"],
-                               rel_tol=1e-12))
+    capped = (
+        not reason
+        and c["default_tolerance"] > 0
+        and math.isclose(c["tolerance"], OVERRIDE_FACTOR * c["default_tolerance"], rel_tol=1e-12)
+    )
     if reason:
         why = reason
     elif capped:
-        why = (f"none given: capped at {OVERRIDE_FACTOR:g}x the default "
-               "(case.tolerances_reason lifts the cap)")
+        why = (
+            f"none given: capped at {OVERRIDE_FACTOR:g}x the default "
+            "(case.tolerances_reason lifts the cap)"
+        )
     else:
         why = f"none given (within {OVERRIDE_FACTOR:g}x the default)"
-    return (c["case"], f"`{c['name']}`", c["kind"], fmt.error(c["default_tolerance"]),
-            fmt.error(c["tolerance"]), why, fmt.status(c))
+    return (
+        c["case"],
+        f"`{c['name']}`",
+        c["kind"],
+        fmt.error(c["default_tolerance"]),
+        fmt.error(c["tolerance"]),
+        why,
+        fmt.status(c),
+    )
 
 
-def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
-                  problems: Sequence[str], exit_code: int, total_seconds: float,
-                  not_verified: Sequence[dict] = (), raised_sections: int = 0) -> Section:
+def build_summary(
+    checks: Sequence[dict],
+    cases: Sequence[CaseLine],
+    problems: Sequence[str],
+    exit_code: int,
+    total_seconds: float,
+    not_verified: Sequence[dict] = (),
+    raised_sections: int = 0,
+) -> Section:
     """The summary section.
 
     Parameters
@@ -154,8 +194,7 @@ def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
     if n_unsolved:
         reasons.append(f"{n_unsolved} case(s) without solution")
     if raised_sections:
-        reasons.append(f"{raised_sections} report section(s) raised: an internal error "
-                       "(a bug)")
+        reasons.append(f"{raised_sections} report section(s) raised: an internal error (a bug)")
     verdict = (("; ".join(reasons) + ". ") if reasons else "") + (
         f"{total.verification_passed} of {total.verification} verification checks passed; "
         f"{total.consistency_passed} of {total.consistency} consistency checks agree "
@@ -163,73 +202,123 @@ def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
         f"{total.comparison_within} of {total.comparison} comparison checks are within their "
         f"expected size; {total.not_verified} number(s) not verified; {len(changed)} "
         f"tolerance override(s); {len(cases)} case(s); exit code {exit_code} "
-        f"({EXIT_MEANING.get(exit_code, '?')}); built in {fmt.seconds(total_seconds)}.")
-    blocks.append(Paragraph("[[PASS]] **PASS**: " + verdict if exit_code == 0
-                            else "[[FAIL]] **FAIL**: " + verdict))
+        f"({EXIT_MEANING.get(exit_code, '?')}); built in {fmt.seconds(total_seconds)}."
+    )
+    blocks.append(
+        Paragraph(
+            "[[PASS]] **PASS**: " + verdict if exit_code == 0 else "[[FAIL]] **FAIL**: " + verdict
+        )
+    )
     worst = _worst([c for c in checks if c["kind"] == "verification"])
     if worst is not None:
-        blocks.append(Paragraph(
-            f"Worst verification error, relative to its tolerance: `{worst['name']}` of "
-            f"case `{worst['case']}`, error {fmt.check_error(worst)} against tolerance "
-            f"{fmt.error(worst['tolerance'])} ({fmt.status(worst)})."))
-    blocks.append(Paragraph(
-        "*Verification* checks compare with an exact or independent result and decide the "
-        "exit code; *consistency* checks compare the same model computed another way, or "
-        "one of its invariants: a disagreement is shown and counted, it does not decide; "
-        "*comparison* checks compare with the paper or an approximate theory, their "
-        "tolerance is the expected size of the difference, and they are reported, never "
-        "failing. Every tolerance comes from a stated error model (the `error_model` of "
-        "each check in results.json). The error is relative, or absolute `(abs)` when the "
-        "reference is 0. A number no check can verify is listed as *not verified* with "
-        "the reason."))
+        blocks.append(
+            Paragraph(
+                f"Worst verification error, relative to its tolerance: `{worst['name']}` of "
+                f"case `{worst['case']}`, error {fmt.check_error(worst)} against tolerance "
+                f"{fmt.error(worst['tolerance'])} ({fmt.status(worst)})."
+            )
+        )
+    blocks.append(
+        Paragraph(
+            "*Verification* checks compare with an exact or independent result and decide the "
+            "exit code; *consistency* checks compare the same model computed another way, or "
+            "one of its invariants: a disagreement is shown and counted, it does not decide; "
+            "*comparison* checks compare with the paper or an approximate theory, their "
+            "tolerance is the expected size of the difference, and they are reported, never "
+            "failing. Every tolerance comes from a stated error model (the `error_model` of "
+            "each check in results.json). The error is relative, or absolute `(abs)` when the "
+            "reference is 0. A number no check can verify is listed as *not verified* with "
+            "the reason."
+        )
+    )
     for problem in problems:
         blocks.append(Paragraph("[[ERROR]] " + problem))
     if failed:
-        blocks.append(Table(CHECK_HEADER, tuple(_check_row(c) for c in failed),
-                            caption="Failed verification checks"))
+        blocks.append(
+            Table(
+                CHECK_HEADER,
+                tuple(_check_row(c) for c in failed),
+                caption="Failed verification checks",
+            )
+        )
     if inconsistent:
-        blocks.append(Table(CHECK_HEADER, tuple(_check_row(c) for c in inconsistent),
-                            caption="Consistency checks that disagree (shown and counted, "
-                                    "not deciding the exit code)"))
+        blocks.append(
+            Table(
+                CHECK_HEADER,
+                tuple(_check_row(c) for c in inconsistent),
+                caption="Consistency checks that disagree (shown and counted, "
+                "not deciding the exit code)",
+            )
+        )
     if outside:
-        blocks.append(Table(CHECK_HEADER, tuple(_check_row(c) for c in outside),
-                            caption="Comparison checks outside their expected size (reported, "
-                                    "not failing)"))
+        blocks.append(
+            Table(
+                CHECK_HEADER,
+                tuple(_check_row(c) for c in outside),
+                caption="Comparison checks outside their expected size (reported, not failing)",
+            )
+        )
     if changed:
-        blocks.append(Table(
-            ("case", "check", "kind", "default tolerance", "applied tolerance", "reason",
-             "result"), tuple(_override_row(c) for c in changed),
-            caption=f"Tolerance overrides ({len(changed)}): a case's [tolerances] replaced "
-                    "the error model's default"))
+        blocks.append(
+            Table(
+                (
+                    "case",
+                    "check",
+                    "kind",
+                    "default tolerance",
+                    "applied tolerance",
+                    "reason",
+                    "result",
+                ),
+                tuple(_override_row(c) for c in changed),
+                caption=f"Tolerance overrides ({len(changed)}): a case's [tolerances] replaced "
+                "the error model's default",
+            )
+        )
     else:
-        blocks.append(Paragraph("No tolerance overrides: every check uses its error "
-                                "model's default tolerance."))
+        blocks.append(
+            Paragraph(
+                "No tolerance overrides: every check uses its error model's default tolerance."
+            )
+        )
     if not_verified:
-        blocks.append(Table(("case", "number", "why it is not verified"),
-                            tuple((n["case"], f"`{n['name']}`", n["reason"])
-                                  for n in not_verified),
-                            caption=f"Not verified ({len(not_verified)}): reported numbers "
-                                    "that no check verifies here"))
-    header = ("verification passed", "consistency agree", "comparison within",
-              "not verified")
+        blocks.append(
+            Table(
+                ("case", "number", "why it is not verified"),
+                tuple((n["case"], f"`{n['name']}`", n["reason"]) for n in not_verified),
+                caption=f"Not verified ({len(not_verified)}): reported numbers "
+                "that no check verifies here",
+            )
+        )
+    header = ("verification passed", "consistency agree", "comparison within", "not verified")
     rows = []
     for line in cases:
         own = [c for c in checks if c["case"] == line.name]
         counts = Counts.of(own, [n for n in not_verified if n["case"] == line.name])
         w = _worst([c for c in own if c["kind"] == "verification"])
-        worst_text = (f"{fmt.check_error(w)} / {fmt.error(w['tolerance'])} `{w['name']}`"
-                      if w else "-")
-        note = line.error or ("" if line.exit_code == 0
-                              else EXIT_MEANING.get(line.exit_code, ""))
-        result = "PASS" if line.exit_code == 0 else (
-            "FAIL" + _CASE_RESULT.get(line.exit_code, "") + f" (exit {line.exit_code})")
-        rows.append((f"`{line.name}`", result, *counts.cells(), worst_text,
-                     fmt.seconds(line.seconds), note))
-    blocks.append(Table(("case", "result", *header,
-                         "worst verification error / tolerance", "time", "note"),
-                        tuple(rows), caption="Cases"))
-    sections = sorted(({c["case"] for c in checks} | {n["case"] for n in not_verified})
-                      - {line.name for line in cases})
+        worst_text = (
+            f"{fmt.check_error(w)} / {fmt.error(w['tolerance'])} `{w['name']}`" if w else "-"
+        )
+        note = line.error or ("" if line.exit_code == 0 else EXIT_MEANING.get(line.exit_code, ""))
+        result = (
+            "PASS"
+            if line.exit_code == 0
+            else ("FAIL" + _CASE_RESULT.get(line.exit_code, "") + f" (exit {line.exit_code})")
+        )
+        rows.append(
+            (f"`{line.name}`", result, *counts.cells(), worst_text, fmt.seconds(line.seconds), note)
+        )
+    blocks.append(
+        Table(
+            ("case", "result", *header, "worst verification error / tolerance", "time", "note"),
+            tuple(rows),
+            caption="Cases",
+        )
+    )
+    sections = sorted(
+        ({c["case"] for c in checks} | {n["case"] for n in not_verified})
+        - {line.name for line in cases}
+    )
     if sections:
         srows = []
         for name in sections:
@@ -237,8 +326,18 @@ def build_summary(checks: Sequence[dict], cases: Sequence[CaseLine],
             counts = Counts.of(own, [n for n in not_verified if n["case"] == name])
             ok = all(c["passed"] for c in own if c["kind"] == "verification")
             srows.append((f"`{name}`", "PASS" if ok else "FAIL", *counts.cells()))
-        blocks.append(Table(("validation-wide checks of", "result", *header), tuple(srows),
-                            caption="Checks made by the report sections across cases"))
-    blocks.append(Section(f"All checks ({len(checks)})", (Table(
-        CHECK_HEADER, tuple(_check_row(c) for c in checks)),), collapsed=True))
+        blocks.append(
+            Table(
+                ("validation-wide checks of", "result", *header),
+                tuple(srows),
+                caption="Checks made by the report sections across cases",
+            )
+        )
+    blocks.append(
+        Section(
+            f"All checks ({len(checks)})",
+            (Table(CHECK_HEADER, tuple(_check_row(c) for c in checks)),),
+            collapsed=True,
+        )
+    )
     return Section("Summary", tuple(blocks))

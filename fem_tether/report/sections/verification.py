@@ -24,32 +24,53 @@ def _table(result: ProblemStudy) -> Table:
     for s in result.series:
         for el, d, e in zip(s.elements, s.dofs, s.errors, strict=True):
             rows.append((str(s.order), str(el), str(d), fmt.error(e)))
-        rows.append((str(s.order), "observed order", fmt.number(s.observed_order, 3),
-                     f"expected {2 * s.order}"))
-    return Table(("order p", "elements", "DOFs", "max relative error"), tuple(rows),
-                 caption=f"{problem.title}: {problem.plane.replace('_', '-')} modes "
-                         f"{', '.join(str(m + 1) for m in problem.modes)} vs exact")
+        rows.append(
+            (
+                str(s.order),
+                "observed order",
+                fmt.number(s.observed_order, 3),
+                f"expected {2 * s.order}",
+            )
+        )
+    return Table(
+        ("order p", "elements", "DOFs", "max relative error"),
+        tuple(rows),
+        caption=f"{problem.title}: {problem.plane.replace('_', '-')} modes "
+        f"{', '.join(str(m + 1) for m in problem.modes)} vs exact",
+    )
 
 
 def build(results: Sequence, figure_dir: Path) -> Section:
     """The verification section; ``results`` (the cases run) are not needed here."""
-    blocks = [Paragraph(
-        "The FEM solved at a few refinements and element orders p on two problems with "
-        "exact frequencies. Lagrange elements of order p should converge as DOFs^(-2p) for "
-        "eigenvalues; the observed order is the slope of a least-squares fit of log(error) "
-        f"against log(DOFs) through the {study.FIT_POINTS} finest meshes (the asymptotic "
-        f"range), errors below {study.ERROR_FLOOR:g} (round-off) left out. A check "
-        f"fails when the observed order is off by more than {study.ORDER_TOLERANCE:.0%} or "
-        f"the finest mesh misses an exact frequency by more than "
-        f"{study.FINEST_TOLERANCE:g}.")]
+    blocks = [
+        Paragraph(
+            "The FEM solved at a few refinements and element orders p on two problems with "
+            "exact frequencies. Lagrange elements of order p should converge as DOFs^(-2p) for "
+            "eigenvalues; the observed order is the slope of a least-squares fit of log(error) "
+            f"against log(DOFs) through the {study.FIT_POINTS} finest meshes (the asymptotic "
+            f"range), errors below {study.ERROR_FLOOR:g} (round-off) left out. A check "
+            f"fails when the observed order is off by more than {study.ORDER_TOLERANCE:.0%} or "
+            f"the finest mesh misses an exact frequency by more than "
+            f"{study.FINEST_TOLERANCE:g}."
+        )
+    ]
     result = study.run()
     for problem_study in result.problems:
         problem = problem_study.problem
-        path = convergence_figure(problem_study,
-                                  Path(figure_dir) / f"verification-{problem.key}.png")
-        blocks.append(Section(problem.title, (
-            Figure(path, f"{problem.title}: error vs DOFs with the observed orders "
-                         "(dotted: the expected slope -2p through the finest mesh)."),
-            _table(problem_study),
-        )))
+        path = convergence_figure(
+            problem_study, Path(figure_dir) / f"verification-{problem.key}.png"
+        )
+        blocks.append(
+            Section(
+                problem.title,
+                (
+                    Figure(
+                        path,
+                        f"{problem.title}: error vs DOFs with the observed orders "
+                        "(dotted: the expected slope -2p through the finest mesh).",
+                    ),
+                    _table(problem_study),
+                ),
+            )
+        )
     return Section(TITLE, tuple(blocks), result.checks)
