@@ -176,3 +176,15 @@ def test_report_section_says_what_the_model_leaves_out(tmp_path):
 
     text = list(paragraphs(flow.build([result], tmp_path)))
     assert any("bent-hose" in t and "leaves out the bending stiffness EI = 50" in t for t in text)
+
+
+def test_a_mean_flow_whose_dynamic_pressure_underflows_is_not_verified_not_a_crash():
+    # c_0 = 4.45e-310 m/s (found by the envelope property test): rho_F c_0^2 underflows
+    # to 0, so no pulsation amplitude reaches the Mathieu check's eps; the check must say
+    # why instead of dividing by zero (the whole case: tests/test_envelope_properties.py)
+    case = bundled("flow-fig6-growing")
+    fluid = dataclasses.replace(case.fluid, velocity=4.4501477170139e-310)
+    model = GalerkinModel.from_case(dataclasses.replace(case, fluid=fluid))
+    outcome = stability_analysis._mathieu_check(model, {})
+    assert not hasattr(outcome, "passed"), outcome  # NotVerified, not a check
+    assert "no parametric modulation" in outcome.reason

@@ -236,6 +236,10 @@ def _mathieu_amplitude(params: FlowParameters) -> float:
     """mu giving eps = MATHIEU_EPSILON (at most MATHIEU_MAX_AMPLITUDE, below divergence)."""
     rf, c0 = params.fluid_mass_per_length, params.velocity
     q = rf * c0**2
+    if not q > 0.0:
+        # rho_F c_0^2 underflowed (c_0 ~ 1e-300 m/s): no amplitude reaches eps; the
+        # largest one gives eps = 0 and the check says why it cannot measure a growth rate
+        return MATHIEU_MAX_AMPLITUDE
     # eps = 2 mu q / (T - q (1 + mu^2/2)): q eps mu^2 / 2 + 2 q mu - eps (T - q) = 0
     e = MATHIEU_EPSILON
     mu = (-2.0 * q + math.sqrt(4.0 * q * q + 2.0 * q * e * e * (params.tension - q))) / (q * e)
