@@ -1,18 +1,22 @@
 """Exudyn engine helpers shared by every model of the package.
 
 Quiet runs that write no files (:func:`quiet`, :func:`settings`), Newton's increment test
-(:func:`set_newton_increment_test`), the rigid-body threshold of the contract and the
-consistent mass of one cubic Hermite (ANCF cable) element.
+(:func:`set_newton_increment_test`), the fixed-step generalized-alpha integration every
+time-domain model runs (:func:`solve_dynamic`), the rigid-body threshold of the contract
+and the consistent mass of one cubic Hermite (ANCF cable) element.
 """
 
 from __future__ import annotations
 
 import contextlib
 import io
+import time
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
+from fem_tether.errors import ConvergenceError
 from fem_tether.limits import RIGID_FRACTION
 
 Convention = Literal["contract", "galerkin"]
@@ -103,6 +107,101 @@ def set_newton_increment_test(ss, amplitude: float, length: float) -> float:
     newton.relativeTolerance = tolerance
     newton.absoluteTolerance = tolerance
     return tolerance
+
+
+@dataclass(frozen=True)
+class DynamicRun:
+    """What :func:`solve_dynamic` reports besides the sensors' stored histories.
+
+    Parameters
+    ----------
+    step_size : float [s]
+        duration / steps.
+    newton_tolerance : float [m]
+        Newton's increment tolerance (:func:`set_newton_increment_test`).
+    wall : float [s]
+        Wall time of assembly and integration.
+    """
+
+    step_size: float
+    newton_tolerance: float
+    wall: float
+
+
+def solve_dynamic(
+    mbs,
+    *,
+    steps: int,
+    duration: float,
+    spectral_radius: float,
+    amplitude: float,
+    length: float,
+    what: str,
+    elements: int,
+    output_dir=None,
+    modified_newton: bool = True,
+    newmark: bool = False,
+) -> DynamicRun:
+    """Assemble ``mbs`` and integrate it from t = 0 to ``duration`` in ``steps`` equal steps.
+
+    Generalized-alpha with spectral radius ``spectral_radius`` (1: the trapezoidal rule),
+    fixed steps (a Newton failure must raise, not crawl on with tiny steps), Newton's
+    increment test at ``amplitude`` (:func:`set_newton_increment_test`), every step
+    stored in the sensors (``storeInternal``), nothing printed or written.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+        The built, not yet assembled, system.
+    steps : int
+    duration : float [s]
+    spectral_radius : float [-]
+    amplitude : float [m]
+        Size of the motion Newton's increments are measured against.
+    length : float [m]
+        Size of the coordinates.
+    what : str
+        The run's name in the error message (``"Exudyn harmonic run"``).
+    elements : int
+        The model's number of elements (in the error message).
+    output_dir : path, optional
+        Where Exudyn's solver information goes (:func:`settings`).
+    modified_newton : bool
+        Modified Newton (Jacobian kept while it converges).
+    newmark : bool
+        Newmark's method with index-2 constraints (needs ``spectral_radius = 1``; the
+        index-3 form drifts off with the undamped trapezoidal rule).
+
+    Raises
+    ------
+    ConvergenceError
+        Exudyn's integration failed.
+    """
+    import exudyn as exu
+
+    step_size = duration / steps
+    ss = settings(output_dir)
+    ss.timeIntegration.numberOfSteps = steps
+    ss.timeIntegration.endTime = duration
+    ss.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
+    ss.timeIntegration.generalizedAlpha.useIndex2Constraints = newmark
+    ss.timeIntegration.generalizedAlpha.useNewmark = newmark
+    if modified_newton:
+        ss.timeIntegration.newton.useModifiedNewton = True
+    ss.timeIntegration.adaptiveStep = False
+    newton_tolerance = set_newton_increment_test(ss, amplitude, length)
+    ss.solution.sensors.writePeriod = step_size
+    start = time.perf_counter()
+    with quiet():
+        mbs.Assemble()
+        try:
+            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        except exu.SolverError:
+            ok = False
+    wall = time.perf_counter() - start
+    if not ok:
+        raise ConvergenceError(f"{what} failed (h = {step_size:g} s, {elements} elements)")
+    return DynamicRun(step_size, newton_tolerance, wall)
 
 
 def hermite_element_mass(length: float, mass_per_length: float) -> np.ndarray:

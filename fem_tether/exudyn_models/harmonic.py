@@ -13,14 +13,13 @@ the steady response at a node is the least-squares fit of cos and sin on the las
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from fem_tether.errors import ConvergenceError, SolveError
+from fem_tether.errors import SolveError
 from fem_tether.exudyn_models.cable import build_uniform, cable_map
-from fem_tether.exudyn_models.engine import quiet, set_newton_increment_test, settings
+from fem_tether.exudyn_models.engine import solve_dynamic
 
 
 @dataclass(frozen=True)
@@ -113,25 +112,16 @@ def point_force_steady_state(
     )
     period = 2.0 * math.pi / omega
     steps = int(math.ceil(duration / period * steps_per_period))
-    h = duration / steps
-    ss = settings(None)
-    ss.timeIntegration.numberOfSteps = steps
-    ss.timeIntegration.endTime = duration
-    ss.timeIntegration.generalizedAlpha.spectralRadius = 1.0
-    ss.timeIntegration.newton.useModifiedNewton = True
-    ss.timeIntegration.adaptiveStep = False
-    set_newton_increment_test(ss, force, length)
-    ss.solution.sensors.writePeriod = h
-    start = time.perf_counter()
-    with quiet():
-        mbs.Assemble()
-        try:
-            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-        except exu.SolverError:
-            ok = False
-    wall = time.perf_counter() - start
-    if not ok:
-        raise ConvergenceError(f"Exudyn harmonic run failed (h = {h:g} s, {elements} elements)")
+    run = solve_dynamic(
+        mbs,
+        steps=steps,
+        duration=duration,
+        spectral_radius=1.0,
+        amplitude=force,
+        length=length,
+        what="Exudyn harmonic run",
+        elements=elements,
+    )
     data = mbs.GetSensorStoredData(sensor)
     t, w = data[:, 0], data[:, 2]
     fit_start = duration - fit_periods * period
@@ -146,5 +136,5 @@ def point_force_steady_state(
         math.exp(-0.5 * damping * fit_start),
         elements,
         steps,
-        wall,
+        run.wall,
     )

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fem_tether.errors import ConvergenceError, SolveError
-from fem_tether.exudyn_models.engine import quiet, set_newton_increment_test, settings
+from fem_tether.errors import SolveError
+from fem_tether.exudyn_models.engine import solve_dynamic
 from fem_tether.exudyn_models.transients import linear_amplitude
 from fem_tether.model import Case
 
@@ -111,8 +111,6 @@ def simulate_rotating(
     -------
     RotatingTransient
     """
-    import time
-
     import exudyn as exu
     from exudyn.itemInterface import (
         CoordinateConstraint,
@@ -229,29 +227,19 @@ def simulate_rotating(
     )
     n_steps = int(round(duration / step_size))
     step_size = duration / n_steps
-    ss = settings(output_dir)
-    ss.timeIntegration.numberOfSteps = n_steps
-    ss.timeIntegration.endTime = duration
-    ss.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
-    # index-3 constraints with the undamped trapezoidal rule drift off (Newton fails
-    # after ~700 steps): Newmark (rho = 1) needs index 2; generalized-alpha uses index 3
-    ss.timeIntegration.generalizedAlpha.useIndex2Constraints = newmark
-    ss.timeIntegration.generalizedAlpha.useNewmark = newmark
-    ss.timeIntegration.adaptiveStep = False
-    newton_tolerance = set_newton_increment_test(ss, amplitude, length)
-    ss.solution.sensors.writePeriod = step_size
-    start = time.perf_counter()
-    with quiet():
-        mbs.Assemble()
-        try:
-            ok = mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-        except exu.SolverError:
-            ok = False
-    wall = time.perf_counter() - start
-    if not ok:
-        raise ConvergenceError(
-            f"Exudyn rotating-tether integration failed (h = {step_size:g} s, {elements} elements)"
-        )
+    run = solve_dynamic(
+        mbs,
+        steps=n_steps,
+        duration=duration,
+        spectral_radius=spectral_radius,
+        amplitude=amplitude,
+        length=length,
+        what="Exudyn rotating-tether integration",
+        elements=elements,
+        output_dir=output_dir,
+        modified_newton=False,
+        newmark=newmark,
+    )
     data = mbs.GetSensorStoredData(sensor)
     t = data[:, 0]
     v = -np.sin(om * t) * data[:, 1] + np.cos(om * t) * data[:, 2]
@@ -262,8 +250,8 @@ def simulate_rotating(
         float(s[i_station]),
         step_size,
         elements,
-        wall,
+        run.wall,
         float(spectral_radius),
         float(amplitude),
-        newton_tolerance,
+        run.newton_tolerance,
     )

@@ -8,9 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fem_tether.errors import ConvergenceError, SolveError
+from fem_tether.errors import SolveError
 from fem_tether.exudyn_models.cable import build_uniform, cable_map, damping_coefficient, flow_speed
-from fem_tether.exudyn_models.engine import Convention, quiet, set_newton_increment_test, settings
+from fem_tether.exudyn_models.engine import Convention, solve_dynamic
 from fem_tether.model import Case
 
 
@@ -95,8 +95,6 @@ def simulate_uniform(
     -------
     ExudynTransient
     """
-    import time
-
     import exudyn as exu
     from exudyn.itemInterface import SensorNode
 
@@ -142,27 +140,17 @@ def simulate_uniform(
             outputVariableType=exu.OutputVariableType.Displacement,
         )
     )
-    ss = settings(output_dir)
-    ss.timeIntegration.numberOfSteps = n_steps
-    ss.timeIntegration.endTime = duration
-    ss.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
-    ss.timeIntegration.newton.useModifiedNewton = True
-    # fixed steps: a Newton failure must raise, not crawl on with tiny steps
-    ss.timeIntegration.adaptiveStep = False
-    newton_tolerance = set_newton_increment_test(ss, max(abs(a), abs(a_out)), cmap.reference_length)
-    ss.solution.sensors.writePeriod = step_size
-    start = time.perf_counter()
-    with quiet():
-        model.mbs.Assemble()
-        try:
-            ok = model.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-        except exu.SolverError:
-            ok = False
-    wall = time.perf_counter() - start
-    if not ok:
-        raise ConvergenceError(
-            f"Exudyn time integration failed (h = {step_size:g} s, {elements} elements)"
-        )
+    run = solve_dynamic(
+        model.mbs,
+        steps=n_steps,
+        duration=duration,
+        spectral_radius=spectral_radius,
+        amplitude=max(abs(a), abs(a_out)),
+        length=cmap.reference_length,
+        what="Exudyn time integration",
+        elements=elements,
+        output_dir=output_dir,
+    )
     data = model.mbs.GetSensorStoredData(sensor)
     t_grid = np.linspace(0.0, duration, samples)
     step_of = np.rint(data[:, 0] / step_size).astype(int)
@@ -172,7 +160,7 @@ def simulate_uniform(
     midspan = data[rows, 2]
     midspan_out = data[rows, 3] if dim == 3 else np.zeros(samples)
     return ExudynTransient(
-        t_grid, midspan, midspan_out, step_size, elements, wall, newton_tolerance
+        t_grid, midspan, midspan_out, step_size, elements, run.wall, run.newton_tolerance
     )
 
 
