@@ -93,7 +93,13 @@ def test_bundled_case_passes_with_libration_comparisons():
         assert names[name].kind == "comparison" and names[name].passed
     verified = [c for c in result.checks if c.name.endswith("vs_piecewise")]
     assert len(verified) == 12 and all(c.passed for c in verified)
-    assert "fem_coriolis" not in result.results["modal"]["in_plane"]
+    coriolis = result.results["modal"]["in_plane"]["fem_coriolis"]
+    assert coriolis["omega"][0] == 0.0 and coriolis["bounce"]["axial_fraction"] > 0.99
+    for name in (
+        "modal.in_plane.fem_coriolis.omega_2.orbit_vs_hill",
+        "modal.in_plane.fem_coriolis.bounce.vs_rod_with_end_masses",
+    ):
+        assert names[name].kind == "verification" and names[name].passed
 
 
 def test_orbit_rate_with_free_bodies_is_refused_naming_the_key():

@@ -2,7 +2,8 @@
 
 results.json fragment (contract): ``modal.in_plane.fem`` (omega, dofs, shapes, and
 ``labels``: plane, n, node count and kind of every mode, ``fem_tether.sweep.labels``),
-``modal.in_plane.fem_coriolis`` (rotating and orbiting cases), ``modal.out_of_plane.fem``.
+``modal.in_plane.fem_coriolis`` (rotating and orbiting cases; with free bodies also its
+``bounce``, ``all_omega`` and ``axial_fraction``), ``modal.out_of_plane.fem``.
 
 Every reported number is verified against an independent reference, or listed under
 ``not_verified`` with the reason. Verification checks, per plane and mode n:
@@ -21,6 +22,9 @@ Every reported number is verified against an independent reference, or listed un
   the Coriolis-coupled FEM against the continuum's Coriolis problem (axial and in-plane
   transverse, derived in ``fem_tether.continuum``), the frequency and its Coriolis shift
   omega_coriolis - omega (a doubled or missing Coriolis matrix changes the shift by 100 %);
+- free orbiting bodies: the Coriolis-coupled modes (rigid, epicycle, pitch, bounce)
+  against Hill's equations, the rod with end masses and the elastic dumbbell, and a
+  finer mesh (``fem_tether.analyses.modal_free_bodies``);
 - ``modal.equilibrium.root_tension.vs_integrated`` / ``tip_tension.vs_integrated``:
   the FEM statics against the integrated body force (``fem_tether.tension``);
 - ``modal.equilibrium.tip_holding_force``: the transverse force that held the tip in
@@ -642,6 +646,10 @@ def results_fragment(solution: ModalSolution) -> dict:
         fragment["in_plane"]["fem_coriolis"] = {
             "omega": [float(w) for w in solution.in_plane_coriolis]
         }
+    if solution.free_body_coriolis is not None:
+        from fem_tether.analyses.modal_free_bodies import free_body_fragment
+
+        fragment["in_plane"]["fem_coriolis"].update(free_body_fragment(solution))
     return {"modal": fragment}
 
 
@@ -667,7 +675,11 @@ def verify(case: Case, solution: ModalSolution) -> list[Check | NotVerified]:
         items += _shape_checks(case, plane, modes, ref, solution.order)
     items += _legendre_checks(case, solution)
     items += _libration_checks(case, solution, eq)
-    if solution.in_plane_coriolis is not None and loads.has_body_force(case.tension):
+    if solution.free_body_coriolis is not None:
+        from fem_tether.analyses.modal_free_bodies import free_body_checks
+
+        items += free_body_checks(case, solution, eq)
+    elif solution.in_plane_coriolis is not None and loads.has_body_force(case.tension):
         if case.tether.uniform:
             items += _coriolis_checks(case, solution, eq, references["in_plane"])
         else:

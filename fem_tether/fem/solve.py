@@ -142,6 +142,9 @@ class ModalSolution:
         A-posteriori estimate of the max relative error of each plane's ``fem``
         frequencies (keys ``in_plane``, ``out_of_plane``), set by
         :func:`fem_tether.fem.accuracy.solve_to_tolerance`; None when not estimated.
+    free_body_coriolis : fem_tether.fem.gyroscopic.FreeBodyCoriolis or None
+        Free orbiting bodies: the state-space solution of the in-plane Coriolis problem
+        (``in_plane_coriolis`` is its transverse list; also the bounce mode), else None.
     """
 
     in_plane: PlaneModes
@@ -157,6 +160,8 @@ class ModalSolution:
     coriolis_round_off: np.ndarray | None = None
     timing: dict = field(default_factory=dict, compare=False)
     error_estimate: dict | None = None
+    #: free orbiting bodies: every in-plane Coriolis mode, the bounce (fem.gyroscopic)
+    free_body_coriolis: object | None = None
 
 
 def _normalise(nodal: np.ndarray, values: np.ndarray, slopes0: np.ndarray) -> np.ndarray:
@@ -530,11 +535,20 @@ def solve_modal(
     # free orbiting bodies (root not held): the FEM holds the root axially (the centre of
     # mass's radial and along-track coupling is not modelled), so its Coriolis problem is
     # left out
+    free_body_modes = None
     if coriolis and loads.has_body_force(case.tension) and loads.ends(case.tension).root_held:
         fem_done = time.perf_counter()
         coriolis_omega, coriolis_error = _coriolis_frequencies(
             setup, tangent, mass, blocks["in_plane"], n_modes
         )
+        timing["fem_coriolis"] = time.perf_counter() - fem_done
+    elif coriolis and loads.free_bodies(case.tension):
+        # K indefinite (Hill's radial direction): the state-space solve of fem.gyroscopic
+        from fem_tether.fem.gyroscopic import free_body_problem
+
+        fem_done = time.perf_counter()
+        free_body_modes = free_body_problem(setup.rate, tangent, mass, blocks["in_plane"], n_modes)
+        coriolis_omega, coriolis_error = free_body_modes.omega, free_body_modes.round_off
         timing["fem_coriolis"] = time.perf_counter() - fem_done
     dofs = int(np.count_nonzero(blocks["in_plane"].free))
     timing["total"] = time.perf_counter() - start
@@ -551,4 +565,5 @@ def solve_modal(
         setup.rate,
         coriolis_error,
         timing,
+        free_body_coriolis=free_body_modes,
     )
