@@ -23,8 +23,10 @@ k = EA / L_0 [N/m]), linearised about the radial relative equilibrium:
 
       omega^4 - (k/m_r + 4 Omega^2) omega^2 + 3 Omega^2 (k/m_r - 3 Omega^2) = 0,
 
-  whose roots are the pitch (omega^2 = 3 Omega^2 (1 - 7 Omega^2 m_r / k + ...)) and the
-  bounce (omega^2 = k/m_r + Omega^2 + O(Omega^4 m_r / k)). Without Coriolis the two
+  whose roots are, in s = Omega^2 m_r / k, the pitch omega^2 = 3 Omega^2 (1 - 4 s - 8 s^2
+  + ...) (omega = sqrt(3) Omega (1 - 2 s - 6 s^2)) and the bounce omega^2 = k/m_r + Omega^2
+  + 12 Omega^2 s + ...: the Coriolis coupling lifts the bounce by 4 Omega^2 above the
+  Coriolis-free sqrt(k/m_r - 3 Omega^2) and lowers the pitch. Without Coriolis the two
   decouple: pitch exactly sqrt(3) Omega, bounce sqrt(k/m_r - 3 Omega^2), and the centre of
   mass's radial motion diverges (real lambda = +-sqrt(3) Omega).
 
