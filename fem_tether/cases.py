@@ -292,12 +292,6 @@ def not_applicable_reason(
             )
         return None
     if analysis == "forced":
-        if tension_model == "gravity_gradient" and boundary == "free":
-            return (
-                "the forced response's in-plane Coriolis solve needs the free bodies' "
-                "centre-of-mass coupling, which the FEM does not model yet (its root is "
-                "held axially); use tension.boundary = 'fixed'"
-            )
         if has_fluid:
             return (
                 "the forced response superposes the real modes of a line at rest; a "
@@ -789,7 +783,7 @@ def _read_forced(
     held = {
         "uniform": (boundary == "fixed",) * 2,
         "rotating": (True, boundary == "fixed"),
-        "gravity_gradient": (True, True),
+        "gravity_gradient": (boundary == "fixed",) * 2,
     }.get(model, (False, False))
     position = ft.get("force_position")
     if excitation == "point_force":

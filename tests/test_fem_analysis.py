@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from fem_tether import loads
 from fem_tether.analyses import modal
 from fem_tether.cases import load_case
 from fem_tether.errors import SolveError
@@ -40,11 +39,9 @@ def test_bundled_case_verification_checks_pass(path):
         modes = np.array(fem["shapes"]["modes"])
         assert modes.shape == (case.solver.modes, len(fem["shapes"]["s"]))
         assert_allclose(np.max(np.abs(modes), axis=1), 1.0, rtol=1e-12)
-    # a rotating frame has a Coriolis problem, except free orbiting bodies (the FEM holds
-    # the root axially: the centre of mass's coupling is not modelled; left out)
-    has_rotation = case.tension.model in ("rotating", "gravity_gradient") and not loads.free_bodies(
-        case.tension
-    )
+    # a rotating frame has a Coriolis problem (free orbiting bodies: the state-space solve
+    # of fem.gyroscopic)
+    has_rotation = case.tension.model in ("rotating", "gravity_gradient")
     assert ("fem_coriolis" in fragment["in_plane"]) == has_rotation
     assert out.timing > 0.0
 

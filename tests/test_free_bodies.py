@@ -139,7 +139,10 @@ def test_sections_and_a_sensor_between_free_bodies_against_collocation():
         assert_allclose(getattr(sol, plane).omega, ref.omega, rtol=1e-8, atol=0.0)
 
 
-def test_forced_response_with_free_bodies_is_refused_with_the_reason():
+def test_support_motion_with_free_bodies_is_refused_with_the_reason():
+    """The forced response applies to free bodies (the Coriolis-coupled direct solve with
+    every axial DOF free, ``tests/test_free_bodies_coriolis.py``), but there is no support
+    to move: exit 2 naming the key."""
     data = {
         "case": {"name": "free-forced", "analyses": ["modal", "forced"]},
         "tether": {"length": 20000.0, "mass_per_length": 0.0082, "axial_stiffness": 6.1e5},
@@ -151,7 +154,8 @@ def test_forced_response_with_free_bodies_is_refused_with_the_reason():
             "lower_radius": R1,
         },
         "forced": {
-            "force_position": 5000.0,
+            "excitation": "support_motion",
+            "response_positions": [10000.0],
             "frequency_min": 1e-3,
             "frequency_max": 1e-2,
             "points": 10,
@@ -159,9 +163,19 @@ def test_forced_response_with_free_bodies_is_refused_with_the_reason():
     }
     with pytest.raises(ft.CaseError) as info:
         ft.load_case(data)
-    assert any("'forced'" in m and "centre-of-mass coupling" in m for m in info.value.problems), (
-        info.value.problems
-    )
+    assert any(
+        "forced.excitation = 'support_motion'" in m and "boundary = 'free'" in m
+        for m in info.value.problems
+    ), info.value.problems
+    # a point force at the free upper body is accepted (held gravity-gradient ends refuse it)
+    data["forced"] = {
+        "force_position": 20000.0,
+        "response_positions": [10000.0],
+        "frequency_min": 1e-3,
+        "frequency_max": 1e-2,
+        "points": 10,
+    }
+    assert ft.load_case(data).forced.force_position == 20000.0
 
 
 def test_report_section_compares_free_bodies_with_held_ends_both_ways():

@@ -185,3 +185,97 @@ def test_results_list_the_bounce_and_every_mode_up_to_it():
     kinds = {c.name: c.kind for c in result.checks if "fem_coriolis" in c.name}
     assert kinds["modal.in_plane.fem_coriolis.bounce.vs_refined"] == "consistency"
     assert kinds["modal.in_plane.fem_coriolis.omega_3.pitch_vs_elastic_dumbbell"] == "comparison"
+
+
+# ------------------------------------------------------------------------- forced response
+def _forced_case(rho):
+    data = {
+        "case": {"name": "free-forced", "analyses": ["modal", "forced"]},
+        "tether": {"length": 20000.0, "mass_per_length": rho, "axial_stiffness": 6.1e5},
+        "tension": {
+            "model": "gravity_gradient",
+            "boundary": "free",
+            "lower_mass": M1,
+            "upper_mass": M2,
+            "lower_radius": R1,
+        },
+        "forced": {
+            "force_position": 20000.0,
+            "response_positions": [20000.0],
+            "frequency_min": 3e-3,
+            "frequency_max": 0.1,
+            "points": 40,
+        },
+    }
+    return ft.load_case(data)
+
+
+def _two_body_receptance(omega):
+    """y_2 / F_y2 of the exact-field elastic dumbbell (an along-track force on the upper
+    body), (K - omega^2 M + i omega G)^-1 of its 4 DOFs [m/N]."""
+    rate, ell, tension = db.two_body_equilibrium(GM, R1, 20000.0, 6.1e5, M1, M2)
+    r, m = np.array([R1, R1 + ell]), np.array([M1, M2])
+    k = np.diag([6.1e5 / 20000.0, tension / ell])
+    stiffness = np.block([[k, -k], [-k, k]])
+    gyro = np.zeros((4, 4))
+    for i in range(2):
+        stiffness[2 * i, 2 * i] += m[i] * (-2 * GM / r[i] ** 3 - rate**2)
+        stiffness[2 * i + 1, 2 * i + 1] += m[i] * (GM / r[i] ** 3 - rate**2)
+        gyro[2 * i, 2 * i + 1], gyro[2 * i + 1, 2 * i] = -2 * rate * m[i], 2 * rate * m[i]
+    mass = np.diag(np.repeat(m, 2))
+    unit = np.eye(4)[3]
+    return np.array(
+        [np.linalg.solve(stiffness - w * w * mass + 1j * w * gyro, unit)[3] for w in omega]
+    )
+
+
+def test_forced_response_of_free_bodies_tends_to_the_elastic_dumbbell():
+    """A 0.02 kg tether: the Coriolis-coupled direct receptance of the upper body (between
+    the pitch and the bounce) within M_T/M_2 = 4e-5 of max |H| of the exact-field dumbbell
+    (measured 0.33 M_T/M_2: the rod's M_T/3); without the Coriolis matrix 2e-3 off."""
+    result = ft.solve_case(_forced_case(1e-6))
+    assert result.solved and result.passed, result.message
+    plane = result.results["forced"]["in_plane"]
+    omega = np.array(plane["direct"]["omega"])
+    reference = _two_body_receptance(omega)
+    scale = np.max(np.abs(reference))
+
+    def response(method):
+        data = plane[method]
+        return np.array(data["response_real"][0]) + 1j * np.array(data["response_imag"][0])
+
+    mass_ratio = 1e-6 * 20000.0 / M2
+    assert np.max(np.abs(response("direct") - reference)) / scale < mass_ratio
+    assert np.max(np.abs(response("direct_no_coriolis") - reference)) / scale > 1e-3
+    names = {c.name for c in result.checks}
+    assert "forced.in_plane.direct.vs_time_domain" in names
+
+
+def test_a_doubled_coriolis_matrix_fails_the_verification_checks(monkeypatch):
+    """2 Omega -> 4 Omega in G: the epicycle and the bounce checks (verification) fail."""
+    import fem_tether.fem.gyroscopic as gyroscopic
+
+    honest = gyroscopic.free_body_problem
+
+    def doubled(rate, *args):
+        return honest(2.0 * rate, *args)
+
+    monkeypatch.setattr(gyroscopic, "free_body_problem", doubled)
+    result = ft.solve_case(ft.load_case("tss1r-free-bodies"))
+    checks = {c.name: c for c in result.checks}
+    for name in (
+        "modal.in_plane.fem_coriolis.omega_2.orbit_vs_hill",
+        "modal.in_plane.fem_coriolis.bounce.vs_rod_with_end_masses",
+    ):
+        assert not checks[name].passed, name
+    assert not result.passed
+
+
+def test_a_mesh_beyond_the_dense_state_space_says_why(monkeypatch):
+    import fem_tether.fem.gyroscopic as gyroscopic
+
+    monkeypatch.setattr(gyroscopic, "MAX_STATE_SPACE_DOFS", 10)
+    result = ft.solve_case(ft.load_case("tss1r-free-bodies"))
+    assert "fem_coriolis" not in result.results["modal"]["in_plane"]
+    reasons = {n.name: n.reason for n in result.not_verified}
+    assert "above 10" in reasons["modal.in_plane.fem_coriolis"]

@@ -257,6 +257,23 @@ def _direct_plain(system, excitation: _Excitation, damping) -> DirectSystem:
     )
 
 
+def _axial_basis(k_aa: np.ndarray, m_aa: np.ndarray, reported: int, free_bodies: bool):
+    """The axial block's modes for the modal damping of the Coriolis problem.
+
+    With free bodies (no axial DOF held) the axial block alone has the centre of mass's
+    radial direction, omega^2 ~ -3 Omega^2 (Hill's equations; only the Coriolis
+    coupling makes it the stable epicycle): its negative and rigid eigenvalues get
+    no damping (omega_j = 0 in C = M Phi diag(2 zeta omega_j) Phi^T M), the rest as
+    ``harmonic.modal_basis``.
+    """
+    if not free_bodies:
+        return harmonic.modal_basis(k_aa, m_aa, reported)
+    values, vectors = scipy.linalg.eigh(0.5 * (k_aa + k_aa.T), m_aa)
+    scale = float(np.max(np.abs(values[: min(values.size, reported + 1)])))
+    undamped = values < harmonic.RIGID_FRACTION * scale
+    return ModalBasis(np.where(undamped, 0.0, values), vectors, int(np.count_nonzero(undamped)))
+
+
 def _direct_coriolis(
     system, excitation: _Excitation, damping, zeta: float, reported: int
 ) -> DirectSystem:
@@ -277,7 +294,7 @@ def _direct_coriolis(
     g = 2.0 * cor.rate * np.block([[np.zeros((na, na)), -m_an], [m_an.T, np.zeros((nw, nw))]])
     c = None
     if damping is not None:
-        axial = harmonic.modal_basis(k_aa, m_aa, reported)
+        axial = _axial_basis(k_aa, m_aa, reported, cor.free.all())
         c = np.block([[harmonic.modal_damping(m_aa, axial, zeta), zero_aw], [zero_aw.T, damping]])
     rows = np.hstack([np.zeros((excitation.rows.shape[0], na)), excitation.rows])
     support = None

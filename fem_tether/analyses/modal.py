@@ -679,6 +679,10 @@ def verify(case: Case, solution: ModalSolution) -> list[Check | NotVerified]:
         from fem_tether.analyses.modal_free_bodies import free_body_checks
 
         items += free_body_checks(case, solution, eq)
+    elif loads.free_bodies(case.tension):
+        from fem_tether.fem.gyroscopic import skipped_reason
+
+        items.append(NotVerified("modal.in_plane.fem_coriolis", skipped_reason(2 * solution.dofs)))
     elif solution.in_plane_coriolis is not None and loads.has_body_force(case.tension):
         if case.tether.uniform:
             items += _coriolis_checks(case, solution, eq, references["in_plane"])

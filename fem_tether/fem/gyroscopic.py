@@ -54,6 +54,19 @@ from fem_tether.limits import RIGID_FRACTION
 _EPS = float(np.finfo(float).eps)
 #: Factor on the round-off bound in the stability test |Re lambda| <= bound.
 STABILITY_FACTOR = 64.0
+#: Largest DOF count (axial + in-plane) of the dense state-space solve: its eig costs
+#: O((2n)^3), about a minute at this size on one core; larger meshes leave the free
+#: bodies' Coriolis problem out (``skipped_reason``).
+MAX_STATE_SPACE_DOFS = 2000
+
+
+def skipped_reason(n_dofs: int) -> str:
+    """Why the free bodies' Coriolis problem of ``n_dofs`` DOFs was not solved."""
+    return (
+        f"the free bodies' Coriolis problem is solved dense in state space (cost O((2n)^3)); "
+        f"this mesh gives n = {n_dofs} DOFs, above {MAX_STATE_SPACE_DOFS}: use fewer "
+        "elements (solver.elements) or fewer modes (solver.modes)"
+    )
 
 
 @dataclass(frozen=True)
@@ -342,12 +355,19 @@ def free_body_problem(rate: float, tangent: np.ndarray, mass: np.ndarray, block,
         free), ``cross_mass`` and ``cross_stiffness`` with the axial DOFs.
     n_modes : int
 
+    Returns
+    -------
+    FreeBodyCoriolis or None
+        None above ``MAX_STATE_SPACE_DOFS`` (:func:`skipped_reason`).
+
     Every axial DOF takes part (none held: the lower body's radial motion is the centre
     of mass's, Hill's equations), unlike the held cases' Coriolis problem.
     """
     from fem_tether.fem.setup import AXIAL
 
     free_n = block.free
+    if mass.shape[0] + int(np.count_nonzero(free_n)) > MAX_STATE_SPACE_DOFS:
+        return None
     k_nn = block.stiffness[free_n][:, free_n]
     m_nn = block.mass[free_n][:, free_n]
     return free_body_coriolis(

@@ -232,7 +232,10 @@ def build_model(
             coriolis = CoriolisBlocks(
                 np.array(tangent[:, AXIAL, :, AXIAL]),
                 mass,
-                setup.eigen_free[:, AXIAL],
+                # free bodies: every axial DOF moves (the centre of mass's radial motion)
+                np.ones(mesh.n_nodes, dtype=bool)
+                if loads.free_bodies(case.tension)
+                else setup.eigen_free[:, AXIAL],
                 block.cross_mass,
                 block.cross_stiffness,
                 float(setup.rate),

@@ -191,7 +191,8 @@ def solve_sparse(
         previous = (free, k, name)
     coriolis_omega = coriolis_error = None
     timing = {"statics": statics_done - start, "fem": time.perf_counter() - statics_done}
-    # free orbiting bodies: no Coriolis problem (as in fem.solve)
+    # free orbiting bodies: their Coriolis problem (indefinite K) is the dense state-space
+    # solve of fem.gyroscopic, beyond its size here (analyses.modal says so)
     if coriolis and loads.has_body_force(case.tension) and loads.ends(case.tension).root_held:
         fem_done = time.perf_counter()
         coriolis_omega, coriolis_error = _coriolis(

@@ -548,8 +548,9 @@ def solve_modal(
 
         fem_done = time.perf_counter()
         free_body_modes = free_body_problem(setup.rate, tangent, mass, blocks["in_plane"], n_modes)
-        coriolis_omega, coriolis_error = free_body_modes.omega, free_body_modes.round_off
-        timing["fem_coriolis"] = time.perf_counter() - fem_done
+        if free_body_modes is not None:  # None: above the dense state-space size
+            coriolis_omega, coriolis_error = free_body_modes.omega, free_body_modes.round_off
+            timing["fem_coriolis"] = time.perf_counter() - fem_done
     dofs = int(np.count_nonzero(blocks["in_plane"].free))
     timing["total"] = time.perf_counter() - start
     return ModalSolution(
