@@ -279,3 +279,16 @@ def test_a_mesh_beyond_the_dense_state_space_says_why(monkeypatch):
     assert "fem_coriolis" not in result.results["modal"]["in_plane"]
     reasons = {n.name: n.reason for n in result.not_verified}
     assert "above 10" in reasons["modal.in_plane.fem_coriolis"]
+
+
+def test_a_coarse_mesh_keeps_one_rigid_mode():
+    """2 linear elements: the discrete equilibrium at the continuum's orbit rate is a
+    discretisation error away from the free system's (the root's holding force is not 0),
+    so the rotation about the Earth's centre is only nearly a null vector of K: its
+    eigenvalue pair +-sqrt(3 delta) ~ 4e-9 1/s is one rigid mode, reported as 0, and the
+    epicycle and pitch stay within the coarse mesh's error of the fine ones."""
+    case = ft.load_case("tss1r-free-bodies")
+    coarse = solve_modal(case, n_modes=3, elements=2, order=1)
+    fine = solve_modal(case, n_modes=3)
+    assert coarse.free_body_coriolis.modes.rigid == 1 and coarse.in_plane_coriolis[0] == 0.0
+    assert_allclose(coarse.in_plane_coriolis[1:], fine.in_plane_coriolis[1:], rtol=1e-6)

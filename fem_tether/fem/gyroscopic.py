@@ -24,7 +24,12 @@ C = L_M^-1 R_K, G_hat = L_M^-1 G L_M^-T: a real matrix of size r + n whose norm 
 omega_max (not omega_max^2 as the companion form's), with eigenvalues lambda and -lambda,
 conj(lambda), and n - r zeros (the rigid modes, listed once each: the Jordan chain of
 Hill's along-track drift is removed with the null space). It is solved dense
-(``scipy.linalg.eig`` with left and right eigenvectors): cost O((2n)^3).
+(``scipy.linalg.eig`` with left and right eigenvectors): cost O((2n)^3). The
+smallest eigenvalues below sqrt(1e-8) of the next are the rigid group (the contract's
+rule on omega^2): with K's exact null space each rigid mode leaves one zero; a null
+direction the rank test keeps (a coarse mesh's equilibrium a discretisation error away
+from the free system's, its root holding force not quite 0) leaves a pair
++-sqrt(3 delta) instead; either way one rigid mode, reported as 0.
 
 Classification: each eigenvalue's condition number kappa = |u||v| / |u^H v| (left u,
 right v) gives its round-off, eps ||S|| kappa (absolute, the eig step), plus the
@@ -111,6 +116,8 @@ def _signed_factor(stiffness: np.ndarray, what: str) -> tuple[np.ndarray, np.nda
     The eigen-decomposition of the Jacobi-scaled K (the stiff axial and the soft
     transverse DOFs brought to one scale; congruence keeps the signature, Sylvester)
     reveals the rank: eigenvalues below 64 n eps of the largest are the null space.
+    (A near-null direction it keeps shows as a tiny eigenvalue pair, which
+    :func:`state_space_modes` counts as rigid by the contract's omega^2 rule.)
     """
     k = 0.5 * (stiffness + stiffness.T)
     d = np.sqrt(np.abs(np.diag(k)))
@@ -189,17 +196,27 @@ def state_space_modes(
     # absolute round-off of lambda from the eig step (the factorisation's share is added
     # per mode below, once the displacement parts are known)
     bound = _EPS * largest * condition
-    n_rigid = n - rank
+    nullity = n - rank
     by_size = np.argsort(size)
-    rigid_index = by_size[:n_rigid]
-    moving = by_size[n_rigid:]
-    scale = float(np.max(size[moving])) if moving.size else largest
-    if n_rigid and np.any(size[rigid_index] ** 2 >= RIGID_FRACTION * scale**2):
-        worst = float(np.max(size[rigid_index]))
+    sizes = size[by_size]
+    # the rigid group: the smallest eigenvalues, below sqrt(RIGID_FRACTION) of the next
+    # (the contract's omega^2 rule). Each rigid mode has two eigenvalues at 0 in the full
+    # problem (Hill's drift: a Jordan pair), one per null vector of K is dropped here; a
+    # null vector the rank test kept (a discrete equilibrium a round-off or discretisation
+    # error away from the free system's, e.g. a coarse mesh's root holding force) leaves
+    # its pair, +-sqrt(3 delta), in the group
+    limit = min(sizes.size - 1, nullity + 2)
+    gaps = [k for k in range(1, limit + 1) if sizes[k - 1] ** 2 < RIGID_FRACTION * sizes[k] ** 2]
+    group = max(gaps) if gaps else 0
+    if (group + nullity) % 2:
         raise SolveError(
-            f"{what}: the stiffness has a null space of dimension {n_rigid} but its "
-            f"eigenvalues are not at 0 (|lambda| up to {worst:.3g} 1/s)"
+            f"{what}: {group} eigenvalues near 0 with a stiffness null space of dimension "
+            f"{nullity} do not make whole rigid modes (|lambda| = "
+            f"{np.array2string(sizes[: group + 1], precision=3)} 1/s)"
         )
+    n_rigid = (group + nullity) // 2
+    rigid_index = by_size[:group][:n_rigid] if group else by_size[:0]
+    moving = by_size[group:]
     unstable = moving[np.abs(lam[moving].real) > STABILITY_FACTOR * bound[moving]]
     if unstable.size:
         worst = unstable[np.argmax(np.abs(lam[unstable].real))]
