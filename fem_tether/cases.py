@@ -298,6 +298,11 @@ def not_applicable_reason(
                 "conveyed fluid (gyroscopic, complex modes) is not supported yet"
             )
         return None
+    if analysis == "exudyn" and tension_model == "gravity_gradient" and boundary == "free":
+        return (
+            "the Exudyn orbit-frame model holds the tether's root at the lower body; two "
+            "free end bodies are not modelled there yet (use tension.boundary = 'fixed')"
+        )
     return None  # exudyn: where representable (its own analysis says what it checks)
 
 

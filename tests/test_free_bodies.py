@@ -109,6 +109,28 @@ def test_orbit_rate_with_free_bodies_is_refused_naming_the_key():
     assert "tension.orbit_rate = 0.00116" in text and "boundary = 'free'" in text
 
 
+def test_exudyn_on_free_bodies_is_refused_with_the_reason():
+    # its orbit-frame model holds the root: it would compare a different system (18
+    # consistency checks failed when it ran); refused at load time instead, exit 2
+    with pytest.raises(ft.CaseError) as info:
+        ft.load_case(
+            {
+                "case": {"name": "free-bodies", "analyses": ["modal", "exudyn"]},
+                "tether": {"length": 2e4, "mass_per_length": 0.0082, "axial_stiffness": 6.1e5},
+                "tension": {
+                    "model": "gravity_gradient",
+                    "boundary": "free",
+                    "lower_mass": 1e5,
+                    "upper_mass": 518.0,
+                    "lower_radius": R1,
+                },
+            }
+        )
+    text = "\n".join(info.value.problems)
+    assert "case.analyses" in text and "'exudyn' does not apply" in text
+    assert "holds the tether's root" in text
+
+
 def test_sections_and_a_sensor_between_free_bodies_against_collocation():
     from fem_tether.piecewise import piecewise_modes
 
