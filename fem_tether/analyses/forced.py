@@ -376,25 +376,19 @@ def _plane(
     tol = case.tolerances
     # modal vs direct (the same model: no Coriolis)
     round_modal = harmonic.round_off(basis, zeta, omega, plain)
-    scale = float(np.max(np.abs(plain)))
     if np.all(np.isfinite(modal.bound)):
-        budget = float(np.max(modal.bound + ROUND_OFF_FACTOR * round_modal)) / scale
         checks.append(
-            make_check(
+            relative_check(
                 f"{name}.modal.vs_direct",
                 "consistency",
-                float(np.max(np.abs(modal.response - plain))) / scale,
-                0.0,
-                budget,
-                tol,
-                scale=1.0,
-                error_model=(
-                    f"left-out modes beyond the static correction: F(omega) "
-                    f"sqrt(n R n^T) sqrt(P^T R P) with omega_(m+1) = "
-                    f"{basis.omega[modes]:.6g} rad/s, m = {modes}, + round-off "
-                    f"{ROUND_OFF_FACTOR:g} eps kappa(Z) |H|; relative to max |H_direct| "
-                    f"= {scale:.6g}"
-                ),
+                modal.response,
+                plain,
+                float(np.max(modal.bound + ROUND_OFF_FACTOR * round_modal)),
+                case,
+                f"left-out modes beyond the static correction: F(omega) "
+                f"sqrt(n R n^T) sqrt(P^T R P) with omega_(m+1) = "
+                f"{basis.omega[modes]:.6g} rad/s, m = {modes}, + round-off "
+                f"{ROUND_OFF_FACTOR:g} eps kappa(Z) |H|; relative to max |H_direct|",
             )
         )
     else:
@@ -503,7 +497,6 @@ def _exact_check(
             case, elements=model.elements, order=model.order + 1, breakpoints=_breakpoints(case)
         )
     )
-    scale = float(np.max(np.abs(reference)))
     budget = float(
         np.max(
             DISCRETISATION_FACTOR * np.abs(value - richer)
@@ -511,23 +504,54 @@ def _exact_check(
         )
     )
     checks.append(
-        make_check(
+        relative_check(
             name,
             "verification",
-            float(np.max(np.abs(value - reference))) / scale,
-            0.0,
-            budget / scale,
-            case.tolerances,
-            scale=1.0,
-            error_model=(
-                f"discretisation: {DISCRETISATION_FACTOR:g} |H - H'| with H' the same "
-                f"solve on the same {model.elements} elements of order "
-                f"{model.order + 1} (a richer, nested space) + round-off "
-                f"{ROUND_OFF_FACTOR:g} eps kappa(Z) |H|; {int(np.count_nonzero(keep))} "
-                f"of {omega.size} frequencies, > {RESONANCE_WINDOW:.0%} from a "
-                f"resonance; relative to max |H_exact| = {scale:.6g}"
-            ),
+            value,
+            reference,
+            budget,
+            case,
+            f"discretisation: {DISCRETISATION_FACTOR:g} |H - H'| with H' the same "
+            f"solve on the same {model.elements} elements of order "
+            f"{model.order + 1} (a richer, nested space) + round-off "
+            f"{ROUND_OFF_FACTOR:g} eps kappa(Z) |H|; {int(np.count_nonzero(keep))} "
+            f"of {omega.size} frequencies, > {RESONANCE_WINDOW:.0%} from a "
+            "resonance; relative to max |H_exact|",
         )
+    )
+
+
+def relative_check(
+    name: str,
+    kind: str,
+    value: np.ndarray,
+    reference: np.ndarray,
+    budget: float,
+    case: Case,
+    error_model: str,
+) -> Check:
+    """A check of a response against a reference relative to the reference's largest
+    magnitude: max |value - reference| / max |reference| against budget / max |reference|.
+
+    Parameters
+    ----------
+    value, reference : ndarray [m/N or m/m]
+        Complex responses of the same shape.
+    budget : float [m/N or m/m]
+        The error model's absolute bound on max |value - reference|.
+    error_model : str
+        Why ``budget``; the scale max |reference| is appended.
+    """
+    scale = float(np.max(np.abs(reference)))
+    return make_check(
+        name,
+        kind,
+        float(np.max(np.abs(np.asarray(value) - reference))) / scale,
+        0.0,
+        budget / scale,
+        case.tolerances,
+        scale=1.0,
+        error_model=f"{error_model} = {scale:.6g}",
     )
 
 
@@ -571,21 +595,18 @@ def _time_domain_check(
         + steps * harmonic._EPS * scale
     )
     checks.append(
-        make_check(
+        relative_check(
             f"forced.{plane}.direct.vs_time_domain",
             "consistency",
-            float(np.max(np.abs(fine.response - reference))) / scale,
-            0.0,
-            (TIME_FACTOR * estimate + rounding) / scale,
-            case.tolerances,
-            scale=1.0,
-            error_model=(
-                f"time integration of the same FEM (trapezoidal rule, started on the "
-                f"predicted steady state) at omega = {w:.6g} rad/s, {TIME_PERIODS} "
-                f"periods of {2 * TIME_STEPS} steps: {TIME_FACTOR:g} x the Richardson "
-                f"estimate |H_h - H_h/2| / 3 of its O(h^2) error + round-off; relative "
-                f"to max |H_direct| = {scale:.6g}"
-            ),
+            fine.response,
+            reference,
+            TIME_FACTOR * estimate + rounding,
+            case,
+            f"time integration of the same FEM (trapezoidal rule, started on the "
+            f"predicted steady state) at omega = {w:.6g} rad/s, {TIME_PERIODS} "
+            f"periods of {2 * TIME_STEPS} steps: {TIME_FACTOR:g} x the Richardson "
+            f"estimate |H_h - H_h/2| / 3 of its O(h^2) error + round-off; relative "
+            "to max |H_direct|",
         )
     )
 
@@ -657,24 +678,21 @@ def _galerkin_check(
         scale = float(np.max(np.abs(reference)))
         budget = steady.budget + GALERKIN_FEM_ERROR * scale
         checks.append(
-            make_check(
+            relative_check(
                 name,
                 "verification",
-                float(np.max(np.abs(value - reference))) / scale,
-                0.0,
-                budget / scale,
-                case.tolerances,
-                scale=1.0,
-                error_model=(
-                    f"the sine-mode Galerkin model (N = {steady.modes}) driven at "
-                    f"omega = {w:.6g} rad/s from rest, integrated (DOP853, rtol "
-                    f"{galerkin_forced.RTOL:g}, {steady.steps} steps) and fitted "
-                    f"(forced + free harmonics, {steady.samples} samples): its "
-                    f"truncation bound {steady.truncation / scale:.3g} + fit "
-                    f"{steady.fit / scale:.3g} + integrator {steady.integration / scale:.3g}"
-                    f" + the FEM's {GALERKIN_FEM_ERROR:g} (its mesh target, verified by "
-                    f"direct.vs_exact); relative to max |H_direct| = {scale:.6g}"
-                ),
+                value,
+                reference,
+                budget,
+                case,
+                f"the sine-mode Galerkin model (N = {steady.modes}) driven at "
+                f"omega = {w:.6g} rad/s from rest, integrated (DOP853, rtol "
+                f"{galerkin_forced.RTOL:g}, {steady.steps} steps) and fitted "
+                f"(forced + free harmonics, {steady.samples} samples): its "
+                f"truncation bound {steady.truncation / scale:.3g} + fit "
+                f"{steady.fit / scale:.3g} + integrator {steady.integration / scale:.3g}"
+                f" + the FEM's {GALERKIN_FEM_ERROR:g} (its mesh target, verified by "
+                "direct.vs_exact); relative to max |H_direct|",
             )
         )
 
