@@ -43,6 +43,11 @@ stated in each check's ``error_model``), never from the difference it judges:
   ``modal.in_plane.exudyn_transient.omega_<n>.vs_fem_coriolis``.
 - Gravity-gradient cases: the orbit-frame model, whose body-force terms are project code
   (their expansion about the equilibrium): the same names as (1), kind consistency.
+- A case with a ``[forced]`` table: ``forced.in_plane.direct.vs_exudyn`` (verification),
+  the cable driven by the point force or the support's motion to steady state against
+  the FEM's direct harmonic solve (:mod:`fem_tether.analyses.exudyn_forced`; results.json
+  ``forced.in_plane.exudyn``); not verified, with the reason, where the driven cable does
+  not apply (body-force tension, free ends, sections, point masses, fluid).
 """
 
 from __future__ import annotations
@@ -1247,7 +1252,17 @@ def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput], start: float)
 
 
 def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
-    """Exudyn cross-checks of one case (see the module docstring)."""
+    """Exudyn cross-checks of one case (see the module docstring); a case with a
+    ``[forced]`` table also gets the forced response's (:mod:`.exudyn_forced`)."""
+    output = _run_models(case, previous)
+    if case.forced is None:
+        return output
+    from fem_tether.analyses import exudyn_forced
+
+    return exudyn_forced.extend(case, output)
+
+
+def _run_models(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     model = case.tension
     start = time.perf_counter()
     if loads.ends(model).dead_tension is None:  # a body-force model: the frame models

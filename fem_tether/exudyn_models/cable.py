@@ -158,6 +158,8 @@ def build_uniform(
     initial_midspan: float = 0.0,
     initial_midspan_out: float = 0.0,
     damping: float = 0.0,
+    support_offset=None,
+    kinks: tuple[int, ...] = (),
 ) -> CableModel:
     """Straight prestressed cable of a ``uniform`` case, ends per the boundary.
 
@@ -170,6 +172,17 @@ def build_uniform(
     damping : float [1/s]
         kappa_0 of eqs. (23)-(25): a distributed force -kappa_0 rho_T r_t,
         added with the tether's consistent mass matrix (ObjectGenericODE2).
+    support_offset : callable or None
+        y0(t) [m]: the in-plane transverse displacement of the s = 0 support prescribed
+        in time (support motion; held ends only), by the support's
+        ``CoordinateConstraint`` with an ``offsetUserFunction`` (Exudyn's equation
+        q_node - q_ground = offset: y(0, t) = y0(t) exactly at every step). It must
+        return 0 at t = 0 (the reference configuration is at rest).
+    kinks : tuple of int
+        Node indices where the slope may jump (a point force: the element on the right
+        starts on a twin node with its own slope, its position tied to the node's by a
+        ``CoordinateConstraint`` per coordinate; one slope per node would make the
+        response at the force converge at order 1 only).
     """
     import exudyn as exu
     from exudyn.itemInterface import (
@@ -224,8 +237,7 @@ def build_uniform(
     ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
 
-    nodes = []
-    for i in range(elements + 1):
+    def add_node(i):
         if dim == 2:
             node = NodePoint2DSlope1(
                 referenceCoordinates=[x[i], 0.0, 1.0, 0.0],
@@ -236,7 +248,20 @@ def build_uniform(
                 referenceCoordinates=[x[i], 0.0, 0.0, 1.0, 0.0, 0.0],
                 initialCoordinates=[u0[i], y0[i], z0[i], du0[i], dy0[i], dz0[i]],
             )
-        nodes.append(mbs.AddNode(node))
+        return mbs.AddNode(node)
+
+    nodes = [add_node(i) for i in range(elements + 1)]
+    twins = {}
+    for index in kinks:
+        twin = add_node(index)
+        twins[nodes[index]] = twin
+        for coordinate in range(dim):
+            markers = [
+                mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=coordinate))
+                for n in (nodes[index], twin)
+            ]
+            mbs.AddObject(CoordinateConstraint(markerNumbers=markers))
+    left = [twins.get(nodes[i], nodes[i]) for i in range(elements)]
 
     ale_node = None
     if fluid is not None:
@@ -263,30 +288,42 @@ def build_uniform(
                 movingMassFactor=cmap.fluid_mass_per_length / total,
                 useCouplingTerms=True,
                 addALEvariation=True,
-                nodeNumbers=[nodes[i], nodes[i + 1], ale_node],
+                nodeNumbers=[left[i], nodes[i + 1], ale_node],
                 **common,
             )
         elif dim == 2:
             obj = ObjectANCFCable2D(
-                massPerLength=cmap.mass_per_length, nodeNumbers=[nodes[i], nodes[i + 1]], **common
+                massPerLength=cmap.mass_per_length, nodeNumbers=[left[i], nodes[i + 1]], **common
             )
         else:
             obj = ObjectANCFCable(
-                massPerLength=cmap.mass_per_length, nodeNumbers=[nodes[i], nodes[i + 1]], **common
+                massPerLength=cmap.mass_per_length, nodeNumbers=[left[i], nodes[i + 1]], **common
             )
         mbs.AddObject(obj)
 
     constrained = []
 
-    def hold(node, coordinate):
+    def hold(node, coordinate, offset=None):
         marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate))
-        mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
+        if offset is None:
+            mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
+        else:
+
+            def moved(mbs_, t, item, value):  # noqa: ARG001 (Exudyn signature)
+                return offset(t)
+
+            mbs.AddObject(
+                CoordinateConstraint(markerNumbers=[m_ground, marker], offsetUserFunction=moved)
+            )
         constrained.append((node, coordinate))
 
+    if support_offset is not None and tension.boundary != "fixed":
+        raise SolveError("support motion needs held ends (tension.boundary = 'fixed')")
     if tension.boundary == "fixed":
         for node in (nodes[0], nodes[-1]):
             for coordinate in range(dim):
-                hold(node, coordinate)
+                moving = node == nodes[0] and coordinate == 1
+                hold(node, coordinate, support_offset if moving else None)
     else:
         mass = float(tension.end_mass)
         for node, sign in ((nodes[0], -1.0), (nodes[-1], 1.0)):
@@ -315,21 +352,26 @@ def build_uniform(
     if damping > 0.0:
         n_node = 2 * dim
         per_element = cable_mass_matrix(le, cmap.mass_per_length, dim)
-        size = n_node * len(nodes)
+        all_nodes = nodes + list(twins.values())
+        order = {n: j for j, n in enumerate(all_nodes)}
+        size = n_node * len(all_nodes)
         d = np.zeros((size, size))
         for i in range(elements):
-            sl = slice(n_node * i, n_node * (i + 2))
-            d[sl, sl] += per_element
+            dofs = np.r_[
+                n_node * order[left[i]] + np.arange(n_node),
+                n_node * order[nodes[i + 1]] + np.arange(n_node),
+            ]
+            d[np.ix_(dofs, dofs)] += per_element
         d *= damping
         zero = np.zeros((size, size))
         mbs.AddObject(
             ObjectGenericODE2(
-                nodeNumbers=list(nodes), massMatrix=zero, stiffnessMatrix=zero, dampingMatrix=d
+                nodeNumbers=all_nodes, massMatrix=zero, stiffnessMatrix=zero, dampingMatrix=d
             )
         )
     with quiet():
         mbs.Assemble()
-    return CableModel(sc, mbs, nodes, dim, ale_node, constrained, s)
+    return CableModel(sc, mbs, nodes, dim, ale_node, constrained, s, twins)
 
 
 def cable_mass_matrix(length: float, mass_per_length: float, dim: int) -> np.ndarray:
