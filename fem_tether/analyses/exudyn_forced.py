@@ -23,7 +23,9 @@ Error model (absolute, per response position, the largest against max |H|):
   so the reference is the FEM at omega_h (the error model states how large the
   step's effect |H(omega_h) - H(omega)| is);
 - mesh: MESH_SAFETY |H_N - H_(N/2)| / (2^MESH_ORDER - 1), a second run on half the
-  elements (cubic ANCF cables: the response converges at order >= 4; measured 4.7);
+  elements (cubic ANCF cables; the nodal response converges at order 3 or more: measured
+  3.1 at s = L/5, 4.7 at L/2 from 10 to 20 elements, support motion at 1.1 rad/s, the
+  taut string of 100 m);
 - transient: TRANSIENT_SAFETY x the a-posteriori estimate from two fit windows
   (:attr:`~fem_tether.exudyn_models.harmonic.HarmonicSteadyState.transient_estimate`);
 - fit: FIT_FACTOR standard errors of the fitted amplitude, RMS(residual) sqrt(2/n) over
@@ -75,7 +77,7 @@ MAX_ELEMENTS = 200
 #: The check frequency lies at or below the FEM's mode of this number (the 20-element
 #: cable resolves its first modes to ~1e-6, its sixth to ~1e-5).
 HIGHEST_MODE = 5
-MESH_ORDER = 4
+MESH_ORDER = 3
 MESH_SAFETY = 2.0
 TRANSIENT_SAFETY = 3.0
 FIT_FACTOR = 3.0

@@ -12,8 +12,9 @@ imports without it.
 One module a job:
 
 ========================  ===================================================================
-``engine``                quiet runs, settings, Newton's increment test, the rigid threshold,
-                          the Hermite element mass
+``engine``                quiet runs, settings, Newton's increment test, the fixed-step
+                          generalized-alpha run (:func:`solve_dynamic`), the rigid
+                          threshold, the Hermite element mass
 ``cable``                 a ``uniform`` case -> cable data (:func:`cable_map`, the two
                           conventions) -> assembled model; flow speed and damping of eq. (28)
 ``sectioned``             a non-uniform tether (sections, tapers, point masses) under a
@@ -23,8 +24,10 @@ One module a job:
                           (gyroscopic state-space solve with flow)
 ``transients``            :func:`simulate_uniform` (time histories vs the Galerkin model);
                           the stretching (Duffing) shift of a release
-``harmonic``              :func:`point_force_steady_state`: a held cable driven by a harmonic
-                          point force, its fitted steady response
+``harmonic``              :func:`point_force_steady_state`,
+                          :func:`support_motion_steady_state`: a held cable driven by a
+                          harmonic point force or support motion, its fitted steady
+                          response; the trapezoidal rule's warped frequency
 ``rotating``              :func:`simulate_rotating`: a spinning tether in the inertial frame
 ``frames``                :func:`rotating_frame_modes`, :func:`orbit_frame_modes`: modes in
                           the turning frame, its body forces as one ``ObjectGenericODE2``
