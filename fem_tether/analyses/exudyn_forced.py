@@ -130,9 +130,18 @@ def check_frequency(omega: np.ndarray, modes: np.ndarray) -> int:
     return -1
 
 
-def fem_reference(case: Case, omega: float, kappa: float) -> tuple[np.ndarray, np.ndarray]:
+def fem_modes(case: Case, omega: float) -> np.ndarray:
+    """The in-plane FEM's natural frequencies [rad/s], ascending (all of its modes), on
+    the forced analysis's mesh for ``omega`` [rad/s]."""
+    system = forced._model(case, omega).planes["in_plane"]
+    f = system.free
+    k, m = system.stiffness[f][:, f], system.mass[f][:, f]
+    return harmonic.modal_basis(k, m, case.solver.modes).omega
+
+
+def fem_reference(case: Case, omega: float, kappa: float) -> np.ndarray:
     """The FEM's direct solve at ``omega`` [rad/s] with absolute mass-proportional damping
-    kappa M [1/s], in plane: responses (n_r,) [m/N or m/m] and the plane's modes [rad/s]."""
+    kappa M [1/s], in plane: the responses (n_r,) [m/N or m/m]."""
     model = forced._model(case, omega)
     system = model.planes["in_plane"]
     excitation = forced._excitation(case, model, "in_plane")
@@ -147,8 +156,7 @@ def fem_reference(case: Case, omega: float, kappa: float) -> tuple[np.ndarray, n
     direct = DirectSystem(
         k, m, kappa * m, None, excitation.load, support, excitation.rows, excitation.offset
     )
-    basis = harmonic.modal_basis(k, m, case.solver.modes)
-    return harmonic.direct_response(direct, np.array([omega]))[:, 0], basis.omega
+    return harmonic.direct_response(direct, np.array([omega]))[:, 0]
 
 
 def check(case: Case) -> tuple[list, dict]:
@@ -174,7 +182,7 @@ def check(case: Case) -> tuple[list, dict]:
 
     settings = case.forced
     grid = forced.frequency_grid(settings)
-    _, modes = fem_reference(case, float(grid[0]), 0.0)
+    modes = fem_modes(case, float(grid[-1]))
     index = check_frequency(grid, modes)
     if index < 0:
         return [NotVerified(NAME, f"no grid frequency at or below omega_{HIGHEST_MODE}")], {}
@@ -183,8 +191,8 @@ def check(case: Case) -> tuple[list, dict]:
     period = 2.0 * math.pi / w
     h = period / STEPS_PER_PERIOD
     w_h = warped_frequency(w, h)
-    reference, _ = fem_reference(case, w_h, kappa)
-    plain, _ = fem_reference(case, w, kappa)
+    reference = fem_reference(case, w_h, kappa)
+    plain = fem_reference(case, w, kappa)
     magnitude = float(np.max(np.abs(reference)))
     tension, tether = float(case.tension.value), case.tether
     linear = linear_amplitude(tether.axial_stiffness, tension, tether.length)
