@@ -258,6 +258,7 @@ def _numbers(results_json: Path) -> str:
     data = json.loads(results_json.read_text(encoding="utf-8"))
     data.pop("timing")
     data.pop("provenance")
+    data.get("modal", {}).pop("timing", None)  # the modal solve's phase times
     return json.dumps(data, sort_keys=True)
 
 

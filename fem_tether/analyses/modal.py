@@ -639,8 +639,19 @@ def _plane_fragment(solution: ModalSolution, plane: str) -> dict:
     return {"fem": fem}
 
 
+#: Phases of ``ModalSolution.timing`` written as ``modal.timing`` [s].
+TIMING_PHASES = ("statics", "fem", "fem_coriolis", "error_estimate", "total")
+
+
 def results_fragment(solution: ModalSolution) -> dict:
-    """The results.json fragment of a :class:`ModalSolution`."""
+    """The results.json fragment of a :class:`ModalSolution`.
+
+    Besides the planes: ``modal.timing``, the wall time [s] of each phase of the solve
+    that ran (:data:`TIMING_PHASES`: ``statics`` = mesh, equilibrium, Newton; ``fem`` =
+    both planes' eigenproblems; ``fem_coriolis`` = the Coriolis-coupled problem;
+    ``error_estimate`` = the a-posteriori check's extra solves; ``total`` = the accepted
+    solve), to the microsecond. Like the top-level ``timing`` it is not deterministic.
+    """
     fragment = {plane: _plane_fragment(solution, plane) for plane in PLANES}
     if solution.in_plane_coriolis is not None:
         fragment["in_plane"]["fem_coriolis"] = {
@@ -650,6 +661,10 @@ def results_fragment(solution: ModalSolution) -> dict:
         from fem_tether.analyses.modal_free_bodies import free_body_fragment
 
         fragment["in_plane"]["fem_coriolis"].update(free_body_fragment(solution))
+    timing = solution.timing or {}
+    phases = {p: round(float(timing[p]), 6) for p in TIMING_PHASES if p in timing}
+    if phases:
+        fragment["timing"] = phases
     return {"modal": fragment}
 
 
@@ -725,4 +740,4 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     )
 
 
-__all__ = ["Reference", "results_fragment", "run", "verify"]
+__all__ = ["TIMING_PHASES", "Reference", "results_fragment", "run", "verify"]

@@ -171,3 +171,105 @@ def _transverse_only(eig: Eigenpairs, n_axial: int, m_free: np.ndarray) -> np.nd
     transverse = np.real(np.einsum("im,ij,jm->m", xt.conj(), m_free, xt))
     keep = transverse > 0.5 * total
     return eig.omega_squared[keep]
+
+
+# --- reduced (Schur-complement) path: exact, in the two blocks' own modal bases ---------
+
+#: Largest wanted uncoupled transverse omega^2 as a fraction of the lowest axial one for
+#: :func:`schur_coriolis_frequencies` (below it the fixed point contracts fast).
+SCHUR_FRACTION = 0.5
+#: Largest fixed-point iterations of :func:`schur_coriolis_frequencies`.
+SCHUR_ITERATIONS = 40
+
+
+def schur_coriolis_frequencies(
+    rate: float,
+    axial: tuple[np.ndarray, np.ndarray],
+    transverse: tuple[np.ndarray, np.ndarray],
+    m_an: np.ndarray,
+    n_modes: int,
+) -> np.ndarray | None:
+    """omega^2 of the lowest ``n_modes`` transverse Coriolis modes, or None (use
+    :func:`coriolis_frequencies`).
+
+    The axial DOFs are eliminated exactly. With A(omega) = K_aa - omega^2 M_aa and the
+    Coriolis blocks G_an = -2 Omega M_an, G_na = 2 Omega M_an^T (module docstring; the
+    stiffness coupling K_an, round-off on a straight equilibrium, left out: the caller
+    checks it is), the axial row gives a = -i omega A^-1 G_an w and the transverse row
+
+        [K_nn - omega^2 (M_nn - G_na A(omega)^-1 G_an)] w = 0,
+
+    a real symmetric nonlinear eigenproblem: the Coriolis force adds the mass
+    -G_na A^-1 G_an = 4 Omega^2 M_an^T A^-1 M_an (positive definite below the lowest
+    axial frequency, growing with omega). In the blocks' M-orthonormal modal bases
+    (K_aa Phi = M_aa Phi diag(lambda), K_nn Psi = M_nn Psi diag(mu), both whole spectra,
+    so nothing is truncated) A^-1 = Phi diag(1/(lambda - omega^2)) Phi^T and the problem is
+    diag(mu) w = nu [I - g_na diag(1/(lambda - nu)) g_an] w, nu = omega^2, with the
+    n_a x n_t and n_t x n_a matrices g_an = Phi^T G_an Psi, g_na = Psi^T G_na Phi. Its
+    j-th eigenvalue below lambda_1 is the fixed point nu_j = eig_j(diag(mu), M(nu_j)) (the
+    min-max characterisation of such problems: d/dnu of the Rayleigh functional's
+    equation is negative), found by iterating from the uncoupled mu_j, all j at once
+    (stacked Cholesky and eigvalsh). The map contracts with factor
+    ~ nu x^T M'(nu) x / x^T M x << 1 when nu << lambda_1.
+
+    Parameters
+    ----------
+    rate : float [rad/s]
+    axial, transverse : (ndarray, ndarray)
+        Whole spectra (values ascending [rad^2/s^2], M-orthonormal vectors) of the free
+        axial and in-plane transverse blocks.
+    m_an : ndarray, shape (n_a, n_t) [kg]
+        Axial-transverse mass coupling (free DOFs).
+    n_modes : int
+
+    Returns
+    -------
+    omega_squared : ndarray, shape (n_modes,) [rad^2/s^2] or None
+        None when a wanted uncoupled transverse omega^2 is not below
+        ``SCHUR_FRACTION`` of the lowest axial one, or the fixed point does not converge
+        in ``SCHUR_ITERATIONS``.
+    """
+    lam, phi = axial
+    mu, psi = transverse
+    if n_modes > mu.size or lam.size == 0:
+        return None
+    if mu[n_modes - 1] >= SCHUR_FRACTION * lam[0]:
+        return None
+    coupling = phi.T @ m_an @ psi  # (n_a, n_t) [-]: M_an in the modal bases
+    gyroscopic = 2.0 * rate * coupling  # the Coriolis matrix 2 Omega M_an, modal
+    g_an, g_na = -gyroscopic, gyroscopic.T  # its skew blocks: G_na = -G_an^T
+    nu = np.array(mu[:n_modes], dtype=float)
+    wanted = np.arange(n_modes)
+    identity = np.eye(mu.size)
+    root, sign = np.sqrt(np.abs(mu)), np.sign(mu)
+    previous = None
+    for _ in range(SCHUR_ITERATIONS):
+        resolvent = 1.0 / (lam[None, :] - nu[:, None])  # (n_modes, n_a)
+        # M(nu_j) = I - g_na diag(1/(lambda - nu_j)) g_an, one per wanted mode
+        mass = identity - (g_na * resolvent[:, None, :]) @ g_an
+        lower = np.linalg.cholesky(mass)
+        # eig(diag(mu), L L^T) = eig(R diag(sign mu) R^T), R = L^-1 diag(sqrt |mu|)
+        reduced = np.linalg.solve(lower, np.broadcast_to(np.diag(root), mass.shape))
+        values = np.linalg.eigvalsh((reduced * sign) @ np.swapaxes(reduced, 1, 2))
+        new = values[wanted, wanted]
+        step = np.abs(new - nu)
+        nu = new
+        # converged: a step within the eigvalsh round-off of R R^T (||.|| ~ mu_max), or
+        # the error left after it, step c / (1 - c) with the observed contraction c,
+        # below eps nu (c ~ 1e-6 on the bundled cases: two evaluations suffice)
+        done = np.all(step <= 4.0 * _EPS * np.maximum(np.abs(nu), abs(mu[-1])))
+        if previous is not None and not done:
+            ratio = step / np.where(previous > 0.0, previous, np.inf)
+            remaining = step * ratio / (1.0 - np.minimum(ratio, 0.5))
+            done = bool(np.all(ratio < 0.5) and np.all(remaining <= _EPS * np.abs(nu)))
+        if done:
+            break
+        previous = step
+    else:
+        return None
+    if np.any(nu >= lam[0]):
+        return None
+    return nu
+
+
+_EPS = np.finfo(float).eps

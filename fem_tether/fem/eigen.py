@@ -54,6 +54,9 @@ class Eigenpairs:
     vectors: np.ndarray
     omega_squared: np.ndarray
     round_off: np.ndarray | None = None
+    #: the whole spectrum (values ascending, all vectors) when it was computed
+    #: (:func:`symmetric_modes` on small problems), else None
+    spectrum: tuple | None = None
 
 
 def clean_rigid(omega_squared: np.ndarray, what: str, scale: float = 0.0) -> np.ndarray:
@@ -95,15 +98,51 @@ def symmetric_modes(
         )
     k = 0.5 * (stiffness + stiffness.T)
     count = min(n, n_modes + 1)  # one more: the rigid-mode scale (clean_rigid)
-    try:
-        values, vectors = scipy.linalg.eigh(k, mass, subset_by_index=[0, count - 1])
-        largest = scipy.linalg.eigh(k, mass, eigvals_only=True, subset_by_index=[n - 1, n - 1])
-    except np.linalg.LinAlgError as exc:
-        raise ConvergenceError(f"{what}: eigh failed ({exc})") from exc
-    omega = clean_rigid(values[:n_modes], what, scale=float(np.max(np.abs(values))))
+    spectrum = None
+    if n <= FULL_SPECTRUM_DOFS:
+        # one divide-and-conquer call for the whole spectrum: the lowest pairs, the
+        # largest value (round-off) and the vectors the Coriolis step reuses
+        values, vectors = spectrum = symmetric_spectrum(k, mass, what)
+        largest = values[-1]
+    else:
+        try:
+            values, vectors = scipy.linalg.eigh(k, mass, subset_by_index=[0, count - 1])
+            largest = scipy.linalg.eigh(k, mass, eigvals_only=True, subset_by_index=[n - 1, n - 1])[
+                0
+            ]
+        except np.linalg.LinAlgError as exc:
+            raise ConvergenceError(f"{what}: eigh failed ({exc})") from exc
+    omega = clean_rigid(values[:n_modes], what, scale=float(np.max(np.abs(values[:count]))))
     return Eigenpairs(
-        omega, vectors[:, :n_modes], values[:n_modes], symmetric_round_off(omega, float(largest[0]))
+        omega,
+        vectors[:, :n_modes],
+        values[:n_modes],
+        symmetric_round_off(omega, float(largest)),
+        spectrum,
     )
+
+
+#: Up to this size :func:`symmetric_modes` computes the whole spectrum (one LAPACK
+#: ``dsygvd`` call: cheaper than the two subset calls it replaces at these sizes).
+FULL_SPECTRUM_DOFS = 160
+
+
+def symmetric_spectrum(
+    stiffness: np.ndarray, mass: np.ndarray, what: str = "eigenproblem"
+) -> tuple[np.ndarray, np.ndarray]:
+    """All of K phi = omega^2 M phi: values ascending [rad^2/s^2] and M-orthonormal
+    vectors (columns), by LAPACK ``dsygvd`` called directly (no wrapper overhead: the
+    caller passes finite, symmetric K and symmetric positive definite M).
+
+    Raises
+    ------
+    ConvergenceError
+        M not positive definite, or no convergence.
+    """
+    values, vectors, info = scipy.linalg.lapack.dsygvd(stiffness, mass)
+    if info != 0 or not np.all(np.isfinite(values)):
+        raise ConvergenceError(f"{what}: dsygvd failed (info {info})")
+    return values, vectors
 
 
 def symmetric_round_off(omega: np.ndarray, largest_omega_squared: float) -> np.ndarray:

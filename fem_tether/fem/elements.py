@@ -80,7 +80,7 @@ def cable_state(
         Nodal u.
     """
     ue = displacement[mesh.connectivity]  # (ne, p+1, d)
-    u_prime = np.einsum("eqa,ead->eqd", mesh.shape_gradient, ue)
+    u_prime = mesh.shape_gradient @ ue  # (ne, nq, d): one batched matmul
     strain, stretch = strain_of(axis, u_prime)
     tangent = (axis + u_prime) / stretch[..., None]
     return CableState(strain, axial_stiffness * strain, tangent, stretch)
@@ -114,7 +114,8 @@ def internal_force_and_tangent(
     state = cable_state(mesh, axis, axial_stiffness, displacement)
     dn = mesh.shape_gradient
     w = mesh.quadrature_weights
-    force = np.einsum("eq,eqa,eq,eqd->ead", w, dn, state.tension, state.tangent)
+    # int T t dN_a/ds ds: (ne, p+1, nq) @ (ne, nq, d)
+    force = np.swapaxes(dn * (w * state.tension)[..., None], 1, 2) @ state.tangent
     d = axis.size
     t = state.tangent if frame is None else state.tangent @ frame
     tt = t[..., :, None] * t[..., None, :]
@@ -125,8 +126,20 @@ def internal_force_and_tangent(
         else np.asarray(axial_stiffness)[..., None, None]
     )
     material = ea * tt + geometric * (np.eye(d) - tt)  # (ne, nq, d, d)
-    stiffness = _weighted_outer(w, dn, dn, material)
+    stiffness = _tabled_outer(mesh.stiffness_table, material)
     return force, stiffness, state
+
+
+def _tabled_outer(table: np.ndarray, coefficient: np.ndarray) -> np.ndarray:
+    """sum_q table[e, (a, b), q] coefficient[e, q, i, j] -> (e, a, i, b, j).
+
+    ``table``: a mesh's cached Gauss table (``Mesh.stiffness_table``, ``mass_table``):
+    the whole element loop is one batched matmul, (ne, (p+1)^2, nq) @ (ne, nq, d^2).
+    """
+    ne, nq, d, _ = coefficient.shape
+    na = int(round(np.sqrt(table.shape[1])))
+    product = table @ coefficient.reshape(ne, nq, d * d)
+    return product.reshape(ne, na, na, d, d).transpose(0, 1, 3, 2, 4)
 
 
 def _weighted_outer(
@@ -182,14 +195,14 @@ def body_load_and_stiffness(
     ue = displacement[mesh.connectivity]
     s = mesh.quadrature_points  # (ne, nq)
     # reference position plus displacement, reference part added last (u keeps its digits)
-    x = origin + s[..., None] * axis + np.einsum("qa,ead->eqd", n, ue)
+    x = origin + s[..., None] * axis + n @ ue
     b = field.acceleration(x)
     g = field.gradient(x)
     if frame is not None:
         g = frame.T @ g @ frame
     if np.ndim(mass_per_length) == 0:
         load = mass_per_length * np.einsum("eq,qa,eqd->ead", w, n, b)
-        load_stiffness = mass_per_length * _weighted_outer(w, n, n, g)
+        load_stiffness = mass_per_length * _tabled_outer(mesh.mass_table, g)
     else:
         load = np.einsum("eq,qa,eqd->ead", w * mass_per_length, n, b)
         load_stiffness = _weighted_outer(w * mass_per_length, n, n, g)
@@ -225,35 +238,24 @@ def scalar_matrix(mesh: Mesh, kind: str, coefficient: float = 1.0) -> np.ndarray
 
 def assemble_scalar(mesh: Mesh, element_matrices: np.ndarray) -> np.ndarray:
     """Sum element matrices (elements, p+1, p+1) into (n_nodes, n_nodes)."""
-    c = mesh.connectivity
-    rows = np.broadcast_to(c[:, :, None], element_matrices.shape).ravel()
-    cols = np.broadcast_to(c[:, None, :], element_matrices.shape).ravel()
     n = mesh.n_nodes
-    flat = np.bincount(rows * n + cols, weights=element_matrices.ravel(), minlength=n * n)
+    _, index = mesh.scatter_index(1)
+    flat = np.bincount(index, weights=element_matrices.ravel(), minlength=n * n)
     return flat.reshape(n, n)
 
 
 def assemble_vector(mesh: Mesh, element_vectors: np.ndarray) -> np.ndarray:
     """Sum element vectors (elements, p+1, d) into nodal vectors (n_nodes, d)."""
     d = element_vectors.shape[-1]
-    out = np.zeros((mesh.n_nodes, d))
-    for i in range(d):
-        out[:, i] = np.bincount(
-            mesh.connectivity.ravel(),
-            weights=element_vectors[..., i].ravel(),
-            minlength=mesh.n_nodes,
-        )
-    return out
+    index, _ = mesh.scatter_index(d)
+    flat = np.bincount(index, weights=element_vectors.ravel(), minlength=mesh.n_nodes * d)
+    return flat.reshape(mesh.n_nodes, d)
 
 
 def assemble_matrix(mesh: Mesh, element_matrices: np.ndarray) -> np.ndarray:
     """Sum element matrices (elements, p+1, d, p+1, d) into (n_nodes, d, n_nodes, d)."""
-    ne, na, d = element_matrices.shape[:3]
-    c = mesh.connectivity
-    rows = c[:, :, None] * d + np.arange(d)[None, None, :]  # (ne, na, d)
-    rows = np.broadcast_to(rows[:, :, :, None, None], element_matrices.shape)
-    cols = c[:, :, None] * d + np.arange(d)[None, None, :]
-    cols = np.broadcast_to(cols[:, None, None, :, :], element_matrices.shape)
+    d = element_matrices.shape[2]
+    _, index = mesh.scatter_index(d)
     n = mesh.n_nodes * d
-    flat = np.bincount((rows * n + cols).ravel(), weights=element_matrices.ravel(), minlength=n * n)
+    flat = np.bincount(index, weights=element_matrices.ravel(), minlength=n * n)
     return flat.reshape(mesh.n_nodes, d, mesh.n_nodes, d)

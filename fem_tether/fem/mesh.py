@@ -7,7 +7,7 @@ held end where the tension is small); every element uses the same reference elem
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -84,6 +84,41 @@ class Mesh:
             * (2.0 / self.element_lengths)[:, None, None]
         )
 
+    @cached_property
+    def stiffness_table(self) -> np.ndarray:
+        """w_q dN_a/ds dN_b/ds per element, shape (elements, (p+1)^2, nq) [1/m]: the
+        Gauss sum of a stiffness-type integrand is one batched matmul with it."""
+        w, dn = self.quadrature_weights, self.shape_gradient
+        table = w[:, :, None, None] * dn[:, :, :, None] * dn[:, :, None, :]
+        return _frozen(np.ascontiguousarray(table.reshape(w.shape + (-1,)).transpose(0, 2, 1)))
+
+    @cached_property
+    def mass_table(self) -> np.ndarray:
+        """w_q N_a N_b per element, shape (elements, (p+1)^2, nq) [m] (as
+        :attr:`stiffness_table`, for mass-type integrands)."""
+        w, n = self.quadrature_weights, self.reference.shape
+        table = w[:, :, None, None] * n[None, :, :, None] * n[None, :, None, :]
+        return _frozen(np.ascontiguousarray(table.reshape(w.shape + (-1,)).transpose(0, 2, 1)))
+
+    def scatter_index(self, d: int) -> tuple[np.ndarray, np.ndarray]:
+        """Flat indices that sum element arrays into assembled ones, cached per ``d``.
+
+        Returns
+        -------
+        vector : ndarray of int, shape (elements (p+1) d,)
+            Position of element vector entry (e, a, i) in the flat (n_nodes, d) array.
+        matrix : ndarray of int, shape (elements ((p+1) d)^2,)
+            Position of element matrix entry (e, a, i, b, j) in the flat
+            (n_nodes d, n_nodes d) array.
+        """
+        cache = self.__dict__.setdefault("_scatter", {})
+        if d not in cache:
+            dofs = self.connectivity[:, :, None] * d + np.arange(d)[None, None, :]
+            flat = dofs.reshape(self.elements, -1)
+            matrix = flat[:, :, None] * (self.n_nodes * d) + flat[:, None, :]
+            cache[d] = (_frozen(dofs.ravel()), _frozen(matrix.ravel()))
+        return cache[d]
+
     def locate(self, stations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Element index and reference coordinate xi of each station.
 
@@ -113,6 +148,23 @@ class Mesh:
         """
         values, slopes = self.interpolations(stations)
         return slopes if derivative else values
+
+    def station_interpolations(self, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``count`` equally spaced stations on [0, L] and :meth:`interpolations` there,
+        cached per ``count`` (read-only): the stations of every mode shape and
+        equilibrium read-out.
+
+        Returns
+        -------
+        stations : ndarray, shape (count,) [m]
+        values, slopes : ndarray, shape (count, n_nodes) [-], [1/m]
+        """
+        cache = self.__dict__.setdefault("_stations", {})
+        if count not in cache:
+            stations = np.linspace(0.0, self.length, count)
+            values, slopes = self.interpolations(stations)
+            cache[count] = (_frozen(stations), _frozen(values), _frozen(slopes))
+        return cache[count]
 
     def interpolations(self, stations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Both matrices of :meth:`interpolation` (values, d/ds [1/m]) from one basis
@@ -148,6 +200,14 @@ def mesh_from_boundaries(
     boundaries = np.asarray(boundaries, dtype=float)
     if boundaries.size < 2 or np.any(np.diff(boundaries) <= 0.0) or boundaries[0] != 0.0:
         raise ValueError("element boundaries must ascend strictly from 0")
+    # the same mesh is asked for again and again (a sweep, the a-posteriori check, a
+    # benchmark): built once with its Gauss tables (a pure function; arrays read-only)
+    return _mesh(tuple(float(b) for b in boundaries), int(order), quadrature_points)
+
+
+@lru_cache(maxsize=64)
+def _mesh(boundaries: tuple, order: int, quadrature_points: int | None) -> Mesh:
+    boundaries = _frozen(np.array(boundaries))
     reference = reference_element(order, quadrature_points)
     h = np.diff(boundaries)
     local = 0.5 * (reference.nodes + 1.0)  # (p + 1,) in [0, 1]
@@ -155,7 +215,7 @@ def mesh_from_boundaries(
     nodes = np.concatenate((coordinates, boundaries[-1:]))
     elements = h.size
     connectivity = np.arange(elements)[:, None] * order + np.arange(order + 1)[None, :]
-    return Mesh(float(boundaries[-1]), boundaries, reference, nodes, connectivity)
+    return Mesh(float(boundaries[-1]), boundaries, reference, _frozen(nodes), _frozen(connectivity))
 
 
 def uniform_mesh(

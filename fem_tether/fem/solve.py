@@ -36,12 +36,19 @@ from fem_tether import loads
 from fem_tether.errors import SolveError
 from fem_tether.fem.basis import lagrange_basis
 from fem_tether.fem.bending import HermiteMesh, beam_matrices
-from fem_tether.fem.coriolis import coriolis_frequencies, coriolis_round_off, uncoupled_spectra
+from fem_tether.fem.coriolis import (
+    coriolis_frequencies,
+    coriolis_round_off,
+    schur_coriolis_frequencies,
+    uncoupled_spectra,
+)
 from fem_tether.fem.eigen import (
     Eigenpairs,
     clean_rigid,
     gyroscopic_modes,
     symmetric_modes,
+    symmetric_round_off,
+    symmetric_spectrum,
 )
 from fem_tether.fem.elements import scalar_matrix, strain_of
 from fem_tether.fem.mesh import Mesh
@@ -383,15 +390,48 @@ def _hermite_blocks(
     return blocks
 
 
+#: Largest ``axial_coupling`` for which the Coriolis problem is solved with the axial
+#: DOFs eliminated (:func:`fem_tether.fem.coriolis.schur_coriolis_frequencies`, which
+#: leaves out the stiffness coupling K_an: its effect on omega^2 is of its square).
+SCHUR_COUPLING = 1e-8
+
+
 def _coriolis_frequencies(
-    setup: FemSetup, tangent: np.ndarray, mass: np.ndarray, block: _Block, n_modes: int
+    setup: FemSetup,
+    tangent: np.ndarray,
+    mass: np.ndarray,
+    block: _Block,
+    n_modes: int,
+    transverse: tuple | None = None,
+    axial_coupling: float = np.inf,
 ) -> tuple[np.ndarray, np.ndarray]:
     """In-plane Coriolis problem: axial (Lagrange) DOFs + the in-plane block's DOFs.
 
-    Returns the frequencies and their relative round-off estimate."""
+    ``transverse``: the in-plane block's whole spectrum (values, M-orthonormal vectors)
+    from the ``fem`` step, when computed; with it and a negligible ``axial_coupling``
+    the axial DOFs are eliminated exactly (``schur_coriolis_frequencies``, one
+    n_a eigenproblem and a few stacked n_t ones), else the full gyroscopic problem of
+    2 (n_a + n_t) rows is solved. Returns the frequencies and their relative round-off
+    estimate."""
     free_a = setup.eigen_free[:, AXIAL]
     free_n = block.free
     k_aa, m_aa = _sub(tangent[:, AXIAL, :, AXIAL], free_a), _sub(mass, free_a)
+    if transverse is not None and axial_coupling <= SCHUR_COUPLING:
+        what = "in-plane Coriolis eigenproblem"
+        axial = symmetric_spectrum(0.5 * (k_aa + k_aa.T), m_aa, what)
+        mu = transverse[0]
+        nu = schur_coriolis_frequencies(
+            setup.rate, axial, transverse, _sub(block.cross_mass, free_a, free_n), n_modes
+        )
+        if nu is not None:
+            omega = clean_rigid(nu, what, float(np.max(np.abs(mu[: n_modes + 1]))))
+            # the gyroscopic estimate of coriolis_round_off, or the symmetric one of the
+            # blocks' eigh (eps mu_max / (2 omega^2)), whichever is larger
+            spectra = (axial[0], mu)
+            gyroscopic = coriolis_round_off(
+                omega, setup.rate, None, None, None, None, spectra=spectra
+            )
+            return omega, np.maximum(gyroscopic, symmetric_round_off(omega, float(mu[-1])))
     k_nn, m_nn = _sub(block.stiffness, free_n), _sub(block.mass, free_n)
     # both blocks' spectra once: the mode matching, the rigid scale and the round-off
     # estimate all read them (they were 6 separate eigh calls)
@@ -473,8 +513,11 @@ def solve_modal(
         return solve_sparse(case, setup, mesh, u0, n_modes, coriolis, start)
     statics = solve_statics(setup.model, u0)
     check_tension(case, statics, mesh)
-    stations = np.linspace(0.0, case.tether.length, STATIONS)
-    values, slopes = mesh.interpolations(stations)
+    if mesh.length == case.tether.length:
+        stations, values, slopes = mesh.station_interpolations(STATIONS)  # cached per mesh
+    else:  # a sectioned tether's summed length may differ from the mesh's by round-off
+        stations = np.linspace(0.0, case.tether.length, STATIONS)
+        values, slopes = mesh.interpolations(stations)
     equilibrium = equilibrium_output(setup, statics, stations, values, slopes, case.tether)
 
     tangent = statics.tangent
@@ -500,6 +543,7 @@ def solve_modal(
             setup, mesh, tangent, mass, scalar_mass, values, slopes, case.fluid is not None
         )
     planes = {}
+    spectra = {}  # whole spectra of the planes' blocks, where computed (Coriolis reuses)
     previous = None
     for name, block in blocks.items():
         if previous is not None and _same_block(block, previous[0]):
@@ -528,6 +572,7 @@ def solve_modal(
             eig = symmetric_modes(
                 _sub(block.stiffness, free), _sub(block.mass, free), n_modes, what=what
             )
+            spectra[name] = eig.spectrum
         planes[name] = _plane_modes(eig, free, block.values, block.slopes0, stations)
         previous = (block, planes[name])
     coriolis_omega = coriolis_error = None
@@ -539,7 +584,13 @@ def solve_modal(
     if coriolis and loads.has_body_force(case.tension) and loads.ends(case.tension).root_held:
         fem_done = time.perf_counter()
         coriolis_omega, coriolis_error = _coriolis_frequencies(
-            setup, tangent, mass, blocks["in_plane"], n_modes
+            setup,
+            tangent,
+            mass,
+            blocks["in_plane"],
+            n_modes,
+            spectra.get("in_plane"),
+            axial_coupling,
         )
         timing["fem_coriolis"] = time.perf_counter() - fem_done
     elif coriolis and loads.free_bodies(case.tension):
