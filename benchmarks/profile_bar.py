@@ -3,10 +3,16 @@
 Run:  python benchmarks/profile_bar.py [--label NAME] [--repeat 50] [--cprofile]
 
 Median (of ``--repeat`` runs) of ``ModalSolution.timing`` per phase (statics, fem,
-fem_coriolis, total) and the max relative error of the first 5 frequencies of both
-planes against the independent continuum solver, at the default mesh and at each
-``--tolerance`` (``solver.tolerance``, 5 modes); one BLAS thread (``_setup``).
-Appends a JSON line per mesh to benchmarks/results/profile_bar.jsonl.
+fem_coriolis, total; wall time) and the max relative error of the first 5 frequencies of
+both planes against the independent continuum solver, at the default mesh and at each
+``--tolerance`` (``solver.tolerance``, 5 modes); one BLAS thread (``_setup``). On a
+shared machine wall time includes waiting for a core, so the row also has the median
+CPU time (``time.process_time``) of the whole solve with Coriolis (``cpu_ms``) and of the
+``fem`` frequencies alone (statics + both planes, ``coriolis=False``: ``cpu_fem_ms``),
+and the number of Python-level calls of one solve (``calls``, cProfile: independent of
+the load). Appends a JSON line per mesh to benchmarks/results/profile_bar.jsonl (or
+``--out``). For a before/after table run it alternately from two checkouts (each
+script imports the package of its own tree) with different ``--label``.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import json
 import os
 import pstats
 import sys
+import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -38,6 +45,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=50)
     parser.add_argument("--cprofile", action="store_true")
     parser.add_argument("--tolerance", type=float, nargs="*", default=[])
+    parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
     case = load_case(cases_dir() / "rotating-mass-ratio-1p0.toml")
     ref = {p: continuum_modes(case.tether, case.tension, p, 5).omega for p in PLANES}
@@ -57,8 +65,20 @@ def main() -> None:
 
         sol = run()
         err = max(float(np.max(np.abs(getattr(sol, p).omega[:5] / ref[p] - 1.0))) for p in PLANES)
-        timings = [run().timing for _ in range(args.repeat)]
+        timings, cpu, cpu_fem = [], [], []
+        for _ in range(args.repeat):
+            start = time.process_time()
+            timings.append(run().timing)
+            cpu.append(time.process_time() - start)
+            start = time.process_time()
+            solve_modal(chosen, coriolis=False)
+            cpu_fem.append(time.process_time() - start)
         median = {k: 1e3 * float(np.median([t[k] for t in timings])) for k in timings[0]}
+        counter = cProfile.Profile()
+        counter.enable()
+        run()
+        counter.disable()
+        calls = pstats.Stats(counter).total_calls
         row = {
             "label": args.label,
             "mesh": name,
@@ -68,10 +88,13 @@ def main() -> None:
             "newton": sol.newton_iterations,
             "error": err,
             "median_ms": median,
+            "cpu_ms": 1e3 * float(np.median(cpu)),
+            "cpu_fem_ms": 1e3 * float(np.median(cpu_fem)),
+            "calls": int(calls),
             "load": os.getloadavg()[0],
         }
         print(json.dumps(row))
-        out = Path(__file__).parent / "results" / "profile_bar.jsonl"
+        out = args.out or Path(__file__).parent / "results" / "profile_bar.jsonl"
         with out.open("a") as handle:
             handle.write(json.dumps(row) + "\n")
         if args.cprofile:

@@ -337,7 +337,9 @@ def test_a_python_case_solves_as_its_file_does():
     assert mine.case.analyses == theirs.case.analyses == ("modal", "perturbation")
     assert mine.case.source == "<python>"
     for result in (mine, theirs):  # wall times are not results
-        result.results["modal"].pop("timing")
+        for methods in result.results["modal"].values():
+            for data in methods.values():
+                data.pop("timing", None)
     for key in ("checks", "modal", "not_verified"):
         assert mine.results.get(key) == theirs.results.get(key), key
     assert mine.results["provenance"]["case_sha256"] == ""
@@ -435,15 +437,7 @@ def test_names_spelled_outside_the_vocabulary_agree_with_it():
 def _assert_keys_in_vocabulary(results: dict) -> None:
     top = {"schema", "case", "checks", "not_verified", "notes", "timing", "provenance"}
     assert set(results) <= top | set(vocabulary.ANALYSES), set(results)
-    modal = dict(results.get("modal", {}))
-    assert set(modal.pop("timing", {})) <= {
-        "statics",
-        "fem",
-        "fem_coriolis",
-        "error_estimate",
-        "total",
-    }
-    for plane, methods in modal.items():
+    for plane, methods in results.get("modal", {}).items():
         assert set(methods) <= set(vocabulary.MODAL_METHODS[plane]), (plane, set(methods))
     assert set(results.get("transient", {})) <= set(vocabulary.TRANSIENT_METHODS)
     assert set(results["timing"]) <= set(vocabulary.ANALYSES)

@@ -155,7 +155,7 @@ def test_a_doubled_coriolis_matrix_fails_the_coriolis_checks(monkeypatch, name):
     """The mutant of issue 15 (passed every bundled case before): fem_coriolis is verified
     against the continuum's Coriolis problem, so doubling the matrix is a FAIL."""
     import fem_tether.fem.solve as solve
-    from fem_tether.fem.coriolis import coriolis_frequencies
+    from fem_tether.fem.coriolis import coriolis_frequencies, schur_coriolis_frequencies
 
     case = load_case([p for p in MODAL_CASES if p.stem == name][0])
     honest = {c.name: c for c in modal.run(case, {}).checks if "fem_coriolis" in c.name}
@@ -164,7 +164,11 @@ def test_a_doubled_coriolis_matrix_fails_the_coriolis_checks(monkeypatch, name):
     def doubled(rate, *args, **kwargs):
         return coriolis_frequencies(2.0 * rate, *args, **kwargs)
 
+    def doubled_schur(rate, *args, **kwargs):  # the axial-eliminated solve (issue 14)
+        return schur_coriolis_frequencies(2.0 * rate, *args, **kwargs)
+
     monkeypatch.setattr(solve, "coriolis_frequencies", doubled)
+    monkeypatch.setattr(solve, "schur_coriolis_frequencies", doubled_schur)
     mutant = [c for c in modal.run(case, {}).checks if "fem_coriolis" in c.name]
     assert [c.name for c in mutant] == list(honest)
     assert any(not c.passed for c in mutant)

@@ -84,3 +84,69 @@ def test_indefinite_stiffness_is_refused_by_the_hermitian_form():
         gyroscopic_modes(m, g, -k)
     with pytest.raises(SolveError, match="not positive semidefinite"):
         gyroscopic_frequencies(m, g, k - 2 * np.max(np.abs(k)) * np.eye(6))
+
+
+# ---------------------------------------------------------------- Coriolis, axial eliminated
+def _coriolis_blocks(n_a=14, n_t=12, seed=7, axial_scale=400.0, rigid=False):
+    """Axial block well above the transverse one, a random mass coupling."""
+    rng = np.random.default_rng(seed)
+
+    def spd(n, scale):
+        a = rng.normal(size=(n, n))
+        return scale * (a @ a.T / n + np.eye(n))
+
+    k_aa, m_aa = spd(n_a, axial_scale), spd(n_a, 1.0)
+    k_nn, m_nn = spd(n_t, 1.0), spd(n_t, 1.0)
+    if rigid:  # one null vector of K_nn (a free tip's swing)
+        v = rng.normal(size=n_t)
+        v /= np.linalg.norm(v)
+        k_nn = k_nn - (v @ k_nn @ v) * np.outer(v, v)
+        k_nn = 0.5 * (k_nn + k_nn.T)
+        w, q = np.linalg.eigh(k_nn)
+        w[np.argmin(np.abs(w))] = 0.0
+        k_nn = (q * w) @ q.T
+    m_an = 0.3 * rng.normal(size=(n_a, n_t))
+    return k_aa, m_aa, k_nn, m_nn, m_an
+
+
+def _schur(rate, k_aa, m_aa, k_nn, m_nn, m_an, n_modes):
+    from fem_tether.fem.coriolis import schur_coriolis_frequencies
+    from fem_tether.fem.eigen import symmetric_spectrum
+
+    return schur_coriolis_frequencies(
+        rate, symmetric_spectrum(k_aa, m_aa), symmetric_spectrum(k_nn, m_nn), m_an, n_modes
+    )
+
+
+@pytest.mark.parametrize("rigid", [False, True])
+def test_the_axial_eliminated_coriolis_solve_matches_the_full_gyroscopic_one(rigid):
+    """Same model two ways: the Schur complement (symmetric, nonlinear in omega) against
+    the companion form of the full (n_a + n_t) gyroscopic problem; equal to round-off
+    (the elimination is exact), and the Coriolis shift itself is far larger."""
+    rate = 0.7
+    k_aa, m_aa, k_nn, m_nn, m_an = _coriolis_blocks(rigid=rigid)
+    na, nn = m_aa.shape[0], m_nn.shape[0]
+    m = scipy.linalg.block_diag(m_aa, m_nn)
+    k = scipy.linalg.block_diag(k_aa, k_nn)
+    g = 2.0 * rate * np.block([[np.zeros((na, na)), -m_an], [m_an.T, np.zeros((nn, nn))]])
+    n = na + nn
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(m, k), -np.linalg.solve(m, g)]])
+    lam = scipy.linalg.eigvals(a)
+    reference = np.sort(lam.imag[lam.imag > 1e-6])  # the moving modes, +i omega
+    nu = _schur(rate, k_aa, m_aa, k_nn, m_nn, m_an, 5)
+    assert nu is not None
+    omega = np.sqrt(np.abs(nu))
+    uncoupled = np.sqrt(np.abs(scipy.linalg.eigh(k_nn, m_nn, eigvals_only=True)[:5]))
+    moving = uncoupled > 1e-6
+    assert np.all(np.abs(omega[moving] / uncoupled[moving] - 1.0) > 1e-4)  # a real shift
+    assert np.all(omega[moving] < uncoupled[moving])  # Coriolis lowers the transverse modes
+    assert_allclose(omega[moving], reference[: np.count_nonzero(moving)], rtol=1e-9)
+    if rigid:
+        assert_allclose(omega[~moving], 0.0, atol=1e-6)
+
+
+def test_the_axial_eliminated_coriolis_solve_declines_near_the_axial_spectrum():
+    """A wanted transverse omega^2 above half the lowest axial one: None (the caller
+    then solves the full gyroscopic problem)."""
+    k_aa, m_aa, k_nn, m_nn, m_an = _coriolis_blocks(axial_scale=1.0)
+    assert _schur(0.7, k_aa, m_aa, k_nn, m_nn, m_an, 5) is None

@@ -258,7 +258,9 @@ def _numbers(results_json: Path) -> str:
     data = json.loads(results_json.read_text(encoding="utf-8"))
     data.pop("timing")
     data.pop("provenance")
-    data.get("modal", {}).pop("timing", None)  # the modal solve's phase times
+    for methods in data.get("modal", {}).values():  # the modal solve's phase times
+        for method in methods.values():
+            method.pop("timing", None)
     return json.dumps(data, sort_keys=True)
 
 

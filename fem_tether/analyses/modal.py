@@ -639,32 +639,43 @@ def _plane_fragment(solution: ModalSolution, plane: str) -> dict:
     return {"fem": fem}
 
 
-#: Phases of ``ModalSolution.timing`` written as ``modal.timing`` [s].
-TIMING_PHASES = ("statics", "fem", "fem_coriolis", "error_estimate", "total")
+#: Phases of ``ModalSolution.timing`` written with the ``fem`` frequencies
+#: (``modal.<plane>.fem.timing``, shared by the two planes) [s].
+FEM_PHASES = ("statics", "fem", "error_estimate", "total")
+
+
+def _phase_times(solution: ModalSolution, phases: tuple[str, ...]) -> dict:
+    """Wall times [s] of those ``phases`` of the solve that ran, to the microsecond."""
+    timing = solution.timing or {}
+    return {p: round(float(timing[p]), 6) for p in phases if p in timing}
 
 
 def results_fragment(solution: ModalSolution) -> dict:
     """The results.json fragment of a :class:`ModalSolution`.
 
-    Besides the planes: ``modal.timing``, the wall time [s] of each phase of the solve
-    that ran (:data:`TIMING_PHASES`: ``statics`` = mesh, equilibrium, Newton; ``fem`` =
-    both planes' eigenproblems; ``fem_coriolis`` = the Coriolis-coupled problem;
-    ``error_estimate`` = the a-posteriori check's extra solves; ``total`` = the accepted
-    solve), to the microsecond. Like the top-level ``timing`` it is not deterministic.
+    Each method's entry also carries the wall times [s] of the phases that made it
+    (``timing``; like the top-level ``timing``, not deterministic): ``<plane>.fem.timing``
+    = :data:`FEM_PHASES` (``statics``: mesh, equilibrium, Newton; ``fem``: both planes'
+    eigenproblems; ``error_estimate``: the a-posteriori check's extra solves; ``total``:
+    the accepted solve, Coriolis included), the same in both planes;
+    ``in_plane.fem_coriolis.timing.fem_coriolis``: the Coriolis-coupled problem.
     """
     fragment = {plane: _plane_fragment(solution, plane) for plane in PLANES}
+    fem_timing = _phase_times(solution, FEM_PHASES)
+    if fem_timing:
+        for plane in PLANES:
+            fragment[plane]["fem"]["timing"] = dict(fem_timing)
     if solution.in_plane_coriolis is not None:
         fragment["in_plane"]["fem_coriolis"] = {
             "omega": [float(w) for w in solution.in_plane_coriolis]
         }
+        coriolis_timing = _phase_times(solution, ("fem_coriolis",))
+        if coriolis_timing:
+            fragment["in_plane"]["fem_coriolis"]["timing"] = coriolis_timing
     if solution.free_body_coriolis is not None:
         from fem_tether.analyses.modal_free_bodies import free_body_fragment
 
         fragment["in_plane"]["fem_coriolis"].update(free_body_fragment(solution))
-    timing = solution.timing or {}
-    phases = {p: round(float(timing[p]), 6) for p in TIMING_PHASES if p in timing}
-    if phases:
-        fragment["timing"] = phases
     return {"modal": fragment}
 
 
@@ -740,4 +751,4 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     )
 
 
-__all__ = ["TIMING_PHASES", "Reference", "results_fragment", "run", "verify"]
+__all__ = ["FEM_PHASES", "Reference", "results_fragment", "run", "verify"]

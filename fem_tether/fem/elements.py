@@ -59,8 +59,8 @@ def strain_of(axis: np.ndarray, displacement_gradient: np.ndarray) -> tuple[np.n
     strain, stretch : ndarray, shape (...,)
     """
     x_prime = axis + displacement_gradient
-    stretch = np.linalg.norm(x_prime, axis=-1)
-    numerator = 2.0 * displacement_gradient @ axis + np.sum(displacement_gradient**2, axis=-1)
+    stretch = np.sqrt((x_prime * x_prime).sum(axis=-1))  # |x'| (as numpy.linalg.norm)
+    numerator = 2.0 * displacement_gradient @ axis + (displacement_gradient**2).sum(axis=-1)
     return numerator / (stretch + 1.0), stretch
 
 
@@ -122,7 +122,7 @@ def internal_force_and_tangent(
     geometric = (state.tension / state.stretch)[..., None, None]
     ea = (
         axial_stiffness
-        if np.ndim(axial_stiffness) == 0
+        if getattr(axial_stiffness, "ndim", 0) == 0
         else np.asarray(axial_stiffness)[..., None, None]
     )
     material = ea * tt + geometric * (np.eye(d) - tt)  # (ne, nq, d, d)
@@ -200,7 +200,7 @@ def body_load_and_stiffness(
     g = field.gradient(x)
     if frame is not None:
         g = frame.T @ g @ frame
-    if np.ndim(mass_per_length) == 0:
+    if getattr(mass_per_length, "ndim", 0) == 0:
         load = mass_per_length * np.einsum("eq,qa,eqd->ead", w, n, b)
         load_stiffness = mass_per_length * _tabled_outer(mesh.mass_table, g)
     else:

@@ -333,7 +333,9 @@ def initial_displacement(case: Case, mesh: Mesh, rate: float | None, stretched=N
     if stretched is not None and case.tether.uniform and hasattr(stretched, "position_at"):
         u = np.zeros((mesh.n_nodes, 3))
         nodes = np.clip(mesh.nodes, 0.0, stretched.length)
-        u[:, AXIAL] = stretched.position_at(nodes) - stretched.position_at(0.0) - nodes
+        # one interpolation of the spectral solution: the root (s = 0) and the nodes
+        position = stretched.position_at(np.concatenate(([0.0], nodes)))
+        u[:, AXIAL] = position[1:] - position[0] - nodes
         u[0, AXIAL] = 0.0
         return u
     xi, w = gauss_rule(8)

@@ -171,6 +171,9 @@ class ModalSolution:
     free_body_coriolis: object | None = None
 
 
+_TINY = np.finfo(float).tiny
+
+
 def _normalise(nodal: np.ndarray, values: np.ndarray, slopes0: np.ndarray) -> np.ndarray:
     """Sample modes (columns of nodal, real) and normalise: max|w| = 1, w'(0) > 0.
 
@@ -178,12 +181,12 @@ def _normalise(nodal: np.ndarray, values: np.ndarray, slopes0: np.ndarray) -> np
     set by w(0) > 0, else by the first station value above 1e-6 being positive.
     """
     w = values @ nodal  # (n_s, m)
-    peak = np.max(np.abs(w), axis=0)
+    peak = np.abs(w).max(axis=0)
     w = w / peak
     slope = (slopes0 @ nodal) / peak  # [1/m]
-    length = 1.0 / max(np.max(np.abs(slopes0)), np.finfo(float).tiny)  # ~ element size
+    length = 1.0 / max(float(np.abs(slopes0).max()), _TINY)  # ~ element size
     significant = np.abs(w) > 1e-6
-    first = np.argmax(significant, axis=0)
+    first = significant.argmax(axis=0)
     fallback = np.sign(w[first, np.arange(w.shape[1])])
     sign = np.where(np.abs(slope) * length > 1e-6, np.sign(slope), fallback)
     return (w * sign).T + 0.0  # + 0.0: no negative zeros

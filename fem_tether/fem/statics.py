@@ -11,8 +11,10 @@ transverse stiffness is zero. The linear solves are done in the tether's local f
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
+import scipy.linalg.lapack
 
 from fem_tether.errors import ConvergenceError
 from fem_tether.fem.bodyforce import NoBodyForce
@@ -74,6 +76,13 @@ class CableModel:
     @property
     def axis(self) -> np.ndarray:
         return self.frame[:, 0]
+
+    @cached_property
+    def point_mass_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """``point_masses`` as arrays: nodes (int) and masses [kg] (built once)."""
+        nodes = np.array([node for node, _ in self.point_masses], dtype=int)
+        masses = np.array([mass for _, mass in self.point_masses], dtype=float)
+        return nodes, masses
 
     def reference_positions(self, s: np.ndarray) -> np.ndarray:
         """X(s) = X_0 + s e [m], shape (len(s), d)."""
@@ -148,8 +157,7 @@ def residual_and_tangent(
         residual = assemble_vector(mesh, force - load)
         element_tangent = stiffness - load_stiffness
     if model.point_masses:
-        nodes = np.array([node for node, _ in model.point_masses])
-        masses = np.array([mass for _, mass in model.point_masses])
+        nodes, masses = model.point_mass_arrays
         x = model.reference_positions(mesh.nodes[nodes]) + displacement[nodes]
         residual[nodes] -= masses[:, None] * model.field.acceleration(x)
         gradient = frame.T @ model.field.gradient(x) @ frame
@@ -193,13 +201,17 @@ def to_local(frame: np.ndarray, vectors: np.ndarray) -> np.ndarray:
 def _scaled_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """Solve with symmetric diagonal (Jacobi) scaling: the stiff axial and the soft
     transverse DOFs differ by EA/T in scale; scaled, the system is well conditioned."""
-    if not (np.all(np.isfinite(matrix)) and np.all(np.isfinite(rhs))):
+    if not (np.isfinite(matrix).all() and np.isfinite(rhs).all()):
         raise ValueError("non-finite tangent or residual")
-    d = np.sqrt(np.abs(np.diag(matrix)))
-    if np.any(d == 0.0):
+    d = np.sqrt(np.abs(matrix.diagonal()))
+    if not d.all():
         raise np.linalg.LinAlgError("zero diagonal entry in the tangent (a DOF without stiffness)")
     scaled = matrix / d[:, None] / d[None, :]
-    return np.linalg.solve(scaled, rhs / d) / d
+    # LAPACK dgesv (LU with partial pivoting, as numpy.linalg.solve) without its wrapper
+    _, _, x, info = scipy.linalg.lapack.dgesv(scaled, rhs / d)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"singular tangent (dgesv info {info})")
+    return x / d
 
 
 def _scaled_sparse_solve(matrix, rhs: np.ndarray) -> np.ndarray:
@@ -218,6 +230,9 @@ def _scaled_sparse_solve(matrix, rhs: np.ndarray) -> np.ndarray:
         return scipy.sparse.linalg.splu(scaled).solve(rhs / d) / d
     except RuntimeError as exc:  # "Factor is exactly singular"
         raise np.linalg.LinAlgError(str(exc)) from exc
+
+
+_EPS = float(np.finfo(float).eps)
 
 
 def _axial_round_off(model: CableModel) -> float:
@@ -239,7 +254,7 @@ def _axial_round_off(model: CableModel) -> float:
         x = model.reference_positions(mesh.nodes[[node]])
         gross += mass * float(model.field.magnitude(x)[0])
     gross += sum(float(np.linalg.norm(vector)) for _, vector in model.dead_loads)
-    return 64.0 * np.finfo(float).eps * gross * mesh.length / float(np.min(model.axial_stiffness))
+    return 64.0 * _EPS * gross * mesh.length / float(np.min(model.axial_stiffness))
 
 
 def solve_statics(
