@@ -77,3 +77,19 @@ def test_graded_boundaries_refine_towards_the_end():
     assert_allclose(
         mesh.interpolation(s, derivative=True) @ f, 4 * s**3 / 100.0**4, rtol=1e-10, atol=1e-15
     )
+
+
+def test_a_mesh_is_built_once_and_its_tables_are_read_only():
+    """Same boundaries and order: the same Mesh object (its Gauss tables computed once);
+    the shared arrays cannot be written by a caller."""
+    from fem_tether.fem.mesh import mesh_from_boundaries
+
+    first = mesh_from_boundaries(np.array([0.0, 1.0, 3.0]), 4)
+    again = mesh_from_boundaries([0.0, 1.0, 3.0], 4)
+    assert again is first
+    assert mesh_from_boundaries([0.0, 1.0, 3.0], 5) is not first
+    for table in (first.stiffness_table, first.mass_table, first.nodes, first.boundaries):
+        with pytest.raises(ValueError):
+            table[0] = 1.0
+    # the mass table sums to the element lengths: int N_a N_b over the element = h_e
+    assert_allclose(first.mass_table.sum(axis=(1, 2)), [1.0, 2.0], rtol=1e-14)

@@ -8,6 +8,12 @@ the axial and the in-plane transverse motion: with a = axial and w = in-plane DO
 
 a gyroscopic quadratic eigenproblem (``fem_tether.fem.eigen``). The low transverse
 frequencies are reported (``fem_coriolis``); the axial modes are left out.
+
+Two solvers of the same problem: :func:`schur_coriolis_frequencies` eliminates the axial
+DOFs exactly (a symmetric eigenproblem nonlinear in omega, of the transverse size, in
+the blocks' modal bases; issue 14: ~4x cheaper than the skew form of 2 (n_a + n_t)
+rows), used when the wanted transverse frequencies are well below the axial ones and
+K_an is round-off; otherwise :func:`coriolis_frequencies` solves the full problem.
 """
 
 from __future__ import annotations

@@ -13,8 +13,10 @@ linearises about the equilibrium and solves the eigenproblems (steps 3-4).
 4. Per plane (in-plane transverse n, out-of-plane transverse b) a generalized symmetric
    eigenproblem (with EI > 0 on C1 Hermite elements, ``fem_tether.fem.bending``, fed
    with the statics' tension and body-force gradient); for rotating and orbiting cases
-   also the in-plane Coriolis-coupled quadratic eigenproblem (transverse + axial DOFs)
-   in state space; with a fluid the gyroscopic problem of the moving fluid mass.
+   also the in-plane Coriolis-coupled quadratic eigenproblem (transverse + axial DOFs),
+   with the axial DOFs eliminated exactly when the wanted modes are well below the
+   axial ones (``fem_tether.fem.coriolis``), else in state space; with a fluid the
+   gyroscopic problem of the moving fluid mass.
 
 Fluid model (``case.fluid``): rho_F is per unstretched length and the fluid moves at
 speed c along the material coordinate (ds/dt = c for a fluid particle), so its
