@@ -2,9 +2,9 @@
 
 * ``symmetric_modes``: K phi = omega^2 M phi for one plane's transverse block
   (the whole spectrum by one LAPACK ``dsygvd`` call up to ``FULL_SPECTRUM_DOFS``, its
-  vectors reused by the Coriolis step; scipy ``eigh`` with ``subset_by_index`` above). Solving each plane on its own keeps the
-  stiff axial DOFs out (their round-off floor eps * lambda_max / lambda_1) and never
-  mixes equal frequencies of the two planes.
+  vectors reused by the Coriolis step; scipy ``eigh`` with ``subset_by_index`` above).
+  Solving each plane on its own keeps the stiff axial DOFs out (their round-off floor
+  eps * lambda_max / lambda_1) and never mixes equal frequencies of the two planes.
 * ``gyroscopic_modes`` / ``gyroscopic_frequencies``: (-omega^2 M + i omega G + K) x = 0
   with G skew (Coriolis 2 rho Omega, or the moving fluid's 2 rho_F c), M positive
   definite and K positive semidefinite (a rigid mode such as the free-tip swing allowed).
