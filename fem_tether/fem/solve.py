@@ -143,7 +143,9 @@ class ModalSolution:
     rate : float or None [rad/s]
         Spin or orbit rate used.
     coriolis_round_off : ndarray or None [-]
-        Relative round-off estimate of ``in_plane_coriolis`` (eps omega_max / omega).
+        Relative round-off estimate of ``in_plane_coriolis``: eps omega_max / omega (the
+        skew form), and with the axial DOFs eliminated the larger of that and the
+        transverse block's eps mu_max / (2 omega^2) (its symmetric eigh).
     timing : dict of str to float [s]
         Wall time per phase: ``statics`` (mesh, equilibrium, Newton), ``fem`` (the
         per-plane problems), ``fem_coriolis`` (when solved), ``total``.
