@@ -8,6 +8,9 @@
   verification check of the section; the eq. (30) error against the flow speed.
 - The Floquet exponent of a pulsating case over the number of modes N (slow: the c_dot
   coupling entries decay like 1/n).
+- The stability chart of the Fig. 6 line as a sweep (:func:`chart_sweep`, the bundled
+  ``cases/sweeps/stability-chart-fig6.toml``, solved by the stability analysis's batch
+  executor :mod:`fem_tether.sweep.batch_stability`).
 
 ``run()`` returns a :class:`FlowStudy`; no plotting.
 """
@@ -38,6 +41,9 @@ __all__ = [
     "eq30_omega",
     "steady_flow",
     "floquet_convergence",
+    "CHART_SWEEP",
+    "CHART_CASE",
+    "chart_sweep",
     "run",
 ]
 
@@ -199,6 +205,51 @@ def floquet_convergence(case: Case, modes=FLOQUET_MODES) -> FloquetConvergence:
         np.array([r.max_abs for r in results]),
         np.array([r.exponent for r in results]),
     )
+
+
+#: The bundled sweep of the stability chart, and the case whose line it charts.
+CHART_SWEEP = "stability-chart-fig6"
+CHART_CASE = "flow-fig6-growing"
+
+
+def chart_sweep(spec=CHART_SWEEP, workers: int = 1):
+    """The stability chart of a chart sweep (default the bundled :data:`CHART_SWEEP`).
+
+    The sweep's points (lambda x mu) through the sweep machinery, solved by the
+    stability analysis's batch executor (the rows of ``fem-tether run`` at each point),
+    read back as a :class:`fem_tether.stability.StabilityChart`
+    (:func:`fem_tether.sweep.batch_stability.chart_from_rows`).
+
+    Parameters
+    ----------
+    spec : str, path or mapping
+        A sweep file, a bundled sweep's name or the tables (lambda and mu on a product
+        grid; outputs ``stability.floquet_exponent`` and ``stability.omega1``).
+    workers : int
+        Processes for the sweep's groups (1: in this process).
+
+    Returns
+    -------
+    StabilityChart
+
+    Raises
+    ------
+    CaseError
+        The sweep is not a stability chart.
+    """
+    from fem_tether.errors import CaseError
+    from fem_tether.sweep.batch_stability import chart_from_rows, is_chart
+    from fem_tether.sweep.expand import load_sweep
+    from fem_tether.sweep.run import collect
+
+    plan = load_sweep(spec, origin="studies.flow")
+    if not is_chart(plan):
+        raise CaseError(
+            f"{plan.source}: not a stability chart: expected a product grid of "
+            "fluid.pulsation_frequency and fluid.pulsation_amplitude with outputs "
+            "stability.floquet_exponent and stability.omega1"
+        )
+    return chart_from_rows(plan, collect(plan, workers=workers).rows)
 
 
 def run(params: FlowParameters = REFERENCE, floquet_case: Case | None = None) -> FlowStudy:

@@ -11,6 +11,14 @@ Output, in ``DIR/<case.name>/``:
   (exit 4) are run again;
 - figures (:mod:`fem_tether.sweep.figures`) once every point is done.
 
+Where an analysis is cheaper in a batch (:mod:`fem_tether.sweep.batch`: the Floquet
+multipliers of a stability chart), the points are sent to the executor in groups and
+each group is solved by that analysis's batch executor, which gives the same rows as
+the point-by-point path (``batch=False``) at a fraction of the cost.
+
+:func:`collect` runs a plan in memory (no files, no resume): what the studies behind
+the report use.
+
 The table is rewritten (atomically) as points finish and when the sweep stops, so
 Ctrl-C leaves the table of the points finished and a rerun goes on from there.
 
@@ -31,6 +39,7 @@ import numpy as np
 from fem_tether.errors import worst_exit_code
 from fem_tether.results import atomic_write_text
 from fem_tether.sweep import table as tables
+from fem_tether.sweep.batch import batch_for, solve_group
 from fem_tether.sweep.executors import bind, default_workers, execute
 from fem_tether.sweep.expand import SweepPlan
 from fem_tether.sweep.point import PointOutcome, solve_point
@@ -78,9 +87,115 @@ class SweepResult:
 
     def column(self, name: str) -> np.ndarray:
         """One column over the rows, as floats (NaN where empty)."""
-        return np.array(
-            [float(row[name]) if row.get(name) is not None else np.nan for row in self.rows]
+        return column(self.rows, name)
+
+
+def column(rows, name: str) -> np.ndarray:
+    """One column of a sweep's rows, as floats (NaN where empty) [the column's unit]."""
+    return np.array([float(row[name]) if row.get(name) is not None else np.nan for row in rows])
+
+
+@dataclass(frozen=True, eq=False)
+class SweepRows:
+    """A sweep run in memory (:func:`collect`): its outcomes and table rows.
+
+    Attributes
+    ----------
+    plan : SweepPlan
+    outcomes : tuple of PointOutcome
+        By point index.
+    rows : tuple of dict
+        The table's rows (as in ``sweep.csv``), by point index.
+    columns : tuple of str
+    exit_code : int
+        Worst of the points' codes.
+    """
+
+    plan: SweepPlan
+    outcomes: tuple[PointOutcome, ...]
+    rows: tuple[dict, ...]
+    columns: tuple[str, ...]
+    exit_code: int
+
+    def column(self, name: str) -> np.ndarray:
+        """One column over the rows, as floats (NaN where empty)."""
+        return column(self.rows, name)
+
+
+def _flatten(groups):
+    """Outcomes of groups of points -> outcomes, one at a time (closing closes the groups)."""
+    try:
+        for outcomes in groups:
+            yield from outcomes
+    finally:
+        close = getattr(groups, "close", None)
+        if close is not None:
+            close()
+
+
+def solve_points(
+    plan: SweepPlan,
+    points,
+    *,
+    workers: int = 1,
+    scheduler: str | None = None,
+    batch: bool = True,
+):
+    """The outcomes of ``points`` of ``plan`` in the order they finish (a generator).
+
+    Each point through :func:`fem_tether.sweep.point.solve_point` (the pipeline of
+    ``fem-tether run``), or, when ``batch`` and the plan's analysis has a batch executor
+    that produces the plan's outputs (:func:`fem_tether.sweep.batch.batch_for`), in that
+    executor's groups through it. Either way on the same executors (in process, a
+    process pool, Dask).
+    """
+    points = list(points)
+    if not points:
+        return iter(())
+    executor = batch_for(plan) if batch else None
+    if executor is None:
+        return execute(
+            bind(solve_point, plan.outputs), points, workers=workers, scheduler=scheduler
         )
+    groups = executor.groups(points)
+    return _flatten(
+        execute(
+            bind(solve_group, executor.analysis, plan.outputs),
+            groups,
+            workers=workers,
+            scheduler=scheduler,
+        )
+    )
+
+
+def collect(
+    plan: SweepPlan, *, workers: int = 1, scheduler: str | None = None, batch: bool = True
+) -> SweepRows:
+    """Run every point of ``plan`` in memory and build its table rows (no files).
+
+    Parameters
+    ----------
+    plan : SweepPlan
+    workers : int
+        Local processes (1: in this process).
+    scheduler : str, optional
+        A Dask scheduler's address.
+    batch : bool
+        Use the analysis's batch executor when there is one (same rows).
+
+    Returns
+    -------
+    SweepRows
+    """
+    outcomes = {
+        o.index: o
+        for o in solve_points(plan, plan.points, workers=workers, scheduler=scheduler, batch=batch)
+    }
+    rows, names = build_rows(plan, outcomes)
+    ordered = tuple(outcomes[i] for i in sorted(outcomes))
+    return SweepRows(
+        plan, ordered, tuple(rows), tuple(names), worst_exit_code(o.exit_code for o in ordered)
+    )
 
 
 def build_rows(
@@ -169,6 +284,7 @@ def run_sweep(
     scheduler: str | None = None,
     figures: bool = True,
     progress: Callable[[int, int, int], None] = _no_progress,
+    batch: bool = True,
 ) -> SweepResult:
     """Run every point of a sweep not done yet and write the table (module docstring).
 
@@ -186,6 +302,9 @@ def run_sweep(
         Write the figures once every point is done.
     progress : callable, optional
         ``progress(done, total, failed)`` after each point.
+    batch : bool
+        Solve the points through the analysis's batch executor when there is one
+        (:mod:`fem_tether.sweep.batch`; the same rows); False: point by point.
 
     Returns
     -------
@@ -209,15 +328,12 @@ def run_sweep(
         return sum(1 for o in outcomes.values() if o.exit_code != EXIT_OK)
 
     progress(len(outcomes), total, failed())
-    results = (
-        execute(
-            bind(solve_point, plan.outputs),
-            todo,
-            workers=default_workers() if workers is None else workers,
-            scheduler=scheduler,
-        )
-        if todo
-        else iter(())
+    results = solve_points(
+        plan,
+        todo,
+        workers=default_workers() if workers is None else workers,
+        scheduler=scheduler,
+        batch=batch,
     )
     records.mkdir(parents=True, exist_ok=True)  # after the executor is there (Dask: exit 2)
     last_write, interval = time.monotonic(), WRITE_INTERVAL

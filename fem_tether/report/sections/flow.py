@@ -17,6 +17,7 @@ import tomllib
 from collections.abc import Sequence
 from pathlib import Path
 
+from fem_tether.analyses.stability import chart_to_json
 from fem_tether.galerkin import FlowParameters
 from fem_tether.plots.flow import midspan_history, stability_map
 from fem_tether.report import format as fmt
@@ -158,7 +159,22 @@ def _case_figure(r, filename: str, figure_dir: Path) -> Path | None:
     return None
 
 
-def _figures_section(flows: list, figure_dir: Path) -> Section:
+#: Where the chart of a case with a bundled chart sweep comes from (figure caption).
+_CHART_SOURCE = (
+    f" The chart is the sweep `cases/sweeps/{study.CHART_SWEEP}.toml` (40 x 40 points "
+    "(lambda, mu), each the stability analysis of `fem-tether run` at that point, solved "
+    "by its batch executor; `fem-tether sweep "
+    f"{study.CHART_SWEEP} --out DIR` writes its table and this figure). Each point "
+    "takes its own RK4 step count, as `run` does there; the case's own chart (its "
+    "results.json) takes one per lambda column: the two differ by the RK4 error, "
+    "below 1e-7."
+)
+
+
+def _figures_section(flows: list, figure_dir: Path, charts: dict | None = None) -> Section:
+    """The reconstructed figures; ``charts``: case name -> the StabilityChart of its
+    bundled chart sweep (drawn instead of the case's own chart)."""
+    charts = charts or {}
     blocks = []
     rows = []
     for r in flows:
@@ -206,17 +222,25 @@ def _figures_section(flows: list, figure_dir: Path) -> Section:
                         f"{name} ({st['max_floquet_multiplier']:.3f})",
                     )
                 )
-            path = _case_figure(r, "stability_chart.png", figure_dir) or stability_map(
-                name, st["chart"], figure_dir / f"{_stem(name)}-chart.png", points
-            )
+            swept = charts.get(name)
+            if swept is not None:
+                chart, source = chart_to_json(swept), _CHART_SOURCE
+                path = stability_map(
+                    name, chart, figure_dir / f"{_stem(name)}-chart-sweep.png", points
+                )
+            else:
+                chart, source = st["chart"], ""
+                path = _case_figure(r, "stability_chart.png", figure_dir) or stability_map(
+                    name, chart, figure_dir / f"{_stem(name)}-chart.png", points
+                )
             blocks.append(
                 Figure(
                     path,
                     (
                         f"Stability chart at c_0 = {r.case.fluid.velocity:g} m/s: largest |Floquet "
-                        f"multiplier| over (lambda/omega_1, mu), {st['chart']['modes']} modes per "
+                        f"multiplier| over (lambda/omega_1, mu), {chart['modes']} modes per "
                         "plane, the case marked; dotted lines at lambda/omega_1 = (r + s)/k "
-                        "(principal tongues r = s, combination tongues r != s)."
+                        "(principal tongues r = s, combination tongues r != s)." + source
                     ),
                 )
             )
@@ -344,6 +368,9 @@ def build(results: Sequence, figure_dir: Path) -> Section:
         fem = steady.results.get("modal", {}).get("in_plane", {}).get("fem", {}).get("omega")
     growing = next((r for r in flows if r.case.name == "flow-fig6-growing"), None)
     result = study.run(params, None if growing is None else growing.case)
+    charts = {}
+    if any(r.case.name == study.CHART_CASE and "stability" in r.results for r in flows):
+        charts[study.CHART_CASE] = study.chart_sweep()
     blocks = [
         Paragraph(
             "The Galerkin model is the paper's eq. (27) derived again from PDE (26) with "
@@ -363,7 +390,7 @@ def build(results: Sequence, figure_dir: Path) -> Section:
             "is a string: a bending stiffness EI of the case is left out (each case says so "
             "in its notes)."
         ),
-        _figures_section(flows, figure_dir),
+        _figures_section(flows, figure_dir, charts),
         _eigen_section(result.steady, fem),
     ]
     if result.floquet is not None:
