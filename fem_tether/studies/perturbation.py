@@ -26,8 +26,10 @@ import numpy as np
 from fem_tether import perturbation as pt
 from fem_tether.checks import Check, make_check
 from fem_tether.continuum import continuum_modes
+from fem_tether.errors import SolveError
 from fem_tether.model import Case, GravityGradientTension, RotatingTension, Solver, Tether
 from fem_tether.resources import validation_file
+from fem_tether.vocabulary import EXIT_CHECK_FAILED, EXIT_OK
 
 __all__ = [
     "LENGTH",
@@ -46,6 +48,9 @@ __all__ = [
     "RITZ_BASIS",
     "ROW_SWAP",
     "BEST_READING",
+    "FIG1_SWEEP",
+    "MAP_SWEEP",
+    "SWEEP_OUTPUTS",
     "RotatingSweep",
     "Fig1Study",
     "ModeShape",
@@ -53,6 +58,9 @@ __all__ = [
     "Table1Study",
     "AccuracyMap",
     "PerturbationStudy",
+    "rotating_sweep_tables",
+    "sweep_rows",
+    "sweep_from_rows",
     "rotating_sweep",
     "ratio_error",
     "percent",
@@ -66,6 +74,8 @@ __all__ = [
     "mode_shapes",
     "table1",
     "accuracy_map",
+    "accuracy_maps",
+    "accuracy_from_sweep",
     "run",
 ]
 
@@ -84,6 +94,11 @@ FIG1_TABLE_MASS_RATIOS = (0.1, 0.5, 1.0)
 #: Accuracy map grid.
 MAP_MASS_RATIOS = np.geomspace(0.01, 10.0, 25)
 MAP_MODES = np.arange(1, 11)
+#: The bundled sweeps (``cases/sweeps/``) of Fig. 1 and the accuracy map, and the
+#: outputs their points collect (:func:`rotating_sweep_tables`).
+FIG1_SWEEP = "perturbation-fig1"
+MAP_SWEEP = "perturbation-accuracy-map"
+SWEEP_OUTPUTS = ("perturbation_terms", "continuum")
 #: Ritz basis of the eq. (1) model without gravity stiffness (error ~ 1e-8).
 RITZ_BASIS = 100
 #: The rows of Table 1 labelled l/r_1 = 0.010 and 0.015 are swapped (true value).
@@ -118,30 +133,99 @@ class RotatingSweep:
     third_term: np.ndarray
 
 
-def rotating_sweep(mass_ratios, n_modes: int, plane: str) -> RotatingSweep:
-    """omega^2 from first/second order and the continuum solver (EA -> inf)."""
-    ref, first, second, exact, paper_b, term2, term3 = [], [], [], [], [], [], []
-    for mu in mass_ratios:
-        tether, model = _rotating(float(mu))
-        sol = pt.solve_perturbation(pt.rotating_problem(tether, model, plane), n_modes)
-        modes = continuum_modes(tether, model, plane, n_modes)
-        ref.append(sol.omega_reference_squared)
-        first.append(sol.omega_squared_first)
-        second.append(sol.omega_squared_second)
-        exact.append(np.asarray(modes.omega_squared, dtype=float)[:n_modes])
-        paper_b.append(pt.rotating_beta_printed(sol.modes, float(mu)))
-        term2.append(sol.b2 * sol.omega_reference_squared)
-        term3.append(sol.b3 * sol.omega_reference_squared)
+def rotating_sweep_tables(
+    mass_ratios, n_modes: int, name: str = "rotating-mass-ratio-sweep", description: str = ""
+) -> dict:
+    """The sweep of the rotating tether over mass ratios, as the tables of a sweep file.
+
+    The tether of Figs. 1-4 (inextensible limit, EA = :data:`STIFF`), M_E = M_T / mu
+    for each mass ratio mu (``tension.end_mass`` swept), ``solver.modes`` = ``n_modes``,
+    the perturbation analysis at each point (the closed forms verified against
+    quadrature) and the outputs ``perturbation_terms`` (the theory's omega*^2, b, b2,
+    b3 per mode) and ``continuum`` (the independent continuum solver's omega^2). The
+    bundled sweeps of Fig. 1 and the accuracy map (:data:`FIG1_SWEEP`,
+    :data:`MAP_SWEEP`) are these tables written out.
+    """
+    mass = LENGTH * RHO
+    case = {"name": name, "analyses": ["perturbation"]}
+    if description:
+        case["description"] = description
+    return {
+        "case": case,
+        "tether": {"length": LENGTH, "mass_per_length": RHO, "axial_stiffness": STIFF},
+        "tension": {"model": "rotating", "spin_rate": SPIN},
+        "solver": {"modes": int(n_modes)},
+        "sweep": {
+            "tension.end_mass": [mass / float(mu) for mu in mass_ratios],
+            "outputs": list(SWEEP_OUTPUTS),
+        },
+    }
+
+
+def sweep_rows(spec, workers: int = 1) -> tuple[dict, ...]:
+    """The rows of a sweep (a bundled name, a file or the tables), run in memory.
+
+    Raises
+    ------
+    SolveError
+        A point was not solved (bad input, no solution, internal error): the study
+        would have a hole.
+    """
+    from fem_tether.sweep.expand import load_sweep
+    from fem_tether.sweep.run import collect
+
+    plan = load_sweep(spec, origin="studies.perturbation")
+    result = collect(plan, workers=workers)
+    unsolved = [o for o in result.outcomes if o.exit_code not in (EXIT_OK, EXIT_CHECK_FAILED)]
+    if unsolved:
+        raise SolveError(
+            f"sweep {plan.name}: {len(unsolved)} point(s) not solved, first: {unsolved[0].reason}"
+        )
+    return result.rows
+
+
+def _columns(rows, name: str, n_modes: int) -> np.ndarray:
+    from fem_tether.sweep.run import column
+
+    return np.column_stack([column(rows, f"{name}_{k}") for k in range(1, n_modes + 1)])
+
+
+def sweep_from_rows(rows, plane: str, n_modes: int) -> RotatingSweep:
+    """A :class:`RotatingSweep` of one plane from the rows of a mass-ratio sweep.
+
+    The rows hold, per point, the perturbation analysis's terms and the continuum
+    solver's omega^2 (:func:`rotating_sweep_tables`); first and second order are
+    omega*^2 (1 + b) and omega*^2 (1 + b + b2), as the theory forms them.
+    """
+    from fem_tether.sweep.run import column
+
+    mass_ratio = column(rows, "perturbation_terms.mass_ratio")
+    name = f"{plane}.perturbation_terms"
+    ref = _columns(rows, f"{name}.reference_squared", n_modes)
+    b = _columns(rows, f"{name}.b", n_modes)
+    b2 = _columns(rows, f"{name}.b2", n_modes)
+    b3 = _columns(rows, f"{name}.b3", n_modes)
+    modes = np.arange(1, n_modes + 1)
     return RotatingSweep(
-        np.asarray(mass_ratios, dtype=float),
-        np.array(ref),
-        np.array(first),
-        np.array(second),
-        np.array(exact),
-        np.array(paper_b),
-        np.array(term2),
-        np.array(term3),
+        mass_ratio,
+        ref,
+        ref * (1.0 + b),
+        ref * (1.0 + b + b2),
+        _columns(rows, f"{plane}.continuum.omega_squared", n_modes),
+        np.array([pt.rotating_beta_printed(modes, float(mu)) for mu in mass_ratio]),
+        b2 * ref,
+        b3 * ref,
     )
+
+
+def rotating_sweep(mass_ratios, n_modes: int, plane: str, workers: int = 1) -> RotatingSweep:
+    """omega^2 from first/second order and the continuum solver (EA -> inf), as a sweep.
+
+    The points of :func:`rotating_sweep_tables` through the sweep machinery (expanded,
+    validated, each solved by the pipeline), read back by :func:`sweep_from_rows`.
+    """
+    rows = sweep_rows(rotating_sweep_tables(mass_ratios, n_modes), workers)
+    return sweep_from_rows(rows, plane, n_modes)
 
 
 def ratio_error(approx_sq, exact_sq) -> np.ndarray:
@@ -227,10 +311,11 @@ class Fig1Study:
         return int(np.argmin(np.abs(self.sweep.mass_ratio - mass_ratio)))
 
 
-def fig1() -> Fig1Study:
-    """Fig. 1 over :data:`FIG1_MASS_RATIOS`, in plane, modes 1-3."""
-    sweep = rotating_sweep(FIG1_MASS_RATIOS, 3, "in_plane")
-    i = int(np.argmin(np.abs(FIG1_MASS_RATIOS - 0.1)))
+def fig1(workers: int = 1) -> Fig1Study:
+    """Fig. 1 over :data:`FIG1_MASS_RATIOS`, in plane, modes 1-3: the bundled sweep
+    :data:`FIG1_SWEEP` (``cases/sweeps/perturbation-fig1.toml``)."""
+    sweep = sweep_from_rows(sweep_rows(FIG1_SWEEP, workers), "in_plane", 3)
+    i = int(np.argmin(np.abs(sweep.mass_ratio - 0.1)))
     return Fig1Study(sweep, (fig1_check(sweep, i),))
 
 
@@ -569,8 +654,25 @@ def _upper(values: np.ndarray, grid) -> float:
 
 
 def accuracy_map(plane: str, mass_ratios=MAP_MASS_RATIOS, modes=MAP_MODES) -> AccuracyMap:
-    """The accuracy map of one plane and its error slopes at small mass ratio."""
-    sweep = rotating_sweep(mass_ratios, len(modes), plane)
+    """The accuracy map of one plane and its error slopes at small mass ratio (a sweep
+    of :func:`rotating_sweep_tables` over ``mass_ratios``)."""
+    return accuracy_from_sweep(plane, rotating_sweep(mass_ratios, len(modes), plane), modes)
+
+
+def accuracy_maps(workers: int = 1) -> tuple[AccuracyMap, ...]:
+    """The accuracy maps of both planes from the bundled sweep :data:`MAP_SWEEP`
+    (``cases/sweeps/perturbation-accuracy-map.toml``: :data:`MAP_MASS_RATIOS`, modes
+    :data:`MAP_MODES`), one run for both planes."""
+    rows = sweep_rows(MAP_SWEEP, workers)
+    return tuple(
+        accuracy_from_sweep(plane, sweep_from_rows(rows, plane, len(MAP_MODES)), MAP_MODES)
+        for plane in pt.PLANES
+    )
+
+
+def accuracy_from_sweep(plane: str, sweep: RotatingSweep, modes=MAP_MODES) -> AccuracyMap:
+    """The accuracy map of one plane from its :class:`RotatingSweep` (modes 1..len(modes))."""
+    mass_ratios = sweep.mass_ratio
     e1 = ratio_error(sweep.first, sweep.exact).T
     e2 = ratio_error(sweep.second, sweep.exact).T
     within = [
@@ -644,8 +746,7 @@ class PerturbationStudy:
         )
 
 
-def run() -> PerturbationStudy:
-    """The Section II study (about 10 s on one core)."""
-    return PerturbationStudy(
-        fig1(), mode_shapes(), table1(), tuple(accuracy_map(plane) for plane in pt.PLANES)
-    )
+def run(workers: int = 1) -> PerturbationStudy:
+    """The Section II study (about 20 s on one core; ``workers`` processes run the
+    points of the Fig. 1 and accuracy-map sweeps)."""
+    return PerturbationStudy(fig1(workers), mode_shapes(), table1(), accuracy_maps(workers))

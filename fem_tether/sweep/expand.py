@@ -60,8 +60,11 @@ DISTRIBUTIONS = ("normal", "uniform")
 #: ``sweep.outputs`` groups: ``frequencies`` = the FEM's omega of both planes as solved
 #: (``<plane>.omega_<n>``) and as tracked branches (``<plane>.branch_<k>.omega``);
 #: ``checks`` = every check's pass/fail (``check.<name>``) and the count of failed
-#: verification checks.
-OUTPUT_GROUPS = ("frequencies", "checks")
+#: verification checks; ``perturbation_terms`` = the perturbation theory's terms per mode
+#: (omega*_n^2, b, b2, b3) as the point's perturbation analysis computed them;
+#: ``continuum`` = omega_n^2 of the independent continuum solver at the point
+#: (:func:`fem_tether.sweep.point.point_values`).
+OUTPUT_GROUPS = ("frequencies", "checks", "perturbation_terms", "continuum")
 DEFAULT_OUTPUTS = ("frequencies", "checks")
 #: Most points a sweep may expand to (a typo in n should not start a week-long run).
 MAX_POINTS = 100_000

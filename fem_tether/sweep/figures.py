@@ -13,7 +13,21 @@ written through a temporary file and a rename. Which figures a sweep gets:
   between neighbouring points);
 - two parameters on a product grid: ``heatmap_<plane>.png``, the first branch of each
   plane over the grid;
-- random samples: no figure (the table holds them).
+- random samples: no figure (the table holds them);
+- study figures, from the columns a sweep collects:
+
+  - a sweep of ``tension.end_mass`` of a rotating tether collecting
+    ``perturbation_terms`` and ``continuum`` (``cases/sweeps/perturbation-*.toml``):
+    ``perturbation_fig1.png`` (the paper's Fig. 1: in-plane percent change
+    100 (omega_n/omega_n* - 1) of modes 1-3 against M_T/M_E, exact = continuum, first
+    order, the printed eq. 15; with 3 modes or more) and
+    ``perturbation_accuracy_<plane>.png`` (|omega_perturbation/omega_exact - 1| of
+    first and second order over M_T/M_E and mode);
+  - a stability chart (lambda x mu collecting ``stability.floquet_exponent`` and
+    ``stability.omega1``, ``cases/sweeps/stability-chart-*.toml``):
+    ``stability_chart.png``, the largest Floquet multiplier over (lambda/omega_1, mu).
+
+  The same functions draw the report's figures (:mod:`fem_tether.plots`).
 """
 
 from __future__ import annotations
@@ -208,13 +222,69 @@ def _numeric(rows: Sequence[Mapping], key: str) -> bool:
     )
 
 
-def write_figures(plan: SweepPlan, rows: Sequence[Mapping], folder: Path) -> list[Path]:
-    """The sweep's figures (module docstring) into ``folder``; the paths written."""
-    solved = [r for r in rows if any(k.endswith(".omega") and ".branch_" in k for k in r)]
-    if plan.random or len(solved) < 2:
-        return []
+def _perturbation_study(plan: SweepPlan, rows: Sequence[Mapping]) -> tuple[list, int]:
+    """The rows of a rotating mass-ratio sweep with the theory and the continuum, and
+    the number of modes they hold (0: not such a sweep)."""
+    outputs = set(plan.outputs)
+    if (
+        plan.random
+        or plan.parameters != ("tension.end_mass",)
+        or not {"perturbation_terms", "continuum"} <= outputs
+        or plan.points[0].tables.get("tension", {}).get("model") != "rotating"
+    ):
+        return [], 0
+    n_modes = int(plan.points[0].tables.get("solver", {}).get("modes", 6))
+    needed = [
+        f"{plane}.{group}_{n_modes}"
+        for plane in PLANES
+        for group in ("perturbation_terms.b3", "continuum.omega_squared")
+    ]
+    return [r for r in rows if all(r.get(k) is not None for k in needed)], n_modes
+
+
+def study_figures(plan: SweepPlan, rows: Sequence[Mapping], folder: Path) -> list[Path]:
+    """The study figures of a sweep (module docstring) into ``folder``."""
+    from fem_tether.sweep.batch_stability import chart_from_rows, is_chart
+
     folder = Path(folder)
     out: list[Path] = []
+    solved, n_modes = _perturbation_study(plan, rows)
+    if len(solved) >= 2 and n_modes >= 2:
+        from fem_tether.plots import perturbation as plots
+        from fem_tether.studies import perturbation as study
+
+        if n_modes >= 3:
+            sweep = study.sweep_from_rows(solved, "in_plane", 3)
+            fig1 = study.Fig1Study(sweep, ())
+            out.append(plots.fig1_figure(fig1, folder / "perturbation_fig1.png"))
+        for plane in PLANES:
+            sweep = study.sweep_from_rows(solved, plane, n_modes)
+            amap = study.accuracy_from_sweep(plane, sweep, np.arange(1, n_modes + 1))
+            out.append(
+                plots.accuracy_study_figure(amap, folder / f"perturbation_accuracy_{plane}.png")
+            )
+    if is_chart(plan):
+        finished = [r for r in rows if "stability.omega1" in r or r.get("exit_code") == 3]
+        lams = {r["fluid.pulsation_frequency"] for r in finished}
+        mus = {r["fluid.pulsation_amplitude"] for r in finished}
+        if len(lams) >= 2 and len(mus) >= 2 and any("stability.omega1" in r for r in finished):
+            from fem_tether.analyses.stability import chart_to_json
+            from fem_tether.plots.flow import stability_map
+
+            chart = chart_from_rows(plan, finished)
+            out.append(
+                stability_map(plan.name, chart_to_json(chart), folder / "stability_chart.png")
+            )
+    return out
+
+
+def write_figures(plan: SweepPlan, rows: Sequence[Mapping], folder: Path) -> list[Path]:
+    """The sweep's figures (module docstring) into ``folder``; the paths written."""
+    folder = Path(folder)
+    out: list[Path] = study_figures(plan, rows, folder)
+    solved = [r for r in rows if any(k.endswith(".omega") and ".branch_" in k for k in r)]
+    if plan.random or len(solved) < 2:
+        return out
     if len(plan.parameters) == 1 and _numeric(solved, plan.parameters[0]):
         out.append(branches_figure(solved, plan.parameters[0], folder / "branches.png"))
         if plan.parameters[0] == "tension.spin_rate":

@@ -24,6 +24,9 @@ from fem_tether.vocabulary import (
     PLANES,
 )
 
+#: Output groups computed from a solved point's data, not read from results.json.
+COMPUTED_GROUPS = ("perturbation_terms", "continuum")
+
 #: The ``status`` column: the exit code in words.
 STATUS = {
     EXIT_OK: "ok",
@@ -125,6 +128,8 @@ def output_values(results: Mapping, outputs: Sequence[str]) -> dict:
     """
     out: dict = {}
     for item in outputs:
+        if item in COMPUTED_GROUPS:
+            continue  # point_values
         if item == "frequencies":
             for plane in PLANES:
                 omega = _path(results, f"modal.{plane}.fem.omega") or []
@@ -141,6 +146,70 @@ def output_values(results: Mapping, outputs: Sequence[str]) -> dict:
             value = _path(results, item)
             if value is not None:
                 _columns(item, value, out)
+    return out
+
+
+def _series(name: str, values, out: dict) -> None:
+    """An array -> columns ``name_1``, ``name_2``, ... (floats)."""
+    for i, v in enumerate(values):
+        out[f"{name}_{i + 1}"] = float(v)
+
+
+def perturbation_terms(result) -> dict:
+    """The ``perturbation_terms`` output group of one solved point (README).
+
+    The terms of the series as the point's perturbation analysis computed them (its
+    ``AnalysisOutput.data``), per plane and mode, every mode (also where omega*_n^2 <= 0
+    or an order gives omega^2 < 0, which results.json leaves out):
+    ``<plane>.perturbation_terms.reference_squared_<n>`` (omega*_n^2 of eq. 7) [1/s^2],
+    ``.b_<n>``, ``.b2_<n>``, ``.b3_<n>`` [-] (omega_n^2 = omega*_n^2 (1 + b + b2), b3 the
+    size of the next order), and ``perturbation_terms.mass_ratio`` [-]. None when the
+    point has no perturbation data (analysis not run or not applicable).
+    """
+    data = result.perturbation
+    if data is None:
+        return {}
+    out: dict = {"perturbation_terms.mass_ratio": float(data.mass_ratio)}
+    for plane, p in data.planes.items():
+        sol, name = p.consistent, f"{plane}.perturbation_terms"
+        _series(f"{name}.reference_squared", sol.omega_reference_squared, out)
+        _series(f"{name}.b", sol.b, out)
+        _series(f"{name}.b2", sol.b2, out)
+        if sol.b3 is not None:
+            _series(f"{name}.b3", sol.b3, out)
+    return out
+
+
+def continuum_omega_squared(case) -> dict:
+    """The ``continuum`` output group: the independent continuum solver at the point.
+
+    ``<plane>.continuum.omega_squared_<n>`` [1/s^2], n = 1..``solver.modes``, of
+    :func:`fem_tether.continuum.continuum_modes` on the point's tether and tension
+    (Legendre-Galerkin, degree raised to 1e-12; the stretched equilibrium of the case's
+    EA). Where the solver does not take the case: ``<plane>.continuum.error`` (why).
+    """
+    from fem_tether.continuum import continuum_modes
+
+    out: dict = {}
+    for plane in PLANES:
+        try:
+            modes = continuum_modes(case.tether, case.tension, plane, case.solver.modes)
+        except (ValueError, NotImplementedError, ArithmeticError) as exc:
+            out[f"{plane}.continuum.error"] = f"{type(exc).__name__}: {exc}"
+            continue
+        _series(f"{plane}.continuum.omega_squared", modes.omega_squared, out)
+    return out
+
+
+def point_values(result, outputs: Sequence[str]) -> dict:
+    """Every output column of one solved point: the results.json paths and groups
+    (:func:`output_values`) and the groups computed from the point's data
+    (``perturbation_terms``, ``continuum``)."""
+    out = output_values(result.results, outputs)
+    if "perturbation_terms" in outputs:
+        out.update(perturbation_terms(result))
+    if "continuum" in outputs:
+        out.update(continuum_omega_squared(result.case))
     return out
 
 
@@ -166,6 +235,14 @@ def _modes(results: Mapping) -> dict:
     return modes
 
 
+def failure_reason(failed: Sequence[str]) -> str:
+    """The ``reason`` of a solved point: its failed verification checks ("" for none)."""
+    if not failed:
+        return ""
+    shown = ", ".join(failed[:3]) + (f" and {len(failed) - 3} more" if len(failed) > 3 else "")
+    return f"{len(failed)} verification check(s) failed: {shown}"
+
+
 def solve_point(point: SweepPoint, outputs: Sequence[str]) -> PointOutcome:
     """Solve one point as ``fem-tether run`` solves a case; never raises (but Ctrl-C).
 
@@ -187,19 +264,13 @@ def solve_point(point: SweepPoint, outputs: Sequence[str]) -> PointOutcome:
         result = solve_case(case)
         if not result.solved:
             return PointOutcome(point.index, point.key, result.exit_code, result.message)
-        failed = [c.name for c in result.failed_checks]
-        reason = ""
-        if failed:
-            shown = ", ".join(failed[:3]) + (
-                f" and {len(failed) - 3} more" if len(failed) > 3 else ""
-            )
-            reason = f"{len(failed)} verification check(s) failed: {shown}"
+        reason = failure_reason([c.name for c in result.failed_checks])
         return PointOutcome(
             point.index,
             point.key,
             result.exit_code,
             reason,
-            output_values(result.results, outputs),
+            point_values(result, outputs),
             _modes(result.results),
         )
     except CaseError as exc:

@@ -55,7 +55,11 @@ def _fig1(result: Fig1Study, figure_dir: Path) -> list:
             "Omega = 0.2 rad/s, M_T/M_E from 0.025 to 1, inextensible. The exact curve is the "
             "continuum solver (Legendre-Galerkin, independent of the perturbation code). "
             "The printed eq. (15) is the change of omega^2 + Omega^2, so used as the b of "
-            "eq. (5) it under-predicts the in-plane change by the factor 1 - M_T/(M_E n^2 pi^2)."
+            "eq. (5) it under-predicts the in-plane change by the factor 1 - M_T/(M_E n^2 pi^2). "
+            f"The figure's data is the sweep `cases/sweeps/{study.FIG1_SWEEP}.toml` "
+            f"({mus.size} points of M_T/M_E, each the perturbation analysis of `fem-tether run` "
+            "with the continuum solver's frequencies; `fem-tether sweep "
+            f"{study.FIG1_SWEEP} --out DIR` writes its table and this figure)."
         ),
         Figure(path, "Fig. 1 regenerated: percent frequency change vs M_T/M_E, modes 1-3."),
         Table(
@@ -239,7 +243,10 @@ def _accuracy_map(maps: Sequence[AccuracyMap], figure_dir: Path) -> list:
             "rotating tether (inextensible; exact = continuum solver) over M_T/M_E = 0.01..10 "
             "and modes 1-10. Solid contour: 1 %; dashed: 0.1 %. In plane, omega_n*^2 of eq. "
             "(7) vanishes at M_T/M_E = n^2 pi^2 (reference string unstable), so mode 1 first "
-            "fails there; out of plane nothing special happens."
+            "fails there; out of plane nothing special happens. The maps are the sweep "
+            f"`cases/sweeps/{study.MAP_SWEEP}.toml` (25 mass ratios, both planes at each "
+            "point; `fem-tether sweep "
+            f"{study.MAP_SWEEP} --out DIR` writes its table and these figures)."
         )
     ]
     rows = []
