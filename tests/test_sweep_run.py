@@ -315,13 +315,20 @@ def test_ctrl_c_leaves_the_table_of_finished_points_and_a_rerun_goes_on(tmp_path
     assert os.path.isfile(out / "taut-sweep" / "sweep.csv")
 
 
-def test_the_readme_sweep_example_runs(tmp_path, monkeypatch):
+def _readme_sweep_block(marker: str) -> str:
+    """The one Python block of the README's Parameter studies section containing ``marker``."""
     import re
 
     text = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
     section = text[text.index("\n## Parameter studies") :]
     section = section[: section.index("\n## ", 1)]
-    (block,) = re.findall(r"```python\n(.*?)```", section, flags=re.S)
+    found = [b for b in re.findall(r"```python\n(.*?)```", section, flags=re.S) if marker in b]
+    assert len(found) == 1, f"{len(found)} Parameter studies blocks contain {marker!r}"
+    return found[0]
+
+
+def test_the_readme_sweep_example_runs(tmp_path, monkeypatch):
+    block = _readme_sweep_block("run_sweep(")
     monkeypatch.chdir(tmp_path)
     namespace: dict = {}
     exec(compile(block, "README sweep", "exec"), namespace)  # noqa: S102
@@ -330,6 +337,19 @@ def test_the_readme_sweep_example_runs(tmp_path, monkeypatch):
     # M_E from 500 to 50 kg at fixed Omega: the tension, and omega_1, fall
     omega = namespace["omega"]
     assert omega.size == 10 and np.all(np.diff(omega) < 0.0)
+
+
+@pytest.mark.slow
+def test_the_readme_study_sweep_example_runs():
+    block = "import fem_tether as ft\n" + _readme_sweep_block("collect(")
+    namespace: dict = {}
+    exec(compile(block, "README study sweeps", "exec"), namespace)  # noqa: S102
+    fig1, chart = namespace["fig1"], namespace["chart"]
+    assert fig1.first.shape == (40, 3) and chart.max_multiplier.shape == (40, 40)
+    # first order: omega*^2 (1 + b) above omega*^2 (the tether's mass raises omega_n)
+    assert np.all(fig1.first > fig1.reference)
+    # the Fig. 6 line at mu = 0.4 grows somewhere in the chart (the paper's Fig. 6)
+    assert np.max(chart.max_multiplier) > 1.0
 
 
 def test_two_parameter_grid_gets_heat_maps_and_the_crossings_are_found(tmp_path):

@@ -260,3 +260,17 @@ def test_the_bundled_chart_sweep_through_the_cli(tmp_path):
     # the case of Fig. 6 sits in the combination tongue: the growing corner is there
     top = max(float(r["stability.max_floquet_multiplier"]) for r in rows)
     assert top > 1.1
+
+
+@pytest.mark.slow
+def test_the_bundled_fig1_sweep_through_the_cli_gives_the_study_data(tmp_path):
+    from fem_tether.cli import main
+
+    code = main(["sweep", study.FIG1_SWEEP, "--out", str(tmp_path), "--workers", "1"])
+    folder = tmp_path / study.FIG1_SWEEP
+    assert code == 0 and (folder / "perturbation_fig1.png").is_file()
+    with (folder / "sweep.csv").open(encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    fig = study.fig1()
+    exact = [float(r["in_plane.continuum.omega_squared_3"]) for r in rows]
+    assert exact == [float(v) for v in fig.sweep.exact[:, 2]]

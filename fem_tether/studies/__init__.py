@@ -12,9 +12,12 @@ module                         study
                                measured convergence orders (taut string, rotating free tip)
 ``studies.perturbation``       Section II of the paper: Fig. 1, Figs. 2-4, Table 1 three
                                ways (paper, perturbation theory, FEM) and the accuracy map
+                               (Fig. 1 and the map read from the sweeps
+                               ``cases/sweeps/perturbation-*.toml``)
 ``studies.flow``               Section III: steady-flow eigenvalues of the Galerkin model,
                                its order in the number of modes, eq. (30) against speed,
-                               the Floquet exponent's convergence in N
+                               the Floquet exponent's convergence in N, the stability
+                               chart of ``cases/sweeps/stability-chart-fig6.toml``
 ``studies.exudyn``             Exudyn's ANCF eigenvalue convergence and the end-mass series
 =============================  ===========================================================
 

@@ -13,6 +13,12 @@ transversely), in plane, over M_T/M_E in (0, 1] (Fig. 1) and at M_T/M_E = 1
 1000 kg, r_1 = 6778 km (the paper states neither), the FEM with EA = 1e7 N as in the
 bundled gravity-gradient cases.
 
+Fig. 1 and the accuracy map are sweeps (``cases/sweeps/perturbation-fig1.toml``,
+``cases/sweeps/perturbation-accuracy-map.toml``, the tables of
+:func:`rotating_sweep_tables`): each point is the case solved by the pipeline (its
+perturbation analysis) with the continuum solver's frequencies, and the arrays of a
+:class:`RotatingSweep` are read from the sweep's rows (:func:`sweep_from_rows`).
+
 ``run()`` returns a :class:`PerturbationStudy`; no plotting.
 """
 
