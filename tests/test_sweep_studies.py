@@ -154,6 +154,13 @@ def test_fig1_study_reads_the_bundled_sweep_and_its_check_passes():
     assert np.all(np.diff(err[4:]) > 0)
 
 
+def test_a_point_whose_own_verification_failed_is_named_by_the_study():
+    rows = [dict(r) for r in study.sweep_rows(study.rotating_sweep_tables([0.1, 0.2, 0.3], 2))]
+    assert study.sweep_from_rows(rows, "in_plane", 2).failed_points == ()
+    rows[1]["exit_code"] = 1  # as a point whose closed form missed its quadrature
+    assert study.sweep_from_rows(rows, "in_plane", 2).failed_points == (1,)
+
+
 def test_a_bad_point_stops_the_study_with_the_case_error():
     from fem_tether.errors import CaseError
 

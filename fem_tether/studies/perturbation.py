@@ -126,7 +126,9 @@ class RotatingSweep:
     Arrays have shape (len(mass_ratio), n_modes) [1/s^2]; ``reference`` is omega*_n^2
     (eq. 7); ``exact`` the continuum solver (inextensible); ``paper_b`` the printed
     eq. (15) [-]; ``second_term``, ``third_term``: b2 and b3 times omega*_n^2 (the
-    theory's next orders).
+    theory's next orders); ``failed_points``: the sweep points (indices) where a
+    verification check of the point failed (its closed forms against quadrature), ()
+    when every point passed.
     """
 
     mass_ratio: np.ndarray
@@ -137,6 +139,7 @@ class RotatingSweep:
     paper_b: np.ndarray
     second_term: np.ndarray
     third_term: np.ndarray
+    failed_points: tuple[int, ...] = ()
 
 
 def rotating_sweep_tables(
@@ -221,6 +224,7 @@ def sweep_from_rows(rows, plane: str, n_modes: int) -> RotatingSweep:
         np.array([pt.rotating_beta_printed(modes, float(mu)) for mu in mass_ratio]),
         b2 * ref,
         b3 * ref,
+        tuple(int(r["point"]) for r in rows if r.get("exit_code") == EXIT_CHECK_FAILED),
     )
 
 
@@ -631,6 +635,8 @@ class AccuracyMap:
         (contiguous from the smallest; NaN when already above there).
     checks : tuple of Check
         The two slopes (verification).
+    failed_points : tuple of int
+        Sweep points whose own verification failed (:class:`RotatingSweep`).
     """
 
     plane: str
@@ -643,6 +649,7 @@ class AccuracyMap:
     first_within_1pc: np.ndarray
     second_within_1pc: np.ndarray
     checks: tuple[Check, ...]
+    failed_points: tuple[int, ...] = ()
 
 
 def _upper(values: np.ndarray, grid) -> float:
@@ -727,6 +734,7 @@ def accuracy_from_sweep(plane: str, sweep: RotatingSweep, modes=MAP_MODES) -> Ac
         within[0],
         within[1],
         checks,
+        sweep.failed_points,
     )
 
 

@@ -27,6 +27,19 @@ from fem_tether.studies.perturbation import AccuracyMap, Fig1Study, ModeShape, T
 TITLE = "Section II of the paper: tension gradients (perturbation theory)"
 
 
+def _sweep_points(sweep, what: str) -> str:
+    """One sentence on the verification of a study sweep's points."""
+    if sweep.failed_points:
+        return (
+            f" **Warning**: {what} points {list(sweep.failed_points)} failed a verification "
+            "check of their own (the closed forms against quadrature)."
+        )
+    return (
+        " Every point of the sweep passed its own verification checks (the closed forms "
+        "of eqs. (14)-(15) against quadrature)."
+    )
+
+
 def _fig1(result: Fig1Study, figure_dir: Path) -> list:
     path = plots.fig1_figure(result, figure_dir / "perturbation_fig1.png")
     exact, first, second = result.exact_percent, result.first_percent, result.second_percent
@@ -60,6 +73,7 @@ def _fig1(result: Fig1Study, figure_dir: Path) -> list:
             f"({mus.size} points of M_T/M_E, each the perturbation analysis of `fem-tether run` "
             "with the continuum solver's frequencies; `fem-tether sweep "
             f"{study.FIG1_SWEEP} --out DIR` writes its table and this figure)."
+            + _sweep_points(result.sweep, "Fig. 1 sweep")
         ),
         Figure(path, "Fig. 1 regenerated: percent frequency change vs M_T/M_E, modes 1-3."),
         Table(
@@ -247,6 +261,7 @@ def _accuracy_map(maps: Sequence[AccuracyMap], figure_dir: Path) -> list:
             f"`cases/sweeps/{study.MAP_SWEEP}.toml` (25 mass ratios, both planes at each "
             "point; `fem-tether sweep "
             f"{study.MAP_SWEEP} --out DIR` writes its table and these figures)."
+            + _sweep_points(maps[0], "accuracy-map sweep")
         )
     ]
     rows = []
