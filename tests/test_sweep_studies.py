@@ -210,6 +210,27 @@ def test_stability_batch_gives_the_rows_of_the_point_path_on_a_grid():
     assert all("stability.rk4_steps" not in r and r["stability.steady_flow"] for r in steady)
 
 
+@pytest.mark.slow
+def test_batched_groups_give_one_table_on_two_workers_and_on_dask(tmp_path):
+    plan = load_sweep(_chart_tables([0.3, 0.565], [0.2, 0.4], outputs=OUTPUTS[:5]))
+    one = run_sweep(plan, tmp_path / "one", workers=1, figures=False)
+    two = run_sweep(plan, tmp_path / "two", workers=2, figures=False)
+    assert two.table.read_text() == one.table.read_text()
+    distributed = pytest.importorskip(
+        "dask.distributed", reason="Dask is an optional extra (fem-tether[dask])"
+    )
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
+    ) as cluster:
+        on_dask = run_sweep(
+            plan, tmp_path / "dask", scheduler=cluster.scheduler_address, figures=False
+        )
+    assert on_dask.table.read_text() == one.table.read_text()
+    # a rerun resumes every point (the batch writes each point's record)
+    again = run_sweep(plan, tmp_path / "one", workers=1, figures=False)
+    assert again.resumed == 4 and again.table.read_text() == one.table.read_text()
+
+
 def test_the_batch_is_used_only_for_outputs_it_makes():
     assert batch_for(load_sweep(_chart_tables([0.565], [0.4], outputs=["checks"]))) is None
     tables = _chart_tables([0.565], [0.4])
