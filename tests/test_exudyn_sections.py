@@ -41,7 +41,7 @@ def _exact(case, n):
 def test_exudyn_matches_the_exact_sectioned_string_within_its_error_model(name, tmp_path):
     case = _case(name, tmp_path)
     out = exudyn_analysis.run(case, {})
-    checks = [c for c in out.checks if c.name.endswith(".vs_exact")]
+    checks = [c for c in out.checks if ".exudyn.omega_" in c.name and c.name.endswith(".vs_exact")]
     assert len(checks) == 2 * case.solver.modes
     assert all(c.passed for c in checks), [
         (c.name, c.rel_error, c.tolerance) for c in checks if not c.passed
@@ -87,3 +87,54 @@ def test_rotating_non_uniform_frame_modes_match_the_piecewise_collocation(name, 
         reference = piecewise_modes(case.tether, case.tension, eq, plane, 4).omega
         # order 6 at 48 elements: mode 4 within 0.016 (4/48)^6 x a few ~ 1e-7
         assert_allclose(omega[:4], reference, rtol=1e-6)
+
+
+def test_released_two_section_string_frequencies_match_the_exact_roots(tmp_path):
+    """The Exudyn release of the two-section string (a taper, a splice and a sensor mass):
+    the fitted frequencies of modes 1-3 (period error removed) against the exact roots of
+    the sectioned string, within the check's error model (fit bias from the modes left
+    out, the same model's eigenvalue error, the stretching bound, Newton)."""
+    case = _case("two-section-taut-string", tmp_path)
+    omega, run, checks = exudyn_analysis.sectioned_release_check(case, {})
+    assert [c.name for c in checks] == [
+        f"modal.in_plane.exudyn_transient.omega_{k}.vs_exact" for k in (1, 2, 3)
+    ]
+    assert all(c.passed for c in checks), [(c.name, c.rel_error, c.tolerance) for c in checks]
+    # the a-priori bound: the fit bias 24 r/(Delta T^2 omega) over 20 periods of mode 1
+    # with r ~ 0.1 of the history left out is below 2e-4 on every mode (measured 2e-6)
+    assert_allclose(omega, _exact(case, 3), rtol=2e-4)
+    assert max(c.tolerance for c in checks) < 5e-4
+
+
+def test_released_climber_matches_the_point_mass_string_equation(tmp_path):
+    """A 50 kg climber at a third of a 1 km ribbon: Exudyn's released history (point mass
+    on a doubled node) against the exact point-mass string, p k cot(k a) + p k cot(k b)
+    = M omega^2, k = omega sqrt(rho/p), solved here on its own (not the sectioned solver)."""
+    from scipy.optimize import brentq
+
+    case = _case("climber-on-taut-string", tmp_path)
+    t, ea = case.tension.value, case.tether.axial_stiffness
+    p = t / (1.0 + t / ea)
+    rho, length = case.tether.mass_per_length, case.tether.length
+    (pm,) = case.tether.point_masses
+    a, b = pm.position, length - pm.position
+
+    def g(w):
+        k = w * np.sqrt(rho / p)
+        # times sin(k a) sin(k b): no poles
+        return p * k * (np.cos(k * a) * np.sin(k * b) + np.cos(k * b) * np.sin(k * a)) - (
+            pm.mass * w**2 * np.sin(k * a) * np.sin(k * b)
+        )
+
+    grid = np.linspace(1e-3, 4.0, 40001)
+    values = g(grid)
+    roots = [
+        brentq(g, lo, hi, xtol=1e-14)
+        for lo, hi, f0, f1 in zip(grid[:-1], grid[1:], values[:-1], values[1:], strict=True)
+        if f0 * f1 < 0.0
+    ][:3]
+    omega, run, checks = exudyn_analysis.sectioned_release_check(case, {})
+    assert all(c.passed for c in checks), [(c.name, c.rel_error, c.tolerance) for c in checks]
+    # the fit bias bound over 20 periods (measured 2e-8 ... 1e-6)
+    assert_allclose(omega, roots, rtol=5e-5)
+    assert run.elements >= 36

@@ -112,7 +112,9 @@ def sectioned_mesh(case: Case, elements: int) -> SectionedMesh:
     )
 
 
-def build_sectioned(case: Case, elements: int, dim: int):
+def build_sectioned(
+    case: Case, elements: int, dim: int, *, amplitude: float = 0.0, n_shape: int = 3
+):
     """Assembled Exudyn model of a non-uniform tether held at both ends.
 
     Parameters
@@ -121,6 +123,11 @@ def build_sectioned(case: Case, elements: int, dim: int):
     elements : int
         Target number of elements (see :func:`sectioned_mesh`).
     dim : {2, 3}
+    amplitude : float [m]
+        Initial in-plane deflection a/n sum_k sin(k pi x/X), k = 1..``n_shape``, along
+        the stretched reference line x in [0, X] (released at rest; 0: the equilibrium).
+    n_shape : int
+
     Returns
     -------
     CableModel
@@ -147,10 +154,25 @@ def build_sectioned(case: Case, elements: int, dim: int):
     ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
 
+    span = float(mesh.x[-1])
+    waves = np.arange(1, n_shape + 1) * np.pi / span
+
     def add_node(xi):
+        # a smooth shape in x: a twin (the same x) starts with its primary's slope
+        y = amplitude * float(np.sum(np.sin(waves * xi))) / n_shape
+        dy = amplitude * float(np.sum(waves * np.cos(waves * xi))) / n_shape
         if dim == 2:
-            return mbs.AddNode(NodePoint2DSlope1(referenceCoordinates=[xi, 0.0, 1.0, 0.0]))
-        return mbs.AddNode(NodePointSlope1(referenceCoordinates=[xi, 0.0, 0.0, 1.0, 0.0, 0.0]))
+            return mbs.AddNode(
+                NodePoint2DSlope1(
+                    referenceCoordinates=[xi, 0.0, 1.0, 0.0], initialCoordinates=[0.0, y, 0.0, dy]
+                )
+            )
+        return mbs.AddNode(
+            NodePointSlope1(
+                referenceCoordinates=[xi, 0.0, 0.0, 1.0, 0.0, 0.0],
+                initialCoordinates=[0.0, y, 0.0, 0.0, dy, 0.0],
+            )
+        )
 
     nodes = [add_node(xi) for xi in mesh.x]
     twins = {}
@@ -213,3 +235,99 @@ def build_sectioned(case: Case, elements: int, dim: int):
     with quiet():
         mbs.Assemble()
     return CableModel(sc, mbs, nodes, dim, None, constrained, mesh.s, twins)
+
+
+def simulate_sectioned(
+    case: Case,
+    *,
+    elements: int,
+    step_size: float,
+    duration: float,
+    amplitude: float,
+    station: float = 0.37,
+    n_shape: int = 3,
+    spectral_radius: float = 1.0,
+):
+    """Release a non-uniform tether held at both ends and record one station.
+
+    The model of :func:`build_sectioned` (per-element cables, point masses on doubled
+    nodes, the tapers' correction mass), started from ``amplitude`` times the first
+    ``n_shape`` string shapes of the stretched line at rest (every low mode excited),
+    integrated by generalized-alpha (``spectral_radius = 1``: the trapezoidal rule,
+    whose period error of a linear oscillation is known exactly). Newton converges on
+    its increments (:func:`~fem_tether.exudyn_models.engine.set_newton_increment_test`).
+
+    Parameters
+    ----------
+    case : Case
+        ``uniform`` tension, ``fixed``, with sections or point masses.
+    elements : int
+        Target number of elements (:func:`sectioned_mesh`).
+    step_size : float [s]
+        Rounded so that the record holds a whole number of steps.
+    duration : float [s]
+    amplitude : float [m]
+    station : float [-]
+        The recorded node is the one nearest this fraction of L (away from the nodes of
+        the low modes).
+    n_shape : int
+    spectral_radius : float [-]
+
+    Returns
+    -------
+    ExudynTransient
+        ``midspan`` holds the in-plane displacement at the station (``s_station`` its
+        unstretched position [m] is ``model.s[i]``); ``midspan_out`` zeros.
+    """
+    import time
+
+    import exudyn as exu
+    from exudyn.itemInterface import SensorNode
+
+    from fem_tether.errors import ConvergenceError
+    from fem_tether.exudyn_models.engine import set_newton_increment_test, settings
+    from fem_tether.exudyn_models.transients import ExudynTransient
+
+    model = build_sectioned(case, elements, 2, amplitude=amplitude, n_shape=n_shape)
+    i_station = int(np.argmin(np.abs(model.s - station * case.tether.length)))
+    sensor = model.mbs.AddSensor(
+        SensorNode(
+            nodeNumber=model.nodes[i_station],
+            storeInternal=True,
+            writeToFile=False,
+            outputVariableType=exu.OutputVariableType.Displacement,
+        )
+    )
+    n_steps = max(1, int(round(duration / step_size)))
+    step_size = duration / n_steps
+    ss = settings()
+    ss.timeIntegration.numberOfSteps = n_steps
+    ss.timeIntegration.endTime = duration
+    ss.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
+    ss.timeIntegration.newton.useModifiedNewton = True
+    ss.timeIntegration.adaptiveStep = False  # fixed steps: a Newton failure must raise
+    newton_tolerance = set_newton_increment_test(ss, amplitude, case.tether.length)
+    ss.solution.sensors.writePeriod = step_size
+    start = time.perf_counter()
+    with quiet():
+        model.mbs.Assemble()
+        try:
+            ok = model.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+        except exu.SolverError:
+            ok = False
+    wall = time.perf_counter() - start
+    if not ok:
+        raise ConvergenceError(
+            f"Exudyn time integration failed (h = {step_size:g} s, {len(model.s) - 1} "
+            "elements, sectioned tether)"
+        )
+    data = model.mbs.GetSensorStoredData(sensor)
+    return ExudynTransient(
+        data[:, 0],
+        data[:, 2],
+        np.zeros(data.shape[0]),
+        step_size,
+        len(model.s) - 1,
+        wall,
+        newton_tolerance,
+    )
