@@ -133,10 +133,13 @@ _POINT_MASS_KEYS = {
 #: (condition, key to name, reason). Anything else is refused (exit 2), never ignored.
 #: Analyses that take [[tether.sections]] / [[tether.point_masses]].
 _PROFILE_ANALYSES = ("modal", "perturbation", "exudyn")
+#: ... and with bending stiffness (EI per section: the FEM's Hermite beam, Exudyn's cables).
+_BENDING_PROFILE_ANALYSES = ("modal", "exudyn")
 _PROFILE_SUPPORT = (
     "the 'modal' analysis takes sections and point masses on a tether held at both ends "
-    "(boundary = 'fixed': a uniform tension, a rotating or an orbiting tether); free "
-    "ends, bending, a [fluid] (the Galerkin flow model is for a uniform "
+    "(boundary = 'fixed': a uniform tension, a rotating or an orbiting tether), with "
+    "bending too (EI per section, 'modal' and 'exudyn' only); free "
+    "ends, a [fluid] (the Galerkin flow model is for a uniform "
     "hose) and the other analyses (transient, stability) are not "
     "extended yet; 'perturbation' takes them on rotating and orbiting tethers; 'exudyn' "
     "(eigenvalues only) on a uniform tension or a rotating tether with both ends held"
@@ -608,20 +611,21 @@ def parse_case(data: dict, source: str = "<case>", sha256: str | None = None) ->
         _check_string_theory(col, analyses_given, tether_t, tension)
 
     if profile_given and analyses_given is None:
-        dropped = [a for a in analyses if a not in _PROFILE_ANALYSES]
+        takes = _BENDING_PROFILE_ANALYSES if _profile_bending(tether_t) else _PROFILE_ANALYSES
+        dropped = [a for a in analyses if a not in takes]
         if dropped:
-            analyses = tuple(a for a in analyses if a in _PROFILE_ANALYSES)
+            analyses = tuple(a for a in analyses if a in takes)
             notes.append(
                 f"analyses {', '.join(repr(a) for a in dropped)} left out: they do "
-                "not take [[tether.sections]] / [[tether.point_masses]] yet"
+                "not take [[tether.sections]] / [[tether.point_masses]]"
+                + (" with bending_stiffness > 0" if takes is _BENDING_PROFILE_ANALYSES else "")
+                + " yet"
             )
     if profile_given:
         _check_profile_support(col, profile_given, tension, fluid, tether_t, analyses)
 
     solver = Solver(**_read_table(col, data, "solver", _SOLVER_KEYS))
-    _check_mesh_size(
-        col, solver, bending=bool(tether_t.get("bending_stiffness", 0.0)), fluid=fluid is not None
-    )
+    _check_mesh_size(col, solver, bending=_profile_bending(tether_t), fluid=fluid is not None)
     _check_mode_count(col, solver, model_name, boundary, tether_t)
     exudyn = ExudynSettings(**_read_table(col, data, "exudyn", _EXUDYN_KEYS))
     if "exudyn" in data and "exudyn" not in analyses:
@@ -727,6 +731,13 @@ def _read_profile(col: _Collector, data: dict):
     return ({**data, "tether": raw}, out.get("sections"), tuple(out.get("point_masses", ())), given)
 
 
+def _profile_bending(tether_t: dict) -> bool:
+    """EI > 0 on a tether with sections or point masses ([tether] or a section's own)."""
+    return tether_t.get("bending_stiffness", 0.0) > 0.0 or any(
+        sec.bending_stiffness for sec in tether_t.get("sections", ()) or ()
+    )
+
+
 def _check_profile_support(
     col: _Collector, given, tension, fluid, tether_t: dict, analyses
 ) -> None:
@@ -740,11 +751,13 @@ def _check_profile_support(
             "a [fluid] table (the Galerkin flow model and the FEM's fluid "
             "terms are for a uniform hose)"
         )
-    sections = tether_t.get("sections", ())
-    if tether_t.get("bending_stiffness", 0.0) > 0.0 or any(
-        sec.bending_stiffness for sec in sections
-    ):
-        problems.append("bending_stiffness > 0")
+    bent = [a for a in analyses if a not in _BENDING_PROFILE_ANALYSES]
+    if _profile_bending(tether_t) and bent:
+        problems.append(
+            f"bending_stiffness > 0 and case.analyses {bent} (with bending, sections and "
+            "point masses are taken by 'modal' and 'exudyn' only: the string perturbation "
+            "theory has no EI)"
+        )
     others = [a for a in analyses if a not in _PROFILE_ANALYSES]
     if "exudyn" in analyses and tension is not None and tension.model == "gravity_gradient":
         problems.append(
@@ -922,7 +935,7 @@ def _check_mode_count(
     if solver.elements is None or model is None:
         return  # the default mesh grows with solver.modes
     order = solver.order if solver.order is not None else DEFAULT_ORDER
-    bending = tether_t.get("bending_stiffness", 0.0) > 0.0
+    bending = _profile_bending(tether_t)
     dofs = _transverse_dofs(solver.elements, order, model, boundary, bending)
     if solver.modes > dofs:
         col.error(

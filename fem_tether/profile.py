@@ -19,6 +19,7 @@ __all__ = [
     "mass_per_length_at",
     "axial_stiffness_at",
     "bending_stiffness_at",
+    "max_bending_stiffness",
     "total_mass",
     "compliance",
 ]
@@ -81,6 +82,17 @@ def bending_stiffness_at(tether: Tether, s) -> np.ndarray:
         return tether.bending_stiffness if sec.bending_stiffness is None else sec.bending_stiffness
 
     return _piecewise(tether, s, value, value)
+
+
+def max_bending_stiffness(tether: Tether) -> float:
+    """Largest EI along the tether [N m^2] (``[tether]`` or a section's own): > 0 means
+    the tether is a beam somewhere."""
+    return float(
+        max(
+            tether.bending_stiffness if sec.bending_stiffness is None else sec.bending_stiffness
+            for sec in sections_of(tether)
+        )
+    )
 
 
 def total_mass(tether: Tether) -> float:

@@ -138,3 +138,29 @@ def test_released_climber_matches_the_point_mass_string_equation(tmp_path):
     # the fit bias bound over 20 periods (measured 2e-8 ... 1e-6)
     assert_allclose(omega, roots, rtol=5e-5)
     assert run.elements >= 36
+
+
+@pytest.mark.slow
+def test_rotating_climber_inertial_transient_matches_the_fem(tmp_path):
+    """A 500 kg climber on a spinning 10 km tether, integrated in the inertial frame
+    (per-element cables, the climber a mass point on a doubled node, the start the
+    equilibrium integrated piece by piece): the fitted frequencies, out of plane against
+    the FEM, in plane against the Coriolis-coupled FEM, within each check's a-priori model
+    (fit bias, integrator period error, spatial error, nonlinearity, Newton). The FEM of
+    this case is verified against the independent piecewise collocation (test_sections)."""
+    from fem_tether.exudyn_models import rotating_frame_modes
+    from fem_tether.fem import solve_modal
+
+    case = _case("climber-on-rotating-tether", tmp_path)
+    frame = rotating_frame_modes(case)
+    omegas, run, checks = exudyn_analysis.rotating_cross_check(case, frame.coriolis_axial)
+    assert run is not None
+    names = [c.name for c in checks]
+    assert len(names) == 6 and all(".exudyn_transient." in n for n in names)
+    assert all(c.passed for c in checks), [(c.name, c.rel_error, c.tolerance) for c in checks]
+    # the climber moves the frequencies: a tether without it is far off (> 1e-3) on mode 1
+    fem = solve_modal(case, n_modes=3)
+    assert_allclose(omegas["out_of_plane"][:3], fem.out_of_plane.omega[:3], rtol=1e-4)
+    bare = dataclasses.replace(case, tether=dataclasses.replace(case.tether, point_masses=()))
+    bare_fem = solve_modal(bare, n_modes=1)
+    assert abs(omegas["out_of_plane"][0] / bare_fem.out_of_plane.omega[0] - 1.0) > 1e-3

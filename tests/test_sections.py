@@ -179,10 +179,19 @@ def test_free_ends_are_refused_naming_the_key(tension):
     assert "boundary = 'free'" in text
 
 
-def test_bending_is_refused_and_section_stiffness_is_not():
-    text = _problems(_mapping([{**TWO[0], "axial_stiffness": 2e6}, TWO[1]], bending_stiffness=1.0))
-    assert "not supported with bending_stiffness > 0" in text
-    assert "axial_stiffness" not in text
+def test_bending_is_taken_by_modal_and_refused_for_the_perturbation_theory():
+    """EI per section: the FEM's Hermite beam and Exudyn take it; the string perturbation
+    theory has no EI: refused when asked for, left out of the default with a note."""
+    bent = [{**TWO[0], "axial_stiffness": 2e6}, {**TWO[1], "bending_stiffness": 5.0}]
+    assert ft.load_case(_mapping(bent, bending_stiffness=1.0)).analyses == ("modal",)
+    rotating = {"model": "rotating", "spin_rate": 0.1, "end_mass": 10.0}
+    asked = _mapping(bent, tension=rotating)
+    asked["case"]["analyses"] = ["modal", "perturbation"]
+    text = _problems(asked)
+    assert "not supported with bending_stiffness > 0 and case.analyses ['perturbation']" in text
+    default = ft.load_case(_mapping(bent, tension=rotating))
+    assert default.analyses == ("modal",)
+    assert any("with bending_stiffness > 0" in note for note in default.notes)
     assert ft.load_case(_mapping([{**TWO[0], "axial_stiffness": 2e6}, TWO[1]])).analyses == (
         "modal",
     )

@@ -74,6 +74,7 @@ from fem_tether.exudyn_models import (
     stretching_shift,
 )
 from fem_tether.model import Case
+from fem_tether.profile import max_bending_stiffness
 from fem_tether.signals import (
     cumulative_rms,
     fit_damped_sine,
@@ -189,7 +190,7 @@ def modal_elements(case: Case) -> int:
     stiffness 16 per mode (order 4).
     """
     per_mode = 8 if case.fluid is not None else 6
-    if case.tether.bending_stiffness > 0.0:
+    if max_bending_stiffness(case.tether) > 0.0:
         per_mode = 16
     n = max(case.exudyn.elements, per_mode * case.solver.modes)
     return n + n % 2
@@ -218,7 +219,7 @@ def eigen_tolerances(case: Case, modes: ExudynModes) -> tuple[np.ndarray, list[s
         length=t.length,
         tension=case.tension.value,
         axial_stiffness=t.axial_stiffness,
-        bending_stiffness=t.bending_stiffness,
+        bending_stiffness=max_bending_stiffness(t),
         flow=flow,
         conditioning=kappa,
     )
@@ -235,7 +236,7 @@ def eigen_tolerances(case: Case, modes: ExudynModes) -> tuple[np.ndarray, list[s
         + (f" x flow factor {flow:.3g}" if flow > 1.0 else "")
         + (
             f" + {err.BEAM_CONSTANT:g} b_n ({k}/{elements})^4 (bending)"
-            if t.bending_stiffness > 0.0
+            if max_bending_stiffness(t) > 0.0
             else ""
         )
         + f" + round-off {r:.2g}: conditioning and EA/T = "
@@ -776,11 +777,7 @@ RELEASE_STEPS_PER_PERIOD = 20
 
 def _has_bending(tether) -> bool:
     """EI > 0 anywhere (``tether.bending_stiffness`` or a section's own)."""
-    from fem_tether.profile import sections_of
-
-    return tether.bending_stiffness > 0.0 or any(
-        (sec.bending_stiffness or 0.0) > 0.0 for sec in sections_of(tether)
-    )
+    return max_bending_stiffness(tether) > 0.0
 
 
 def sectioned_release_check(
@@ -1040,6 +1037,7 @@ def rotating_cross_check(case: Case, axial: np.ndarray | None = None):
     """
     from fem_tether.exudyn_models import simulate_rotating
     from fem_tether.fem import solve_modal
+    from fem_tether.profile import axial_stiffness_at
 
     tol = case.tolerances
     n_fit = min(ROTATING_FIT_MODES, case.solver.modes)
@@ -1063,13 +1061,20 @@ def rotating_cross_check(case: Case, axial: np.ndarray | None = None):
     try:
         from fem_tether.exudyn_models import rotating_frame_modes
 
+        # the same mesh as the run (a non-uniform tether: the same aligned mesh of the
+        # same target count)
         coarse = rotating_frame_modes(
-            case, elements=run_.elements, n_modes=n_fit + ROTATING_EXTRA + 1
+            case, elements=case.exudyn.elements, n_modes=n_fit + ROTATING_EXTRA + 1
         )
     except SolveError:
         coarse = None
     mean_tension = float(np.mean(fem.equilibrium.tension))
-    shift = stretching_shift(tether.axial_stiffness, mean_tension, tether.length, run_.amplitude)
+    ea_max = float(
+        np.max(axial_stiffness_at(tether, np.linspace(0.0, tether.length, 201)))
+        if not tether.uniform
+        else tether.axial_stiffness
+    )
+    shift = stretching_shift(ea_max, mean_tension, tether.length, run_.amplitude)
     newton = run_.newton_tolerance / run_.amplitude  # Newton's increments, relative
     omegas, checks = {}, []
     for plane, signal, label in (
@@ -1343,20 +1348,6 @@ def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput], start: float)
             time.perf_counter() - start,
             data,
             not_verified=tuple(not_verified),
-        )
-    if not tether.uniform:  # the inertial-frame transient builds a uniform cable only
-        data = ExudynCrossCheck({}, {}, rotating_frame=frame)
-        return AnalysisOutput(
-            "exudyn",
-            fragment,
-            tuple(checks),
-            time.perf_counter() - start,
-            data,
-            not_verified=tuple(not_verified),
-            notes=(
-                "no inertial-frame Exudyn transient for a tether with sections or point "
-                "masses (not extended yet; the rotating-frame eigenvalues are checked)",
-            ),
         )
     omegas, rot, more = rotating_cross_check(case, frame.coriolis_axial)
     checks += more

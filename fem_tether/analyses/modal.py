@@ -176,10 +176,10 @@ def _sectioned_reference(case: Case, n_modes: int) -> Reference | None:
     from fem_tether.profile import breakpoints, sections_of
 
     tether, model = case.tether, case.tension
-    if any(
+    if _profile_bending(tether) or any(
         sec.axial_stiffness_end not in (None, sec.axial_stiffness) for sec in sections_of(tether)
     ):
-        return None
+        return None  # a string's roots: no bending
     t = float(model.value)
     p = [
         t
@@ -254,6 +254,13 @@ def _continuum_reference(
     )
 
 
+def _profile_bending(tether) -> bool:
+    """EI > 0 anywhere along the tether (``[tether]`` or a section's own)."""
+    from fem_tether.profile import max_bending_stiffness
+
+    return max_bending_stiffness(tether) > 0.0
+
+
 def _free_bodies(case: Case) -> bool:
     """An orbiting tether between two free end bodies (the continuum solver holds the
     lower end: the piecewise collocation, with end-body rows, is the reference)."""
@@ -267,6 +274,12 @@ def _reference(
     ref = _exact_reference(case, n_modes, stations)
     if ref is not None:
         return ref
+    if not case.tether.uniform and _profile_bending(case.tether):
+        return (
+            "no independent reference for a tether with sections or point masses and "
+            "bending: the exact sectioned string and the piecewise collocation are strings "
+            "(EI = 0); the 'exudyn' analysis (per-element EI) is the independent check"
+        )
     if not case.tether.uniform or _free_bodies(case):
         return _piecewise_reference(case, plane, n_modes, eq)
     if case.fluid is not None:

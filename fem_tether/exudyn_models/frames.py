@@ -168,12 +168,15 @@ def _sectioned_layout(tether: Tether, elements: int) -> _Layout:
     from fem_tether.fem.setup import _aligned_boundaries
 
     s = _aligned_boundaries(tether, elements)
+    from fem_tether.exudyn_models.sectioned import kinks
+
     twins = {}
     for pm in tether.point_masses:
         i = int(np.argmin(np.abs(s - pm.position)))
         if abs(s[i] - pm.position) > 1e-12 * tether.length:
             raise SolveError(f"point mass at s = {pm.position} m is not on a mesh node")
-        twins[i] = s.size + len(twins)
+        if kinks(tether, float(pm.position)):  # a string kinks there, a beam does not
+            twins[i] = s.size + len(twins)
     connect = tuple((twins.get(e, e), e + 1) for e in range(s.size - 1))
     return _Layout(s, twins, connect)
 

@@ -50,6 +50,119 @@ class RotatingTransient:
     newton_tolerance: float = 0.0
 
 
+@dataclass(frozen=True)
+class _Line:
+    """The cable line of :func:`simulate_rotating`: nodes (the element ends, then one twin
+    per point mass: index -> twin index in ``twins``), their unstretched s [m], the
+    stretched equilibrium (radius [m], axial slope 1 + T/EA [-]) on each node's side of
+    a point mass, the elements' (left, right) node indices and (length [m], rho [kg/m],
+    EI [N m^2], EA [N]), the point masses (node index -> kg, the end mass included), the
+    tip's node index, the tapers' correction mass over all coordinates (or None), and
+    the largest EA and mean tension [N] (the default amplitude)."""
+
+    node_s: np.ndarray
+    position: np.ndarray
+    slope: np.ndarray
+    connect: tuple
+    cables: tuple
+    twins: dict
+    point_masses: dict
+    tip: int
+    correction: np.ndarray | None
+    max_axial_stiffness: float
+    mean_tension: float
+
+
+def _line(case: Case, elements: int) -> _Line:
+    """Element data and equilibrium of a rotating tether: uniform (``elements`` equal
+    elements, the exact equilibrium) or with sections, tapers and point masses (the
+    rotating-frame model's aligned mesh, per-element means, twins, correction mass:
+    :mod:`fem_tether.exudyn_models.frames`; the equilibrium integrated piece by piece,
+    :func:`fem_tether.tension.equilibrium`)."""
+    from fem_tether import exact
+
+    tether, model = case.tether, case.tension
+    if tether.uniform:
+        s = np.linspace(0.0, tether.length, elements + 1)
+        eq = exact.rotating_stretched_equilibrium(
+            s,
+            tether.length,
+            tether.mass_per_length,
+            tether.axial_stiffness,
+            model.spin_rate,
+            model.end_mass,
+        )
+        le = tether.length / elements
+        cable = (le, tether.mass_per_length, tether.bending_stiffness, tether.axial_stiffness)
+        return _Line(
+            s,
+            eq.position,
+            1.0 + eq.tension / tether.axial_stiffness,
+            tuple((i, i + 1) for i in range(elements)),
+            (cable,) * elements,
+            {},
+            {elements: float(model.end_mass)} if model.end_mass > 0.0 else {},
+            elements,
+            None,
+            float(tether.axial_stiffness),
+            float(np.mean(eq.tension)),
+        )
+    from fem_tether.exudyn_models.frames import (
+        _frame_index,
+        _layout_mass,
+        _sectioned_layout,
+    )
+    from fem_tether.profile import axial_stiffness_at, bending_stiffness_at, mass_per_length_at
+    from fem_tether.tension import equilibrium
+
+    layout = _sectioned_layout(tether, elements)
+    s = layout.s
+    mid = 0.5 * (s[:-1] + s[1:])
+    rho = mass_per_length_at(tether, mid)
+    ea = axial_stiffness_at(tether, mid)
+    ei = bending_stiffness_at(tether, mid)
+    masses = {int(np.argmin(np.abs(s - pm.position))): float(pm.mass) for pm in tether.point_masses}
+    if model.end_mass > 0.0:
+        masses[s.size - 1] = masses.get(s.size - 1, 0.0) + float(model.end_mass)
+    _, scalar_correction = _layout_mass(layout, tether, rho, masses)
+    correction = None
+    if np.any(scalar_correction):
+        idx = _frame_index(layout.size - 1)
+        correction = np.zeros((6 * layout.size, 6 * layout.size))
+        for k in range(3):
+            correction[np.ix_(idx + k, idx + k)] = scalar_correction
+    eq = equilibrium(tether, model)
+    node_s = layout.node_s()
+    # each side of a point mass (the tension jumps there): primaries the left value,
+    # twins the right one
+    tiny = 1e-9 * tether.length
+    side = np.concatenate(
+        [
+            np.clip(s - tiny, 0.0, tether.length),
+            np.clip(node_s[s.size :] + tiny, 0.0, tether.length),
+        ]
+    )
+    side[0] = 0.0
+    slope = 1.0 + eq.tension_at(side) / axial_stiffness_at(tether, side)
+    cables = tuple(
+        (float(s[e + 1] - s[e]), float(rho[e]), float(ei[e]), float(ea[e]))
+        for e in range(s.size - 1)
+    )
+    return _Line(
+        node_s,
+        eq.position_at(node_s),
+        slope,
+        layout.connect,
+        cables,
+        dict(layout.twins),
+        masses,
+        s.size - 1,
+        correction,
+        float(np.max(ea)),
+        float(np.mean(eq.tension_at(s))),
+    )
+
+
 def simulate_rotating(
     case: Case,
     *,
@@ -120,11 +233,10 @@ def simulate_rotating(
         NodePointSlope1,
         ObjectANCFCable,
         ObjectConnectorCoordinateVector,
+        ObjectGenericODE2,
         ObjectMassPoint,
         SensorNode,
     )
-
-    from fem_tether import exact
 
     model = case.tension
     if model.model != "rotating":
@@ -133,14 +245,12 @@ def simulate_rotating(
     elements = elements or case.exudyn.elements
     length = tether.length
     om = model.spin_rate
-    s = np.linspace(0.0, length, elements + 1)
-    eq = exact.rotating_stretched_equilibrium(
-        s, length, tether.mass_per_length, tether.axial_stiffness, om, model.end_mass
-    )
+    line = _line(case, elements)
     if amplitude is None:
-        amplitude = linear_amplitude(tether.axial_stiffness, float(np.mean(eq.tension)), length)
-    x = eq.position
-    slope_x = 1.0 + eq.tension / tether.axial_stiffness
+        amplitude = linear_amplitude(line.max_axial_stiffness, line.mean_tension, length)
+    s = line.node_s
+    x = line.position
+    slope_x = line.slope
     k = np.arange(1, n_shape + 1)
     if model.boundary == "fixed":
         waves = k[:, None] * np.pi / length
@@ -155,7 +265,7 @@ def simulate_rotating(
     ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
     nodes = []
-    for i in range(elements + 1):
+    for i in range(s.size):
         # positions (X, Y, Z) = (x, y, y); slopes (x', y', y'); at rest in the rotating
         # frame: velocity Omega e_z x r, slope velocity Omega e_z x r'
         nodes.append(
@@ -174,23 +284,40 @@ def simulate_rotating(
                 )
             )
         )
-    le = length / elements
-    for i in range(elements):
+    for primary, twin in line.twins.items():  # a point mass: the slope may kink there
+        for coordinate in range(3):
+            markers = [
+                mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[n], coordinate=coordinate))
+                for n in (primary, twin)
+            ]
+            mbs.AddObject(CoordinateConstraint(markerNumbers=markers))
+    for (left, right), (le, rho_e, ei_e, ea_e) in zip(line.connect, line.cables, strict=True):
         mbs.AddObject(
             ObjectANCFCable(
                 length=le,
-                massPerLength=tether.mass_per_length,
-                bendingStiffness=tether.bending_stiffness,
-                axialStiffness=tether.axial_stiffness,
-                nodeNumbers=[nodes[i], nodes[i + 1]],
+                massPerLength=rho_e,
+                bendingStiffness=ei_e,
+                axialStiffness=ea_e,
+                nodeNumbers=[nodes[left], nodes[right]],
             )
         )
+    if line.correction is not None:  # the tapers' within-element density (consistent)
+        zero = np.zeros_like(line.correction)
+        mbs.AddObject(
+            ObjectGenericODE2(
+                nodeNumbers=list(nodes),
+                massMatrix=line.correction,
+                stiffnessMatrix=zero,
+                dampingMatrix=zero,
+            )
+        )
+    for j, mass in line.point_masses.items():
+        mbs.AddObject(ObjectMassPoint(mass=mass, nodeNumber=nodes[j]))
+    elements = len(line.connect)
     for coordinate in range(3):
         marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[0], coordinate=coordinate))
         mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
-    tip = nodes[-1]
-    if model.end_mass > 0.0:
-        mbs.AddObject(ObjectMassPoint(mass=model.end_mass, nodeNumber=tip))
+    tip = nodes[line.tip]
     if model.boundary == "fixed":
         marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=tip, coordinate=2))
         mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, marker]))
@@ -216,7 +343,7 @@ def simulate_rotating(
                 jacobianUserFunction=radial_jacobian,
             )
         )
-    i_station = int(round(station * elements))
+    i_station = int(np.argmin(np.abs(line.node_s[: line.tip + 1] - station * length)))
     sensor = mbs.AddSensor(
         SensorNode(
             nodeNumber=nodes[i_station],
@@ -247,7 +374,7 @@ def simulate_rotating(
         t,
         v,
         data[:, 3],
-        float(s[i_station]),
+        float(line.node_s[i_station]),
         step_size,
         elements,
         run.wall,

@@ -35,7 +35,17 @@ from fem_tether.exudyn_models.engine import hermite_density_correction, quiet
 from fem_tether.model import Case
 from fem_tether.profile import axial_stiffness_at, bending_stiffness_at, mass_per_length_at
 
-__all__ = ["SectionedMesh", "sectioned_mesh", "build_sectioned"]
+__all__ = ["SectionedMesh", "build_sectioned", "kinks", "sectioned_mesh", "simulate_sectioned"]
+
+
+def kinks(tether, position: float) -> bool:
+    """Whether the line may kink at a point mass at ``position`` [m]: a string (EI = 0 on
+    both sides) does, its slope jumping by M omega^2 w / p, so the node is doubled; a beam
+    (EI > 0 on either side) keeps its slope continuous (the bending moment is carried
+    through the mass), so its node is shared."""
+    tiny = 1e-9 * tether.length
+    sides = np.clip([position - tiny, position + tiny], 0.0, tether.length)
+    return bool(np.all(bending_stiffness_at(tether, sides) == 0.0))
 
 
 @dataclass(frozen=True)
@@ -102,7 +112,7 @@ def sectioned_mesh(case: Case, elements: int) -> SectionedMesh:
     e = tension / ea
     x = np.concatenate([[0.0], np.cumsum((1.0 + e) * lengths)])
     masses = []
-    for pm in tether.point_masses:
+    for pm in tether.point_masses:  # (node, mass)
         node = int(np.argmin(np.abs(s - pm.position)))
         if abs(s[node] - pm.position) > 1e-12 * tether.length:
             raise SolveError(f"point mass at s = {pm.position} m is not on a mesh node")
@@ -177,6 +187,8 @@ def build_sectioned(
     nodes = [add_node(xi) for xi in mesh.x]
     twins = {}
     for index, _ in mesh.point_masses:
+        if not kinks(case.tether, float(mesh.s[index])):
+            continue  # a beam: slope continuous at the mass, one shared C1 node
         twin = add_node(mesh.x[index])
         twins[nodes[index]] = twin
         for coordinate in range(dim):

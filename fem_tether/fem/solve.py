@@ -73,6 +73,7 @@ from fem_tether.limits import DEFAULT_ORDER, MAX_DENSE_NODES, MAX_NODES
 from fem_tether.model import (
     Case,
 )
+from fem_tether.profile import max_bending_stiffness
 
 __all__ = [
     "AXIAL",
@@ -347,15 +348,27 @@ def _hermite_blocks(
     points = s.ravel()
     slopes = mesh.interpolation(points, derivative=True) @ statics.displacement
     strain, stretch = strain_of(model.axis, slopes)
-    tension = (model.axial_stiffness * strain / stretch).reshape(s.shape)
+    tether = case.tether
+    if tether.uniform:
+        rho, ea, ei = tether.mass_per_length, tether.axial_stiffness, tether.bending_stiffness
+    else:  # sections: rho(s), EA(s), EI(s) at this mesh's Gauss points (aligned elements)
+        from fem_tether.profile import (
+            axial_stiffness_at,
+            bending_stiffness_at,
+            mass_per_length_at,
+        )
+
+        rho, ea, ei = (
+            f(tether, s) for f in (mass_per_length_at, axial_stiffness_at, bending_stiffness_at)
+        )
+    tension = ea * strain.reshape(s.shape) / stretch.reshape(s.shape)
     position = model.reference_positions(points) + mesh.interpolation(points) @ statics.displacement
     gradient = model.frame.T @ model.field.gradient(position) @ model.frame
-    rho = case.tether.mass_per_length
-    ei = case.tether.bending_stiffness
     # cross mass int rho N^Lagrange_i N^Hermite_j (same elements, same Gauss points)
     lag_values, _ = lagrange_basis(mesh.reference.nodes, xi)
-    element_cross = rho * np.einsum(
-        "eq,qa,eqb->eab", weights, lag_values, beam.element_basis(xi, 0)
+    density = 1.0 if tether.uniform else rho  # (the uniform form unchanged, bitwise)
+    element_cross = (rho if tether.uniform else 1.0) * np.einsum(
+        "eq,qa,eqb->eab", weights * density, lag_values, beam.element_basis(xi, 0)
     )
     cross = np.zeros((mesh.n_nodes, beam.n_dofs))
     dofs = beam.element_dofs()
@@ -372,8 +385,8 @@ def _hermite_blocks(
     for name, c in PLANES.items():
         stiffness, mass = beam_matrices(beam, rho, ei, tension, gradient[:, c, c].reshape(s.shape))
         cross_c = cross.copy()
-        for node, point_mass in setup.point_masses:
-            dof = beam.value_dof(0 if node == 0 else mesh.elements)
+        for node, point_mass in setup.point_masses:  # end and interior masses (on boundaries)
+            dof = beam.value_dof(node // mesh.order)
             x = model.reference_positions(mesh.nodes[[node]]) + statics.displacement[[node]]
             g = model.frame.T @ model.field.gradient(x)[0] @ model.frame
             mass[dof, dof] += point_mass
@@ -543,7 +556,7 @@ def solve_modal(
     axial_coupling = float(np.max(np.abs(tangent[:, AXIAL, :, NORMAL:])) / scale)
 
     statics_done = time.perf_counter()
-    if case.tether.bending_stiffness > 0.0:
+    if max_bending_stiffness(case.tether) > 0.0:  # [tether] or a section's EI
         blocks = _hermite_blocks(case, setup, statics, mesh, stations)
     else:
         blocks = _lagrange_blocks(
