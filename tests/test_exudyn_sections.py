@@ -22,7 +22,9 @@ pytestmark = pytest.mark.exudyn
 def _case(name, tmp_path):
     """A bundled case with the exudyn analysis asked for (opt-in)."""
     path = Path(__file__).resolve().parents[1] / "cases" / f"{name}.toml"
-    text = path.read_text().replace("[case]\n", '[case]\nanalyses = ["modal", "exudyn"]\n', 1)
+    text = path.read_text()
+    if 'analyses = ["modal", "exudyn"]' not in text:
+        text = text.replace("[case]\n", '[case]\nanalyses = ["modal", "exudyn"]\n', 1)
     copy = tmp_path / path.name
     copy.write_text(text)
     return ft.load_case(copy)
@@ -164,3 +166,15 @@ def test_rotating_climber_inertial_transient_matches_the_fem(tmp_path):
     bare = dataclasses.replace(case, tether=dataclasses.replace(case.tether, point_masses=()))
     bare_fem = solve_modal(bare, n_modes=1)
     assert abs(omegas["out_of_plane"][0] / bare_fem.out_of_plane.omega[0] - 1.0) > 1e-3
+
+
+@pytest.mark.parametrize("name", ["climber-on-taut-string", "two-section-taut-string"])
+def test_bundled_case_runs_its_exudyn_checks_and_passes(name):
+    """The bundled uniform-tension non-uniform cases ask for 'exudyn': the whole pipeline
+    gives the eigenvalue and release checks, all passing."""
+    result = ft.solve_case(ft.load_case(name))
+    assert result.solved and result.passed, result.message
+    names = {c.name for c in result.checks}
+    for k in (1, 2, 3):
+        assert f"modal.in_plane.exudyn_transient.omega_{k}.vs_exact" in names
+    assert "modal.out_of_plane.exudyn.omega_6.vs_exact" in names

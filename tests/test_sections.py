@@ -8,6 +8,8 @@ DOP853 for the Airy (linear taper) path, and the uniform string's closed form.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -122,7 +124,9 @@ def test_fem_keeps_order_2p_with_jumps_on_element_boundaries(order):
     ],
 )
 def test_bundled_sectioned_cases_pass(name, label):
-    result = ft.solve_case(ft.load_case(name))
+    # the FEM's checks (the opt-in Exudyn checks of the bundled cases: test_exudyn_sections)
+    case = ft.load_case(name)
+    result = ft.solve_case(dataclasses.replace(case, analyses=("modal",)))
     assert result.solved and result.passed, result.message
     names = [c.name for c in result.checks if c.kind == "verification"]
     assert f"modal.in_plane.fem.omega_1.{label}" in names

@@ -57,7 +57,7 @@ class _Line:
     stretched equilibrium (radius [m], axial slope 1 + T/EA [-]) on each node's side of
     a point mass, the elements' (left, right) node indices and (length [m], rho [kg/m],
     EI [N m^2], EA [N]), the point masses (node index -> kg, the end mass included), the
-    tip's node index, the tapers' correction mass over all coordinates (or None), and
+    tip's node index, the tapers' correction mass per element ((left, right, 12 x 12)), and
     the largest EA and mean tension [N] (the default amplitude)."""
 
     node_s: np.ndarray
@@ -68,7 +68,7 @@ class _Line:
     twins: dict
     point_masses: dict
     tip: int
-    correction: np.ndarray | None
+    correction: list
     max_axial_stiffness: float
     mean_tension: float
 
@@ -103,15 +103,12 @@ def _line(case: Case, elements: int) -> _Line:
             {},
             {elements: float(model.end_mass)} if model.end_mass > 0.0 else {},
             elements,
-            None,
+            [],
             float(tether.axial_stiffness),
             float(np.mean(eq.tension)),
         )
-    from fem_tether.exudyn_models.frames import (
-        _frame_index,
-        _layout_mass,
-        _sectioned_layout,
-    )
+    from fem_tether.exudyn_models.engine import hermite_density_correction
+    from fem_tether.exudyn_models.frames import _sectioned_layout
     from fem_tether.profile import axial_stiffness_at, bending_stiffness_at, mass_per_length_at
     from fem_tether.tension import equilibrium
 
@@ -124,13 +121,22 @@ def _line(case: Case, elements: int) -> _Line:
     masses = {int(np.argmin(np.abs(s - pm.position))): float(pm.mass) for pm in tether.point_masses}
     if model.end_mass > 0.0:
         masses[s.size - 1] = masses.get(s.size - 1, 0.0) + float(model.end_mass)
-    _, scalar_correction = _layout_mass(layout, tether, rho, masses)
-    correction = None
-    if np.any(scalar_correction):
-        idx = _frame_index(layout.size - 1)
-        correction = np.zeros((6 * layout.size, 6 * layout.size))
+    # per element (left, right, 12 x 12 mass over their coordinates): one small
+    # ObjectGenericODE2 each keeps the system sparse (one dense matrix over every node
+    # made a step 10x dearer: 24 ms at 20 elements)
+    correction = []
+    for e, (left, right) in enumerate(layout.connect):
+        a, le = float(s[e]), float(s[e + 1] - s[e])
+        c = hermite_density_correction(
+            le, lambda xi, a=a, le=le, r=float(rho[e]): mass_per_length_at(tether, a + xi * le) - r
+        )
+        if not np.any(c):
+            continue
+        block = np.zeros((12, 12))
+        dofs = np.array([0, 3, 6, 9])  # (w0, w0', w1, w1') -> x of pos0, slope0, pos1, slope1
         for k in range(3):
-            correction[np.ix_(idx + k, idx + k)] = scalar_correction
+            block[np.ix_(dofs + k, dofs + k)] = c
+        correction.append((left, right, block))
     eq = equilibrium(tether, model)
     node_s = layout.node_s()
     # each side of a point mass (the tension jumps there): primaries the left value,
@@ -301,12 +307,12 @@ def simulate_rotating(
                 nodeNumbers=[nodes[left], nodes[right]],
             )
         )
-    if line.correction is not None:  # the tapers' within-element density (consistent)
-        zero = np.zeros_like(line.correction)
+    zero = np.zeros((12, 12))
+    for left, right, block in line.correction:  # the tapers' within-element density
         mbs.AddObject(
             ObjectGenericODE2(
-                nodeNumbers=list(nodes),
-                massMatrix=line.correction,
+                nodeNumbers=[nodes[left], nodes[right]],
+                massMatrix=block,
                 stiffnessMatrix=zero,
                 dampingMatrix=zero,
             )

@@ -210,11 +210,11 @@ def build_sectioned(
             )
         )
     # the tapers' within-element density (the cables hold the element means), as the
-    # consistent mass of one ObjectGenericODE2 on the cable coordinates
-    all_nodes = nodes + list(twins.values())
-    order = {n: j for j, n in enumerate(all_nodes)}
+    # consistent mass of one small ObjectGenericODE2 per element (on its two nodes: the
+    # system stays sparse)
     per = 2 * dim
-    extra = np.zeros((per * len(all_nodes), per * len(all_nodes)))
+    dofs = np.array([0, dim, 2 * dim, 3 * dim])  # (w0, w0', w1, w1') -> Exudyn order
+    zero = np.zeros((2 * per, 2 * per))
     for i in range(len(nodes) - 1):
         a, le = float(mesh.s[i]), float(mesh.s[i + 1] - mesh.s[i])
         stretch = float((mesh.x[i + 1] - mesh.x[i]) / le)
@@ -224,15 +224,17 @@ def build_sectioned(
                 mass_per_length_at(case.tether, a + xi * le) / st - mean
             ),
         )
-        left, right = order[twins.get(nodes[i], nodes[i])], order[nodes[i + 1]]
-        dofs = [left * per, left * per + dim, right * per, right * per + dim]
+        if not np.any(c):
+            continue
+        block = np.zeros((2 * per, 2 * per))
         for k in range(dim):
-            extra[np.ix_([d + k for d in dofs], [d + k for d in dofs])] += c
-    if np.any(extra):
-        zero = np.zeros_like(extra)
+            block[np.ix_(dofs + k, dofs + k)] = c
         mbs.AddObject(
             ObjectGenericODE2(
-                nodeNumbers=all_nodes, massMatrix=extra, stiffnessMatrix=zero, dampingMatrix=zero
+                nodeNumbers=[twins.get(nodes[i], nodes[i]), nodes[i + 1]],
+                massMatrix=block,
+                stiffnessMatrix=zero,
+                dampingMatrix=zero,
             )
         )
     point = ObjectMassPoint2D if dim == 2 else ObjectMassPoint
