@@ -293,13 +293,10 @@ def simulate_sectioned(
         ``midspan`` holds the in-plane displacement at the station (``s_station`` its
         unstretched position [m] is ``model.s[i]``); ``midspan_out`` zeros.
     """
-    import time
-
     import exudyn as exu
     from exudyn.itemInterface import SensorNode
 
-    from fem_tether.errors import ConvergenceError
-    from fem_tether.exudyn_models.engine import set_newton_increment_test, settings
+    from fem_tether.exudyn_models.engine import solve_dynamic
     from fem_tether.exudyn_models.transients import ExudynTransient
 
     model = build_sectioned(case, elements, 2, amplitude=amplitude, n_shape=n_shape)
@@ -313,35 +310,23 @@ def simulate_sectioned(
         )
     )
     n_steps = max(1, int(round(duration / step_size)))
-    step_size = duration / n_steps
-    ss = settings()
-    ss.timeIntegration.numberOfSteps = n_steps
-    ss.timeIntegration.endTime = duration
-    ss.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
-    ss.timeIntegration.newton.useModifiedNewton = True
-    ss.timeIntegration.adaptiveStep = False  # fixed steps: a Newton failure must raise
-    newton_tolerance = set_newton_increment_test(ss, amplitude, case.tether.length)
-    ss.solution.sensors.writePeriod = step_size
-    start = time.perf_counter()
-    with quiet():
-        model.mbs.Assemble()
-        try:
-            ok = model.mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-        except exu.SolverError:
-            ok = False
-    wall = time.perf_counter() - start
-    if not ok:
-        raise ConvergenceError(
-            f"Exudyn time integration failed (h = {step_size:g} s, {len(model.s) - 1} "
-            "elements, sectioned tether)"
-        )
+    run = solve_dynamic(
+        model.mbs,
+        steps=n_steps,
+        duration=duration,
+        spectral_radius=spectral_radius,
+        amplitude=amplitude,
+        length=case.tether.length,
+        what="Exudyn time integration of the sectioned tether",
+        elements=len(model.s) - 1,
+    )
     data = model.mbs.GetSensorStoredData(sensor)
     return ExudynTransient(
         data[:, 0],
         data[:, 2],
         np.zeros(data.shape[0]),
-        step_size,
+        run.step_size,
         len(model.s) - 1,
-        wall,
-        newton_tolerance,
+        run.wall,
+        run.newton_tolerance,
     )
