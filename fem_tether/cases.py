@@ -142,7 +142,7 @@ _PROFILE_SUPPORT = (
     "ends, a [fluid] (the Galerkin flow model is for a uniform "
     "hose) and the other analyses (transient, stability) are not "
     "extended yet; 'perturbation' takes them on rotating and orbiting tethers; 'exudyn' "
-    "(eigenvalues only) on a uniform tension or a rotating tether with both ends held"
+    "on a uniform tension, a rotating or an orbiting tether with both ends held"
 )
 _BOUNDARY = _Key("str", "-", choices=BOUNDARIES)
 _MODEL = _Key("str", "-", required=True, choices=TENSION_MODELS)
@@ -759,11 +759,6 @@ def _check_profile_support(
             "theory has no EI)"
         )
     others = [a for a in analyses if a not in _PROFILE_ANALYSES]
-    if "exudyn" in analyses and tension is not None and tension.model == "gravity_gradient":
-        problems.append(
-            "case.analyses ['exudyn'] and tension.model = 'gravity_gradient' "
-            "(the Exudyn orbit-frame model takes uniform tethers only so far)"
-        )
     if others:
         problems.append(f"case.analyses {others}")
     for problem in problems:

@@ -178,3 +178,24 @@ def test_bundled_case_runs_its_exudyn_checks_and_passes(name):
     for k in (1, 2, 3):
         assert f"modal.in_plane.exudyn_transient.omega_{k}.vs_exact" in names
     assert "modal.out_of_plane.exudyn.omega_6.vs_exact" in names
+
+
+def test_orbiting_non_uniform_frame_modes_match_the_piecewise_collocation(tmp_path):
+    """The orbit-frame Exudyn model of a tapered two-section orbiting tether with a 20 kg
+    sensor (per-element cables, the sensor a mass point on a doubled node with its own
+    gravity-gradient force and stiffness, exact rho(s) in the body-force expansion)
+    against the piecewise Chebyshev collocation (independent of FEM and Exudyn)."""
+    from fem_tether.exudyn_models import orbit_frame_modes
+    from fem_tether.piecewise import piecewise_modes
+    from fem_tether.tension import equilibrium
+
+    case = _case("tapered-orbiting-tether", tmp_path)
+    frame = orbit_frame_modes(case)
+    eq = equilibrium(case.tether, case.tension)
+    for plane, omega in (("in_plane", frame.in_plane), ("out_of_plane", frame.out_of_plane)):
+        reference = piecewise_modes(case.tether, case.tension, eq, plane, 4).omega
+        # order 6 at 48 elements: mode 4 within 0.08 (4/48)^6 x a few ~ 1e-7
+        assert_allclose(omega[:4], reference, rtol=1e-6)
+    # the sensor matters: without it mode 2 moves by more than the tolerance
+    bare = dataclasses.replace(case, tether=dataclasses.replace(case.tether, point_masses=()))
+    assert abs(orbit_frame_modes(bare).in_plane[1] / frame.in_plane[1] - 1.0) > 1e-4

@@ -268,13 +268,14 @@ ORBITING = {
 def test_perturbation_takes_sections_and_the_others_are_refused_when_asked():
     case = ft.load_case(_mapping(TAPERED, SPLICE, tension=ROTATING))
     assert case.analyses == ("modal", "perturbation")
-    # exudyn (opt-in) takes a rotating non-uniform tether; its orbit-frame model does not
+    # exudyn (opt-in) takes a rotating and an orbiting non-uniform tether
+    for tension in (ROTATING, ORBITING):
+        data = _mapping(TAPERED, SPLICE, tension=tension)
+        data["case"]["analyses"] = ["modal", "exudyn"]
+        assert ft.load_case(data).analyses == ("modal", "exudyn")
     data = _mapping(TAPERED, SPLICE, tension=ROTATING)
-    data["case"]["analyses"] = ["modal", "exudyn"]
-    assert ft.load_case(data).analyses == ("modal", "exudyn")
-    data = _mapping(TAPERED, SPLICE, tension=ORBITING)
-    data["case"]["analyses"] = ["modal", "exudyn"]
-    assert "case.analyses ['exudyn'] and tension.model = 'gravity_gradient'" in _problems(data)
+    data["case"]["analyses"] = ["modal", "transient"]
+    assert "case.analyses ['transient']" in _problems(data)
 
 
 def _two_section_perturbation(jump):

@@ -330,6 +330,8 @@ def orbit_frame_modes(
     n_modes = n_modes or case.solver.modes
     elements = elements or max(case.exudyn.elements, 8 * n_modes)
     eq = equilibrium(tether, model)
+    if not tether.uniform:
+        return _orbit_sectioned(case, eq, elements, n_modes, quadrature)
     om, gm, r1 = float(eq.rate), model.gm, model.lower_radius
     length, rho, ea = tether.length, tether.mass_per_length, tether.axial_stiffness
     s = np.linspace(0.0, length, elements + 1)
@@ -388,6 +390,92 @@ def orbit_frame_modes(
         what="orbiting",
         n_modes=n_modes,
         moved_from=q_eq,
+    )
+
+
+def _orbit_sectioned(case: Case, eq, elements: int, n_modes: int, quadrature: int):
+    """:func:`orbit_frame_modes` of a tether with sections, tapers or point masses.
+
+    The layout of :func:`_rotating_sectioned` (aligned elements, per-element cable data,
+    twins at a string's point masses, the tapers' correction mass); the body-force
+    expansion of :func:`orbit_frame_modes` with the exact rho(s) at the Gauss points, and
+    each point mass (and M_2 at the top) its own force m b(r) and stiffness m db/dR at its
+    node; the static solve starts from the piecewise equilibrium.
+    """
+    from fem_tether.profile import axial_stiffness_at, bending_stiffness_at, mass_per_length_at
+
+    model, tether = case.tension, case.tether
+    om, gm, r1 = float(eq.rate), model.gm, model.lower_radius
+    layout = _sectioned_layout(tether, elements)
+    s = layout.s
+    mid = 0.5 * (s[:-1] + s[1:])
+    rho = mass_per_length_at(tether, mid)
+    ea = axial_stiffness_at(tether, mid)
+    ei = bending_stiffness_at(tether, mid)
+    masses = {int(np.argmin(np.abs(s - pm.position))): float(pm.mass) for pm in tether.point_masses}
+    top = s.size - 1
+    masses[top] = masses.get(top, 0.0) + float(model.upper_mass)
+    scalar_mass, correction = _layout_mass(layout, tether, rho, masses)
+    n_scalar = 2 * layout.size
+    gx, gw = np.polynomial.legendre.leggauss(quadrature)
+    xi = 0.5 * (gx + 1.0)
+    force_x = np.zeros(n_scalar)
+    stiff = [np.zeros((n_scalar, n_scalar)) for _ in range(3)]
+
+    def field(r):
+        g3 = gm / r**3
+        return (2.0 * g3 + om**2, om**2 - g3, -g3), -gm / r**2 + om**2 * r
+
+    for e, (left, right) in enumerate(layout.connect):
+        le = float(s[e + 1] - s[e])
+        sq = s[e] + xi * le
+        wq = 0.5 * gw * le * mass_per_length_at(tether, sq)
+        coeffs, bx = field(eq.position_at(sq))
+        shape = _hermite(xi, le)
+        dofs = [2 * left, 2 * left + 1, 2 * right, 2 * right + 1]
+        force_x[dofs] += shape @ (wq * bx)
+        for k in range(3):
+            stiff[k][np.ix_(dofs, dofs)] += (shape * (wq * coeffs[k])) @ shape.T
+    for j, mass in masses.items():
+        coeffs, bx = field(float(eq.position_at(s[j])))
+        force_x[2 * j] += mass * bx
+        for k in range(3):
+            stiff[k][2 * j, 2 * j] += mass * coeffs[k]
+    size = 6 * layout.size
+    idx = _frame_index(layout.size - 1)
+    jac = np.zeros((size, size))
+    for k in range(3):
+        jac[np.ix_(idx + k, idx + k)] = stiff[k]
+    node_s = layout.node_s()
+    tiny = 1e-9 * tether.length  # each side of a point mass: the tension jumps there
+    side = np.concatenate(
+        [
+            np.clip(s - tiny, 0.0, tether.length),
+            np.clip(node_s[s.size :] + tiny, 0.0, tether.length),
+        ]
+    )
+    side[0] = 0.0
+    q_eq = np.zeros(size)
+    q_eq[idx[0::2]] = eq.position_at(node_s) - r1 - node_s
+    q_eq[idx[1::2]] = eq.tension_at(side) / axial_stiffness_at(tether, side)
+    f_eq = np.zeros(size)
+    f_eq[idx] = force_x
+    tolerance = max(1e-9 * float(np.max(eq.tension_at(s))), 1e-10 * float(np.max(ea)))
+    return _frame_modes(
+        tether,
+        elements,
+        q_eq,
+        tip_fixed=True,
+        tip_mass=model.upper_mass,
+        scalar_mass=scalar_mass,
+        spin_rate=om,
+        stiffness=-jac,
+        force=f_eq - jac @ q_eq,
+        absolute_tolerance=tolerance,
+        what="orbiting",
+        n_modes=n_modes,
+        moved_from=q_eq,
+        sectioned=(layout, rho, ea, ei, masses, correction),
     )
 
 
