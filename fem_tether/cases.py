@@ -13,9 +13,11 @@ what was expected and its unit.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import difflib
 import hashlib
+import itertools
 import math
 import os
 import re
@@ -751,6 +753,24 @@ def _check_profile_support(
             "a [fluid] table (the Galerkin flow model and the FEM's fluid "
             "terms are for a uniform hose)"
         )
+    if _profile_bending(tether_t):
+        # a point mass on a piece without bending (EI = 0 on both sides) kinks the line;
+        # the FEM's beam elements are C1 wherever the tether is a beam somewhere
+        sections = tether_t.get("sections") or ()
+        ends = list(itertools.accumulate(sec.length for sec in sections))
+        for i, pm in enumerate(tether_t.get("point_masses", ())):
+            ei = []
+            for d in (-1e-9, 1e-9):  # the section on each side of the mass
+                k = min(bisect.bisect_right(ends, pm.position + d), len(sections) - 1)
+                own = sections[k].bending_stiffness if sections else None
+                ei.append(tether_t.get("bending_stiffness", 0.0) if own is None else own)
+            if max(ei) == 0.0:
+                col.error(
+                    f"tether.point_masses[{i}].position = {_fmt(pm.position)}",
+                    "on a piece with bending_stiffness = 0 of a tether with bending elsewhere: "
+                    "the string kinks at the mass, which the FEM's C1 beam elements cannot "
+                    "represent (give that section a bending_stiffness > 0, or none anywhere)",
+                )
     bent = [a for a in analyses if a not in _BENDING_PROFILE_ANALYSES]
     if _profile_bending(tether_t) and bent:
         problems.append(

@@ -124,3 +124,27 @@ def test_two_section_beam_string_fem_matches_exudyn_within_its_error_model():
     # the release: no exact roots with bending, so the FEM is its reference
     release = [c for c in out.checks if ".exudyn_transient." in c.name]
     assert release and all(c.name.endswith(".vs_fem") and c.passed for c in release)
+
+
+def test_a_point_mass_on_a_string_piece_of_a_beam_is_refused_naming_it():
+    """The string kinks at the mass (slope jump M omega^2 w / p): the FEM's C1 beam
+    elements, used wherever the tether has bending, cannot (measured: 2.6e-5 on mode 1
+    of a rotating tether with EI = 1e-6 N m^2 on the other section)."""
+    with pytest.raises(CaseError) as info:
+        _case(
+            [
+                {"length": 60.0, "mass_per_length": 0.5},
+                {"length": 40.0, "mass_per_length": 1.5, "bending_stiffness": 10.0},
+            ],
+            point_masses=[{"position": 25.0, "mass": 1.0}],
+        )
+    text = "\n".join(info.value.problems)
+    assert "tether.point_masses[0].position = 25.0" in text and "C1" in text
+    # at the joint the beam side keeps the slope continuous: accepted
+    _case(
+        [
+            {"length": 60.0, "mass_per_length": 0.5},
+            {"length": 40.0, "mass_per_length": 1.5, "bending_stiffness": 10.0},
+        ],
+        point_masses=[{"position": 60.0, "mass": 1.0}],
+    )
