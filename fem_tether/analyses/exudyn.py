@@ -48,6 +48,12 @@ stated in each check's ``error_model``), never from the difference it judges:
   the FEM's direct harmonic solve (:mod:`fem_tether.analyses.exudyn_forced`; results.json
   ``forced.in_plane.exudyn``); not verified, with the reason, where the driven cable does
   not apply (body-force tension, free ends, sections, point masses, fluid).
+- Sections, tapers, point masses (per-element cables, point masses as mass points on
+  doubled nodes where a string may kink, the tapers' correction mass): the eigenvalue
+  checks above (uniform tension: against the exact sectioned string, or the FEM where it
+  has no closed form), on a uniform tension the release
+  ``modal.in_plane.exudyn_transient.omega_<n>.vs_exact`` (:func:`sectioned_release_check`),
+  and on a rotating tether the inertial-frame transient as for a uniform one.
 """
 
 from __future__ import annotations

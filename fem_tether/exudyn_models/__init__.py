@@ -19,7 +19,8 @@ One module a job:
                           conventions) -> assembled model; flow speed and damping of eq. (28)
 ``sectioned``             a non-uniform tether (sections, tapers, point masses) under a
                           uniform tension: per-element cables, tied twin nodes at the
-                          point masses, the tapers' correction mass
+                          point masses, the tapers' correction mass; its release
+                          (:func:`~fem_tether.exudyn_models.sectioned.simulate_sectioned`)
 ``modes``                 :func:`linearized_modes`: eigenvalues of the linearised system
                           (gyroscopic state-space solve with flow)
 ``transients``            :func:`simulate_uniform` (time histories vs the Galerkin model);
@@ -29,6 +30,7 @@ One module a job:
                           harmonic point force or support motion, its fitted steady
                           response; the trapezoidal rule's warped frequency
 ``rotating``              :func:`simulate_rotating`: a spinning tether in the inertial frame
+                          (uniform or with sections, tapers and point masses)
 ``frames``                :func:`rotating_frame_modes`, :func:`orbit_frame_modes`: modes in
                           the turning frame, its body forces as one ``ObjectGenericODE2``
 ========================  ===================================================================

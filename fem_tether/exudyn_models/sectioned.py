@@ -21,7 +21,9 @@ A point mass kinks the string (its slope jumps by M omega^2 w / p), which the C1
 order 1 only (measured: a 50 kg climber on a 1 km string, 4.7e-4 and 2.3e-4 at 36 and 72
 elements). So the node at a point mass is doubled: the element on its right starts on a
 twin node with its own slope, whose position coordinates are tied to the node's by
-``CoordinateConstraint`` s (the order 6 of the cable is kept).
+``CoordinateConstraint`` s (the order 6 of the cable is kept). On a beam (EI > 0 on a
+side of the mass) the slope is continuous and the node is shared (:func:`kinks`).
+:func:`simulate_sectioned` releases the model from string shapes and records a station.
 """
 
 from __future__ import annotations

@@ -141,8 +141,8 @@ class HermiteMesh:
 
 def beam_matrices(
     mesh: HermiteMesh,
-    mass_per_length: float,
-    bending_stiffness: float,
+    mass_per_length: float | np.ndarray,
+    bending_stiffness: float | np.ndarray,
     tension_coefficient: np.ndarray,
     load_gradient: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -151,8 +151,11 @@ def beam_matrices(
     Parameters
     ----------
     mesh : HermiteMesh
-    mass_per_length : float [kg/m]
-    bending_stiffness : float [N m^2]
+    mass_per_length : float or ndarray, shape (elements, nq) [kg/m]
+        rho, or rho(s) at the Gauss points (sections, tapers).
+    bending_stiffness : float or ndarray, shape (elements, nq) [N m^2]
+        EI, or EI(s) at the Gauss points (a section's own EI; elements aligned with the
+        section ends, so EI is constant within each).
     tension_coefficient : ndarray, shape (elements, nq) [N]
         p = T / |x'| at the Gauss points.
     load_gradient : ndarray, shape (elements, nq) [1/s^2]
