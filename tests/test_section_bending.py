@@ -148,3 +148,36 @@ def test_a_point_mass_on_a_string_piece_of_a_beam_is_refused_naming_it():
         ],
         point_masses=[{"position": 60.0, "mass": 1.0}],
     )
+
+
+def test_small_section_bending_shifts_the_string_modes_as_first_order_theory_says():
+    """Two sections (rho 0.5 | 2 kg/m), EI 10 | 40 N m^2, T = 100 N, pinned ends: the
+    exact string modes are piecewise sines (phi = sin k1 s, C sin k2 (L - s), k_i =
+    omega_0 sqrt(rho_i/p)), and first-order perturbation in EI gives
+    omega^2 = omega_0^2 + sum_i EI_i k_i^4 int_i phi^2 / int rho phi^2. The remainder is
+    the boundary layer of width sqrt(EI/p) ~ 0.3-0.6 m at the joint (EI phi'' must be
+    continuous there; phi'' jumps with rho): its share of the shift ~ sqrt(EI/p)/L_i ~ 1.6 %
+    (measured -1.4, -0.8, -1.3 %); 3 % allowed. Ignoring section 2's EI would leave 2-8 % of it."""
+    from scipy.integrate import quad
+
+    t, ea, a, b = 100.0, 1e6, 60.0, 40.0
+    rho, ei = (0.5, 2.0), (10.0, 40.0)
+    p = t / (1.0 + t / ea)
+    case = _case(
+        [
+            {"length": a, "mass_per_length": rho[0], "bending_stiffness": ei[0]},
+            {"length": b, "mass_per_length": rho[1], "bending_stiffness": ei[1]},
+        ],
+        modes=3,
+    )
+    omega0 = exact.sectioned_string_omega(3, [p, p], [(a, rho[0], rho[0]), (b, rho[1], rho[1])])
+    fem = solve_modal(case, n_modes=3).in_plane.omega
+    for w0, w in zip(omega0, fem, strict=True):
+        k1, k2 = w0 * np.sqrt(rho[0] / p), w0 * np.sqrt(rho[1] / p)
+        c = np.sin(k1 * a) / np.sin(k2 * b)
+        int1 = quad(lambda s, k1=k1: np.sin(k1 * s) ** 2, 0.0, a)[0]
+        int2 = c**2 * quad(lambda s, k2=k2: np.sin(k2 * s) ** 2, 0.0, b)[0]
+        delta = (ei[0] * k1**4 * int1 + ei[1] * k2**4 * int2) / (rho[0] * int1 + rho[1] * int2)
+        predicted = np.sqrt(w0**2 + delta) - w0
+        assert predicted / w0 > 1e-5  # a shift well above the FEM's 1e-8
+        assert_allclose(w - w0, predicted, rtol=3e-2)
