@@ -23,7 +23,7 @@ def _case(name, tmp_path):
     """A bundled case with the exudyn analysis asked for (opt-in)."""
     path = Path(__file__).resolve().parents[1] / "cases" / f"{name}.toml"
     text = path.read_text()
-    if 'analyses = ["modal", "exudyn"]' not in text:
+    if "\nanalyses = " not in text:  # (a case asking for exudyn already: as it is)
         text = text.replace("[case]\n", '[case]\nanalyses = ["modal", "exudyn"]\n', 1)
     copy = tmp_path / path.name
     copy.write_text(text)
