@@ -44,7 +44,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy import integrate
 
 from fem_tether.errors import CaseError, ConvergenceError, SolveError
 from fem_tether.model import Transient
@@ -247,6 +247,26 @@ def acceleration_shape_matrix(modes: int) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class _RowOperators:
+    """Constant parts of :meth:`GalerkinModel.rhs` (both planes).
+
+    Parameters
+    ----------
+    diagonal : ndarray (3, 2N)
+        [-k_T; k_F; -beta] tiled over the planes: the diagonal of the q-part of eq. (27)
+        is (1, c^2, S) @ diagonal [1/s^2].
+    coupling : ndarray (2, N, N)
+        [-A^T, -G^T]: rows q^T and q'^T times these give -A q and -G q' as rows [1/m].
+    weights : ndarray (2N,)
+        r^2 tiled over the planes (S = weights @ q^2).
+    """
+
+    diagonal: np.ndarray
+    coupling: np.ndarray
+    weights: np.ndarray
+
+
+@dataclass(frozen=True)
 class GalerkinModel:
     """The corrected eq. (27) for ``modes`` sine modes per plane, as matrices.
 
@@ -380,44 +400,88 @@ class GalerkinModel:
             np.tile(self.mode_squares, 2),
         )
 
-    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        """Right-hand side of the two-plane system, y = [v_1..v_N, w_1..w_N, v', w'].
+    @cached_property
+    def _row_operators(self) -> _RowOperators:
+        """Constant parts of :meth:`rhs`, laid out for the planes' modal rows (cached).
 
-        Vectorised: ``y`` of shape (4N,) or (4N, k) (k states at once, solve_ivp's
-        ``vectorized`` convention).
+        Raises
+        ------
+        ValueError
+            K_T or K_F not diagonal (they are by construction, :meth:`from_params`).
         """
-        n = self.modes
-        if y.ndim == 1:
-            p = self.params
-            a0, ac, acc, acd, beta, weights = self._two_plane_parts
-            phase = p.pulsation_frequency * t
-            c = p.velocity * (1.0 + p.pulsation_amplitude * math.cos(phase))
-            cdot = -p.velocity * p.pulsation_amplitude * p.pulsation_frequency * math.sin(phase)
-            out = (a0 + c * ac + (c * c) * acc + cdot * acd) @ y
-            q = y[: 2 * n]
-            out[2 * n :] -= (beta * (weights @ (q * q))) * q
-            return out
-        q = y[: 2 * n].reshape((2, n) + y.shape[1:])
-        qd = y[2 * n :].reshape((2, n) + y.shape[1:])
-        c = self.velocity(t)
-        cdot = self.velocity_rate(t)
-        k = self.stiffness(c, cdot)
-        cm = self.damping_matrix(c)
-        s = np.tensordot(self.mode_squares, q**2, axes=([0], [1])).sum(axis=0)
-        beta = self.stretching.reshape((n,) + (1,) * (y.ndim - 1))
-        qdd = -np.einsum("ij,pj...->pi...", cm, qd) - np.einsum("ij,pj...->pi...", k, q)
-        qdd = qdd - beta * s * q
-        return np.concatenate([qd.reshape(y[2 * n :].shape), qdd.reshape(y[2 * n :].shape)])
+        for name in ("stiffness_tension", "stiffness_flow"):
+            k = getattr(self, name)
+            if np.any(k - np.diag(np.diag(k))):
+                raise ValueError(f"GalerkinModel.{name} must be diagonal (eq. (27))")
+        return _RowOperators(
+            diagonal=np.array(
+                [
+                    np.tile(-np.diag(self.stiffness_tension), 2),
+                    np.tile(np.diag(self.stiffness_flow), 2),
+                    np.tile(-self.stretching, 2),
+                ]
+            ),
+            coupling=np.array([-self.acceleration.T, -self.gyroscopic.T]),
+            weights=np.tile(self.mode_squares, 2),
+        )
 
-    def jacobian(self, t: float, y: np.ndarray) -> np.ndarray:
-        """d rhs / d y of the two-plane system (4N, 4N) [1/s, 1/s^2] (for implicit methods)."""
-        n = self.modes
+    def _flow(self, t: float) -> tuple[float, float]:
+        """(c, c_dot) of eq. (28) at time t, as Python floats [m/s, m/s^2]."""
         p = self.params
-        a0, ac, acc, acd, beta, weights = self._two_plane_parts
         phase = p.pulsation_frequency * t
         c = p.velocity * (1.0 + p.pulsation_amplitude * math.cos(phase))
         cdot = -p.velocity * p.pulsation_amplitude * p.pulsation_frequency * math.sin(phase)
-        jac = a0 + c * ac + (c * c) * acc + cdot * acd
+        return c, cdot
+
+    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
+        """Right-hand side of the two-plane system, y = [v_1..v_N, w_1..w_N, v', w'].
+
+        Per plane (eq. (27), corrected; K_T, K_F diagonal):
+
+            q'' = (-K_T + c^2 K_F - beta S) q - d q' - c_dot A q - c G q',
+
+        the diagonal part as one vector (1, c^2, S) @ [-k_T; k_F; -beta], the two full
+        couplings as one product of the rows [[v, w], [v', w']] with [-A^T, -G^T]:
+        4 N^2 multiplications (both planes) in a dozen numpy calls, no (4N, 4N) matrix
+        per call. Vectorised: ``y`` of shape (4N,) or (4N, k) (k states at once,
+        solve_ivp's ``vectorized`` convention).
+        """
+        n = self.modes
+        ops = self._row_operators
+        c, cdot = self._flow(t)
+        q, qd = y[: 2 * n], y[2 * n :]
+        weights = ops.weights
+        if y.ndim == 1:
+            r = y.reshape(2, 2, n) @ ops.coupling  # [[v A^T, w A^T], [v' G^T, w' G^T]] (-)
+            stretch = q @ (weights * q)  # S = sum_m m^2 (v_m^2 + w_m^2)
+            diagonal = np.array([1.0, c * c, stretch]) @ ops.diagonal
+            lower = diagonal * q - self.damping * qd + (cdot * r[0] + c * r[1]).ravel()
+            return np.concatenate([qd, lower])
+        k = y.shape[1]
+        r = np.einsum("apik,aij->apjk", y.reshape(2, 2, n, k), ops.coupling).reshape(2, 2 * n, k)
+        stretch = weights @ (q * q)  # (k,)
+        diagonal = ops.diagonal[0][:, None] + c * c * ops.diagonal[1][:, None]
+        diagonal = diagonal + ops.diagonal[2][:, None] * stretch
+        lower = diagonal * q - self.damping * qd + cdot * r[0] + c * r[1]
+        return np.concatenate([qd, lower])
+
+    def jacobian(self, t: float, y: np.ndarray) -> np.ndarray:
+        """d rhs / d y of the two-plane system (4N, 4N) [1/s, 1/s^2] (for implicit methods).
+
+        Filled block by block (the two planes' blocks of the linear part, then the
+        stretching term's dense 2N x 2N block): O(N^2) work.
+        """
+        n = self.modes
+        c, cdot = self.velocity(t), self.velocity_rate(t)
+        stiff = self.stiffness(c, cdot)
+        damp = self.damping_matrix(c)
+        jac = np.zeros((4 * n, 4 * n))
+        jac[: 2 * n, 2 * n :] = np.eye(2 * n)
+        for plane in (0, 1):
+            rows = slice((2 + plane) * n, (3 + plane) * n)
+            jac[rows, plane * n : (plane + 1) * n] = -stiff
+            jac[rows, rows] = -damp
+        beta, weights = np.tile(self.stretching, 2), np.tile(self.mode_squares, 2)
         q = y[: 2 * n]
         s = weights @ (q * q)
         jac[2 * n :, : 2 * n] -= np.diag(beta * s) + np.outer(beta * q, 2.0 * weights * q)
@@ -907,6 +971,58 @@ def _rk4(fun, t_samples: np.ndarray, y0: np.ndarray, steps_per_sample: int):
     return out
 
 
+def _adaptive(
+    model: GalerkinModel,
+    method: str,
+    t_eval: np.ndarray,
+    y0: np.ndarray,
+    *,
+    rtol: float,
+    atol: float,
+    jac: bool,
+) -> tuple[np.ndarray, int, int]:
+    """scipy's adaptive ``method`` stepped to ``t_eval[-1]``, read out at ``t_eval``.
+
+    The loop of ``solve_ivp(..., t_eval=t_eval)`` (the same solver class, steps and
+    interpolants: the same numbers), counting the accepted steps itself: the step's
+    dense output is formed only when a sample falls in the step (``solve_ivp`` needs
+    ``dense_output=True`` to report the steps, which costs DOP853 three more
+    right-hand-side evaluations on every step).
+
+    Returns
+    -------
+    y : ndarray (4N, samples)
+    steps : int
+        Accepted steps.
+    nfev : int
+        Right-hand-side evaluations.
+
+    Raises
+    ------
+    ConvergenceError
+        The solver failed (its message).
+    """
+    options = {"rtol": rtol, "atol": atol}
+    if jac:
+        options["jac"] = model.jacobian
+    solver = getattr(integrate, method)(
+        model.rhs, float(t_eval[0]), y0, float(t_eval[-1]), **options
+    )
+    y = np.empty((y0.size, t_eval.size))
+    done = 0
+    steps = 0
+    while solver.status == "running":
+        message = solver.step()
+        if solver.status == "failed":
+            raise ConvergenceError(f"Galerkin transient ({method}) failed: {message}")
+        steps += 1
+        upto = int(np.searchsorted(t_eval, solver.t, side="right"))
+        if upto > done:  # the samples in (t_old, t], as solve_ivp reads them
+            y[:, done:upto] = solver.dense_output()(t_eval[done:upto])
+            done = upto
+    return y, steps, int(solver.nfev)
+
+
 def _check_t_eval(t_eval) -> np.ndarray:
     t_eval = np.asarray(t_eval, dtype=float)
     if t_eval.ndim != 1 or t_eval.size < 2:
@@ -981,22 +1097,9 @@ def simulate(
         steps = per_sample * (samples - 1)
         nfev = 4 * steps
     elif method in METHODS:
-        sol = solve_ivp(
-            model.rhs,
-            (float(t_eval[0]), float(t_eval[-1])),
-            y0,
-            method=method,
-            t_eval=t_eval,
-            rtol=rtol,
-            atol=atol,
-            dense_output=True,
-            **({"jac": model.jacobian} if method == "Radau" else {}),
+        y, steps, nfev = _adaptive(
+            model, method, t_eval, y0, rtol=rtol, atol=atol, jac=method == "Radau"
         )
-        if sol.status != 0:
-            raise ConvergenceError(f"Galerkin transient ({method}) failed: {sol.message}")
-        y = sol.y
-        steps = len(sol.sol.ts) - 1  # accepted steps (sol.t holds the samples)
-        nfev = int(sol.nfev)
     else:
         raise ValueError(f"method = {method!r}: unknown method. Supported: {sorted(METHODS)}")
     if not np.all(np.isfinite(y)):

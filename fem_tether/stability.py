@@ -11,21 +11,22 @@ transition over one period) has the Floquet multipliers as eigenvalues; the stra
 line is asymptotically stable when all |multipliers| < 1. Parametric resonance tongues
 open at lambda ~ (omega_r + omega_s) / k (principal: r = s, k = 1, lambda ~ 2 omega_r).
 
-The monodromy is integrated in the phase tau = lambda t in [0, 2 pi] by classical RK4
-with the same steps for every amplitude mu of one frequency lambda, batched over mu
-(numpy batched matmul, no Python loop over grid points); a chart runs the frequency
-columns in parallel processes.
+The monodromy is integrated in the phase tau = lambda t in [0, 2 pi] by classical RK4,
+batched over points (numpy batched matmul over a stack of 2N x 2N matrices, no Python
+loop over points): :func:`monodromy_points` integrates any set of (mu, lambda, steps)
+points together, each with its own step h = 2 pi / steps (a point stops when its period
+is done), and :func:`floquet_chart` runs a whole (mu, lambda) grid as that one batched
+integration (every column with the steps of its largest mu, ``rk4_steps``). A point's
+arithmetic does not depend on the batch it is in (the same operations on its own
+matrices), so a chart point equals :func:`floquet_multipliers` at that point and steps.
 """
 
 from __future__ import annotations
 
 import math
-import multiprocessing
-import os
 import sys
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -90,6 +91,8 @@ class StabilityChart:
         c_0.
     modes : int
     damping_ratio : float [-]
+    steps : ndarray (n_lambda,) of int, optional
+        RK4 steps per period of each column (those of its largest finite mu).
     """
 
     frequency_ratio: np.ndarray
@@ -99,6 +102,7 @@ class StabilityChart:
     velocity: float
     modes: int
     damping_ratio: float
+    steps: np.ndarray | None = None
 
     @property
     def unstable(self) -> np.ndarray:
@@ -148,11 +152,94 @@ def rk4_steps(model: GalerkinModel, amplitude: float, frequency: float) -> int:
     return max(64, math.ceil(period * spectral_bound(model, amplitude, frequency) / STEP_TARGET))
 
 
-def monodromy_batch(model: GalerkinModel, amplitudes, frequency: float, steps: int) -> np.ndarray:
-    """Monodromy matrices for several mu at one lambda, batched classical RK4.
+#: Memory for the A(tau) matrices of one chunk of steps of :func:`monodromy_points` [bytes].
+CHUNK_BYTES = 16 * 2**20
+
+
+def monodromy_points(
+    model: GalerkinModel,
+    amplitudes,
+    frequencies,
+    steps,
+    progress: Callable[[int, int], None] | None = None,
+) -> np.ndarray:
+    """Monodromy matrices of a set of (mu, lambda) points, one batched classical RK4.
 
     Integrates dPhi/dtau = A(tau) Phi / lambda over tau = lambda t in [0, 2 pi],
-    Phi(0) = I, all amplitudes at once.
+    Phi(0) = I, for every point at once: point p takes ``steps[p]`` equal steps
+    h_p = 2 pi / steps[p]. The points are ordered by decreasing steps, so the points
+    still running at step k are a leading block of the stack (a point stops when its
+    period is done); the stages are numpy batched matmuls over that block. A point's
+    arithmetic is the same whatever else is in the batch.
+
+    Parameters
+    ----------
+    model : GalerkinModel
+        Supplies the matrices and c_0 (its own mu and lambda are ignored).
+    amplitudes : array (P,) [-]
+        mu of each point.
+    frequencies : array (P,) or float [rad/s]
+        lambda of each point (broadcast against ``amplitudes``).
+    steps : array (P,) or int
+        RK4 steps per period of each point (>= 1).
+    progress : callable(finished, total), optional
+        Called after each chunk of steps with the number of points finished so far
+        (those with the fewest steps finish first).
+
+    Returns
+    -------
+    ndarray (P, 2N, 2N)
+    """
+    a0, ac, acc, acd = _plane_parts(model)
+    c0 = model.params.velocity
+    mus, lams, counts = np.broadcast_arrays(
+        np.asarray(amplitudes, dtype=float),
+        np.asarray(frequencies, dtype=float),
+        np.asarray(steps, dtype=int),
+    )
+    mus, lams, counts = mus.ravel(), lams.ravel(), counts.ravel()
+    if counts.size and counts.min() < 1:
+        raise ValueError(f"RK4 steps per period must be >= 1, got {counts.min()}")
+    order = np.argsort(-counts, kind="stable")
+    mus, lams, counts = mus[order], lams[order], counts[order]
+    n2 = a0.shape[0]
+    state = np.broadcast_to(np.eye(n2), (counts.size, n2, n2)).copy()
+    # running[k]: the points with more than k steps (a leading block: counts decrease)
+    total = int(counts[0]) if counts.size else 0
+    running = np.searchsorted(-counts, -np.arange(total), side="left")
+    first = 0
+    while first < total:
+        p = int(running[first])
+        count = min(128, total - first, max(1, CHUNK_BYTES // (16 * p * n2 * n2)))
+        mu = mus[:p, None, None]
+        frequency = lams[:p, None, None]
+        steps = counts[:p, None, None]
+        h = 2.0 * np.pi / steps
+        scale = 1.0 / frequency
+        # A at the step starts, midpoints and ends of this chunk: tau = (first + k/2) h
+        tau = (first + 0.5 * np.arange(2 * count + 1))[:, None, None, None] * h
+        c = c0 * (1.0 + mu * np.cos(tau))
+        cdot = -c0 * mu * frequency * np.sin(tau)
+        a = (a0 + c * ac + (c * c) * acc + cdot * acd) * scale
+        for k in range(count):
+            q = int(running[first + k])
+            phi, hq = state[:q], h[:q]
+            a_start, a_mid, a_end = a[2 * k, :q], a[2 * k + 1, :q], a[2 * k + 2, :q]
+            k1 = a_start @ phi
+            k2 = a_mid @ (phi + (0.5 * hq) * k1)
+            k3 = a_mid @ (phi + (0.5 * hq) * k2)
+            k4 = a_end @ (phi + hq * k3)
+            phi += (hq / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+        first += count
+        if progress is not None:
+            progress(counts.size - (int(running[first]) if first < total else 0), counts.size)
+    out = np.empty_like(state)
+    out[order] = state
+    return out
+
+
+def monodromy_batch(model: GalerkinModel, amplitudes, frequency: float, steps: int) -> np.ndarray:
+    """Monodromy matrices for several mu at one lambda (:func:`monodromy_points`).
 
     Parameters
     ----------
@@ -168,29 +255,7 @@ def monodromy_batch(model: GalerkinModel, amplitudes, frequency: float, steps: i
     -------
     ndarray (P, 2N, 2N)
     """
-    a0, ac, acc, acd = _plane_parts(model)
-    c0 = model.params.velocity
-    mu = np.asarray(amplitudes, dtype=float)[None, :, None, None]
-    h = 2.0 * np.pi / steps
-    scale = 1.0 / frequency
-    n2 = a0.shape[0]
-    phi = np.broadcast_to(np.eye(n2), (mu.shape[1], n2, n2)).copy()
-    chunk = 128
-    for first in range(0, steps, chunk):
-        count = min(chunk, steps - first)
-        # A at the step starts, midpoints and ends of this chunk: tau = (first + k/2) h
-        tau = (first + 0.5 * np.arange(2 * count + 1))[:, None, None, None] * h
-        c = c0 * (1.0 + mu * np.cos(tau))
-        cdot = -c0 * mu * frequency * np.sin(tau)
-        a = (a0 + c * ac + (c * c) * acc + cdot * acd) * scale
-        for k in range(count):
-            a_start, a_mid, a_end = a[2 * k], a[2 * k + 1], a[2 * k + 2]
-            k1 = a_start @ phi
-            k2 = a_mid @ (phi + (0.5 * h) * k1)
-            k3 = a_mid @ (phi + (0.5 * h) * k2)
-            k4 = a_end @ (phi + h * k3)
-            phi += (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-    return phi
+    return monodromy_points(model, amplitudes, float(frequency), int(steps))
 
 
 def monodromy_reference(
@@ -365,11 +430,170 @@ def floquet_multipliers(
     return _result(phi, lam, steps)
 
 
-def _column(model: GalerkinModel, amplitudes: np.ndarray, frequency: float) -> np.ndarray:
-    """Largest |multiplier| for every mu of one lambda column."""
-    steps = rk4_steps(model, float(np.max(amplitudes)), frequency)
-    phi = monodromy_batch(model, amplitudes, frequency, steps)
-    return np.max(np.abs(np.linalg.eigvals(phi)), axis=1)
+@dataclass(frozen=True)
+class FloquetChart:
+    """Floquet multipliers over a (mu, lambda) grid at fixed c_0 (:func:`floquet_chart`).
+
+    Parameters
+    ----------
+    frequencies : ndarray (n_lambda,) [rad/s]
+        lambda of the columns.
+    amplitudes : ndarray (n_mu,) [-]
+        mu of the rows.
+    steps : ndarray (n_lambda,) of int
+        RK4 steps per period of each column (0 where the whole column diverges).
+    multipliers : ndarray (n_mu, n_lambda, 2N) complex [-]
+        Eigenvalues of each monodromy matrix, by decreasing modulus (nan where
+        c_0 (1 + mu) reaches divergence).
+    monodromy : ndarray (n_mu, n_lambda, 2N, 2N) [-]
+        (nan where divergent.)
+    velocity : float [m/s]
+        c_0.
+    modes : int
+    """
+
+    frequencies: np.ndarray
+    amplitudes: np.ndarray
+    steps: np.ndarray
+    multipliers: np.ndarray
+    monodromy: np.ndarray = field(repr=False)
+    velocity: float
+    modes: int
+
+    @property
+    def divergent(self) -> np.ndarray:
+        """(n_mu, n_lambda) mask of the points at or beyond divergence (not integrated)."""
+        return np.isnan(self.multipliers[..., 0])
+
+    @property
+    def max_abs(self) -> np.ndarray:
+        """Largest |multiplier| (n_mu, n_lambda) [-] (inf where divergent)."""
+        return np.where(self.divergent, np.inf, np.abs(self.multipliers[..., 0]))
+
+    @property
+    def stable(self) -> np.ndarray:
+        """``max_abs <= 1 + MARGINAL`` (the :class:`FloquetResult` verdict), per point."""
+        return self.max_abs <= 1.0 + MARGINAL
+
+    @property
+    def period(self) -> np.ndarray:
+        """2 pi / lambda of the columns (n_lambda,) [s]."""
+        return 2.0 * np.pi / self.frequencies
+
+    @property
+    def exponent(self) -> np.ndarray:
+        """ln(max_abs) / period (n_mu, n_lambda) [1/s] (inf where divergent)."""
+        return np.log(self.max_abs) / self.period
+
+    def point(self, i: int, j: int) -> FloquetResult:
+        """The :class:`FloquetResult` of amplitude ``i`` and frequency ``j``.
+
+        Raises
+        ------
+        ValueError
+            The point is divergent (no multipliers).
+        """
+        if self.divergent[i, j]:
+            raise ValueError(f"chart point ({i}, {j}) is at or beyond divergence")
+        return _result(self.monodromy[i, j], float(self.frequencies[j]), int(self.steps[j]))
+
+
+def floquet_chart(
+    model: GalerkinModel,
+    frequencies,
+    amplitudes,
+    *,
+    steps=None,
+    progress: Callable[[int, int], None] | None = None,
+) -> FloquetChart:
+    """Floquet multipliers of every (mu, lambda) of a grid, one batched integration.
+
+    All the grid's monodromy matrices are integrated together (:func:`monodromy_points`);
+    a pure function of the model and the arrays (no processes, no state).
+
+    Parameters
+    ----------
+    model : GalerkinModel
+        N modes per plane at c_0 = ``model.params.velocity`` (its mu, lambda ignored).
+    frequencies : array (n_lambda,) [rad/s]
+        lambda > 0.
+    amplitudes : array (n_mu,) [-]
+        mu >= 0; those with c_0 (1 + mu) at or beyond the divergence speed are not
+        integrated (nan multipliers).
+    steps : int or array (n_lambda,), optional
+        RK4 steps per period of each column; default ``rk4_steps`` at the column's
+        largest finite mu (the steps of :func:`stability_chart`).
+    progress : callable(done, total), optional
+        Called once per column as the columns finish (fewest steps first).
+
+    Returns
+    -------
+    FloquetChart
+        Point (i, j) equals ``floquet_multipliers(model, pulsation_amplitude=mu_i,
+        pulsation_frequency=lambda_j, steps=chart.steps[j])`` (the same arithmetic).
+
+    Raises
+    ------
+    CaseError
+        A frequency that is not positive.
+    SolveError
+        Divergence at steady flow (c_0 itself).
+    """
+    params = model.params
+    check_divergence(replace(params, pulsation_amplitude=0.0))
+    lams = np.atleast_1d(np.asarray(frequencies, dtype=float))
+    mus = np.atleast_1d(np.asarray(amplitudes, dtype=float))
+    if lams.ndim != 1 or mus.ndim != 1:
+        raise ValueError("frequencies and amplitudes must be 1-D arrays")
+    if not np.all(lams > 0.0):
+        raise CaseError(
+            f"pulsation frequencies {lams[~(lams > 0.0)]!r} rad/s: Floquet analysis needs "
+            "lambda > 0"
+        )
+    ok = params.velocity * (1.0 + mus) < params.divergence_speed
+    n2 = 2 * model.modes
+    if steps is None:
+        top = float(np.max(mus[ok])) if np.any(ok) else 0.0
+        cols = np.array([rk4_steps(model, top, lam) for lam in lams], dtype=int)
+    else:
+        cols = np.broadcast_to(np.asarray(steps, dtype=int), lams.shape).copy()
+    if not np.any(ok):
+        cols[:] = 0
+    mult = np.full((mus.size, lams.size, n2), np.nan, dtype=complex)
+    phi = np.full((mus.size, lams.size, n2, n2), np.nan)
+    if np.any(ok):
+        grid_mu, grid_lam = np.meshgrid(mus[ok], lams, indexing="ij")
+        grid_steps = np.broadcast_to(cols, grid_mu.shape)
+        report = (
+            None if progress is None else _ColumnProgress(progress, lams.size, grid_mu.shape[0])
+        )
+        mono = monodromy_points(
+            model, grid_mu.ravel(), grid_lam.ravel(), grid_steps.ravel(), progress=report
+        )
+        mono = mono.reshape(grid_mu.shape + (n2, n2))
+        values = np.linalg.eigvals(mono)
+        rank = np.argsort(-np.abs(values), axis=-1, kind="stable")
+        phi[ok] = mono
+        mult[ok] = np.take_along_axis(values, rank, axis=-1)
+    elif progress is not None:
+        for done in range(1, lams.size + 1):
+            progress(done, lams.size)
+    return FloquetChart(lams, mus, cols, mult, phi, params.velocity, model.modes)
+
+
+@dataclass
+class _ColumnProgress:
+    """Points finished by :func:`monodromy_points` -> chart columns done, one call each."""
+
+    report: Callable[[int, int], None]
+    columns: int
+    rows: int
+    done: int = 0
+
+    def __call__(self, finished: int, total: int) -> None:
+        for column in range(self.done + 1, finished // self.rows + 1):
+            self.report(column, self.columns)
+        self.done = max(self.done, finished // self.rows)
 
 
 class _StderrBar:
@@ -397,6 +621,9 @@ def stability_chart(
 ) -> StabilityChart:
     """Largest Floquet multiplier over a (lambda / omega_1, mu) grid at the case's c_0.
 
+    The grid is one batched integration (:func:`floquet_chart`); this adapter scales the
+    frequencies by the exact omega_1 and keeps the largest moduli.
+
     Parameters
     ----------
     model : GalerkinModel
@@ -406,18 +633,20 @@ def stability_chart(
     amplitudes : array, optional [-]
         mu (default 40 points in [0, 0.8], cut below divergence).
     workers : int, optional
-        Processes (default: min(2, cpu count)); 1 runs in this process (always so
-        inside a daemonic process, which may not have children).
+        Ignored (kept for callers): the chart is one batched integration in this
+        process (it used to run its columns in a process pool).
     progress : bool or callable(done, total), optional
-        True: a bar on stderr; None: a bar only when stderr is a terminal; False: none.
+        Columns done out of the total, as they finish (the columns with the fewest steps
+        first). True: a bar on stderr; None: a bar only when stderr is a terminal;
+        False: none.
 
     Returns
     -------
     StabilityChart
     """
+    del workers  # one batched integration: no processes
     params = model.params
-    steady = replace(params, pulsation_amplitude=0.0)
-    check_divergence(steady)
+    check_divergence(replace(params, pulsation_amplitude=0.0))
     omega1 = float(
         fluid_string_omega(
             1,
@@ -434,33 +663,20 @@ def stability_chart(
         else np.asarray(frequency_ratios, dtype=float)
     )
     mus = np.linspace(0.0, 0.8, 40) if amplitudes is None else np.asarray(amplitudes, float)
-    ok = params.velocity * (1.0 + mus) < params.divergence_speed
-    result = np.full((mus.size, ratios.size), np.inf)
     if progress is None:
         progress = sys.stderr.isatty()
     if progress is True:
         progress = _StderrBar("Floquet chart")
     elif progress is False:
         progress = None
-    workers = min(2, os.cpu_count() or 1) if workers is None else int(workers)
-    if multiprocessing.current_process().daemon:
-        workers = 1  # a daemonic worker may not start processes of its own
-    lams = ratios * omega1
-    done = 0
-    if workers <= 1 or ratios.size < 4:
-        for j, lam in enumerate(lams):
-            result[ok, j] = _column(model, mus[ok], lam)
-            done += 1
-            if progress:
-                progress(done, ratios.size)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(_column, model, mus[ok], lam): j for j, lam in enumerate(lams)}
-            for fut in as_completed(futures):
-                result[ok, futures[fut]] = fut.result()
-                done += 1
-                if progress:
-                    progress(done, ratios.size)
+    chart = floquet_chart(model, ratios * omega1, mus, progress=progress or None)
     return StabilityChart(
-        ratios, mus, result, omega1, params.velocity, model.modes, params.damping_ratio
+        ratios,
+        mus,
+        chart.max_abs,
+        omega1,
+        params.velocity,
+        model.modes,
+        params.damping_ratio,
+        chart.steps,
     )
