@@ -810,3 +810,41 @@ def test_simulate_starts_at_the_first_output_time():
         state = np.concatenate([y0[plane], y0[2 * n + plane.start : 2 * n + plane.stop]])
         expected = np.stack([expm(a * (tk - t[0])) @ state for tk in t], axis=1)
         assert_allclose(tr.coordinates[plane], expected[:n], rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("method", ["DOP853", "RK45", "Radau"])
+def test_the_adaptive_loop_is_solve_ivps_steps_and_samples(method):
+    """simulate() steps scipy's solver class itself (dense output only for the steps that
+    hold samples); scipy's own driver, solve_ivp with t_eval, is the independent path: the
+    same solver with the same tolerances takes the same steps, so the samples agree to
+    round-off (a few ulps of max |y| per sample: the same operations, 1e-12 relative
+    leaves room for BLAS kernels that sum in another order)."""
+    p = params(c0=5.0, mu=0.3, lam=0.5, zeta=0.01)
+    model = GalerkinModel.from_params(p, 5)
+    y0 = initial_state(model, 0.02, 0.01)
+    t = np.linspace(0.0, 40.0 if method != "Radau" else 8.0, 57)
+    ours = simulate(model, y0, t, method=method, rtol=1e-9, atol=1e-12)
+    extra = {"jac": model.jacobian} if method == "Radau" else {}
+    ref = solve_ivp(
+        model.rhs,
+        (t[0], t[-1]),
+        y0,
+        method=method,
+        t_eval=t,
+        rtol=1e-9,
+        atol=1e-12,
+        dense_output=True,
+        **extra,
+    )
+    assert ours.steps == len(ref.sol.ts) - 1
+    scale = np.max(np.abs(ref.y))
+    assert_allclose(ours.coordinates, ref.y, rtol=0, atol=1e-12 * scale)
+
+
+def test_the_rhs_refuses_a_non_diagonal_modal_stiffness():
+    """The rhs takes K_T and K_F as diagonals (as eq. (27) builds them): a non-diagonal
+    one is refused, not silently truncated to its diagonal."""
+    model = GalerkinModel.from_params(params(), 3)
+    bad = dataclasses.replace(model, stiffness_flow=model.stiffness_flow + 1e-3)
+    with pytest.raises(ValueError, match="stiffness_flow must be diagonal"):
+        bad.rhs(0.0, np.ones(12))

@@ -20,9 +20,13 @@ from fem_tether.galerkin import (
 from fem_tether.model import Case, Fluid, Tether, Transient, UniformTension
 from fem_tether.signals import fit_growth_rate
 from fem_tether.stability import (
+    MARGINAL,
+    floquet_chart,
     floquet_multipliers,
     mathieu_limit,
     monodromy_batch,
+    monodromy_points,
+    multiplier_condition,
     rk4_monodromy_error,
     rk4_steps,
     stability_chart,
@@ -408,3 +412,69 @@ def test_the_transient_comparison_is_refused_when_the_release_holds_other_floque
     assert (
         "the other Floquet modes still hold" in refused["stability.floquet.exponent.vs_transient"]
     )
+
+
+def test_batched_chart_equals_the_point_solver_point_by_point():
+    """floquet_chart integrates the whole grid at once; each point against
+    floquet_multipliers at that (mu, lambda) and the column's steps (an integration of
+    that point alone). A point's arithmetic is the same in any batch, so the monodromy
+    agrees to a few ulps of its entries (8 eps ||Phi||_max: room for BLAS kernels that
+    order a sum differently) and the multipliers to that perturbation times their
+    condition number (eigenvalue perturbation |d rho| <= kappa ||dPhi||_2, with
+    ||dPhi||_2 <= 2N x the entry bound); the stable / unstable verdicts are identical."""
+    p = params(c0=5.0, zeta=0.01)
+    model = GalerkinModel.from_params(p, 3)
+    omega1 = float(fluid_string_omega(1, L, T, RHO_T, RHO_F, 5.0))
+    lams = np.array([1.2, 2.0, 2.95, 3.9]) * omega1
+    mus = np.array([0.0, 0.25, 0.5])
+    chart = floquet_chart(model, lams, mus)
+    eps = np.finfo(float).eps
+    assert chart.multipliers.shape == (3, 4, 6) and chart.steps.shape == (4,)
+    # the steps of each column are those of its largest mu (the old per-column rule)
+    assert list(chart.steps) == [rk4_steps(model, 0.5, lam) for lam in lams]
+    for i, mu in enumerate(mus):
+        for j, lam in enumerate(lams):
+            point = floquet_multipliers(
+                model, pulsation_amplitude=mu, pulsation_frequency=lam, steps=chart.steps[j]
+            )
+            phi_tol = 8.0 * eps * np.max(np.abs(point.monodromy))
+            assert_allclose(chart.monodromy[i, j], point.monodromy, rtol=0, atol=phi_tol)
+            kappa = multiplier_condition(point.monodromy)
+            assert_allclose(
+                chart.multipliers[i, j], point.multipliers, rtol=0, atol=6 * kappa * phi_tol
+            )
+            assert chart.stable[i, j] == point.stable
+            res = chart.point(i, j)
+            assert res.steps == point.steps and res.stable == point.stable
+            assert_allclose(res.exponent, point.exponent, rtol=1e-12)
+    # the grid holds both verdicts (the (omega_1 + omega_2) tongue is open at mu = 0.5)
+    assert chart.stable[0].all() and not chart.stable[2, 2]
+    assert np.all(chart.max_abs[chart.stable] <= 1.0 + MARGINAL)
+
+
+def test_monodromy_points_mixes_frequencies_and_steps_in_one_batch():
+    """Points with different lambda and steps in one batch (the running ones shrink as
+    the points finish) against each point integrated alone: the same to a few ulps."""
+    model = GalerkinModel.from_params(params(c0=5.0, zeta=0.02), 2)
+    mus = np.array([0.4, 0.1, 0.3, 0.0, 0.2])
+    lams = np.array([0.5, 0.9, 0.3, 0.7, 0.5])
+    steps = np.array([64, 300, 65, 1, 130])
+    batch = monodromy_points(model, mus, lams, steps)
+    for p_ in range(mus.size):
+        alone = monodromy_batch(model, [mus[p_]], lams[p_], steps[p_])[0]
+        assert_allclose(
+            batch[p_], alone, rtol=0, atol=8 * np.finfo(float).eps * np.abs(alone).max()
+        )
+    with pytest.raises(ValueError, match=">= 1"):
+        monodromy_points(model, [0.1], 0.5, 0)
+
+
+def test_chart_divergent_rows_and_steps_are_reported():
+    near = params(c0=10.0)  # c_div = 11.55 m/s: mu = 0.3 diverges
+    model = GalerkinModel.from_params(near, 2)
+    chart = floquet_chart(model, [0.6, 0.9], [0.0, 0.1, 0.3])
+    assert chart.divergent.tolist() == [[False, False], [False, False], [True, True]]
+    assert np.all(np.isinf(chart.max_abs[2])) and np.all(np.isfinite(chart.max_abs[:2]))
+    assert list(chart.steps) == [rk4_steps(model, 0.1, lam) for lam in (0.6, 0.9)]
+    with pytest.raises(ValueError, match="divergence"):
+        chart.point(2, 0)
