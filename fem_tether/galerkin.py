@@ -452,10 +452,12 @@ class GalerkinModel:
         q, qd = y[: 2 * n], y[2 * n :]
         weights = ops.weights
         if y.ndim == 1:
-            r = y.reshape(2, 2, n) @ ops.coupling  # [[v A^T, w A^T], [v' G^T, w' G^T]] (-)
+            # rows [[-v A^T, -w A^T], [-v' G^T, -w' G^T]], then c_dot times the first + c
+            # times the second
+            r = (y.reshape(2, 2, n) @ ops.coupling).reshape(2, 2 * n)
             stretch = q @ (weights * q)  # S = sum_m m^2 (v_m^2 + w_m^2)
             diagonal = np.array([1.0, c * c, stretch]) @ ops.diagonal
-            lower = diagonal * q - self.damping * qd + (cdot * r[0] + c * r[1]).ravel()
+            lower = diagonal * q + np.array([cdot, c]) @ r - self.damping * qd
             return np.concatenate([qd, lower])
         k = y.shape[1]
         r = np.einsum("apik,aij->apjk", y.reshape(2, 2, n, k), ops.coupling).reshape(2, 2 * n, k)
