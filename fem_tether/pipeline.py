@@ -352,21 +352,46 @@ def run_case(
         The case is invalid (see :func:`solve_case`).
     """
     result = solve_case(case, progress=progress)
-    if out_dir is not None and result.solved:
-        try:
-            result = write_case(result, out_dir, figures=figures)
-        except OSError as exc:  # the output folder, not the case: bad input (exit 2)
-            return _unsolved(
-                result.case,
-                result.outputs,
-                EXIT_BAD_INPUT,
-                f"{case.name}: cannot write {Path(out_dir) / case.name}: {exc.strerror or exc}",
-            )
-        except Exception as exc:  # noqa: BLE001 - NaN in results, a figure that raised: a bug
-            return _unsolved(
-                result.case,
-                result.outputs,
-                EXIT_INTERNAL,
-                internal_error_message(exc, f"{case.name}: writing the results"),
-            )
+    if out_dir is not None:
+        result = write_solved(result, out_dir, figures=figures)
     return result
+
+
+def write_solved(result: CaseResult, out_dir: str | Path, *, figures: bool = True) -> CaseResult:
+    """:func:`write_case` for a solved result, its failures as exit codes (never raised).
+
+    The second half of :func:`run_case` (callers that time solving and writing apart
+    call :func:`solve_case` and this): a result without solution is returned as it is,
+    a folder that cannot be written becomes exit code 2, an exception while writing (a
+    figure that raised, NaN in the results) exit code 4.
+
+    Parameters
+    ----------
+    result : CaseResult
+    out_dir : str or Path
+    figures : bool
+        Also write the PNG figures.
+
+    Returns
+    -------
+    CaseResult
+    """
+    if not result.solved:
+        return result
+    name = result.case.name
+    try:
+        return write_case(result, out_dir, figures=figures)
+    except OSError as exc:  # the output folder, not the case: bad input (exit 2)
+        return _unsolved(
+            result.case,
+            result.outputs,
+            EXIT_BAD_INPUT,
+            f"{name}: cannot write {Path(out_dir) / name}: {exc.strerror or exc}",
+        )
+    except Exception as exc:  # noqa: BLE001 - NaN in results, a figure that raised: a bug
+        return _unsolved(
+            result.case,
+            result.outputs,
+            EXIT_INTERNAL,
+            internal_error_message(exc, f"{name}: writing the results"),
+        )

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import contextlib
+import importlib
 import json
 import multiprocessing
 import os
@@ -26,12 +27,12 @@ import sys
 import tempfile
 import time
 import traceback
-from collections.abc import Callable, Collection, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-from fem_tether.blas import BLAS_THREAD_VARIABLES
+from fem_tether.batch import expected_seconds, single_threaded_blas_for_children, stop_workers
 from fem_tether.pipeline import (
     EXIT_BAD_INPUT,
     EXIT_CHECK_FAILED,
@@ -44,6 +45,7 @@ from fem_tether.pipeline import (
 from fem_tether.report.blocks import Figure, Paragraph, Section
 from fem_tether.report.render_html import render_html
 from fem_tether.report.render_md import render_markdown
+from fem_tether.report.sections._study import Prefetched
 from fem_tether.report.sections.summary import CaseLine, build_summary
 from fem_tether.results import interrupts_deferred, remove_tree, replace_dir
 
@@ -88,6 +90,12 @@ class ReportOutcome:
         Total wall time.
     not_verified : tuple of dict
         The content of summary.json's ``"not_verified"``.
+    profile : dict or None
+        Where the time went (plain data): ``"phases"`` (part, wall and CPU seconds),
+        ``"cases"`` (per case: wall, CPU, solve, figures and results.json, start-up,
+        per-analysis timing, worker), ``"workers"`` (jobs, busy and CPU seconds),
+        ``"order"`` (the jobs as submitted) and ``"pool_span"`` [s].
+        ``benchmarks/bench_report.py`` tabulates it. It does not go into the report.
     """
 
     exit_code: int
@@ -97,11 +105,38 @@ class ReportOutcome:
     checks: tuple[dict, ...]
     seconds: float = 0.0
     not_verified: tuple[dict, ...] = ()
+    profile: dict | None = None
 
 
 @dataclass(frozen=True)
 class CaseRun:
-    """One case file's run: the result (None when the file was bad), its time and code."""
+    """One case file's run: the result (None when the file was bad), its time and code.
+
+    Parameters
+    ----------
+    path : Path
+    name : str
+    result : CaseResult or None
+    exit_code : int
+    error : str or None
+    seconds : float [s]
+        Wall time of the whole run (load, solve, write).
+    cpu_seconds : float [s]
+        CPU time of the process that ran it, over the same span (a loaded machine
+        stretches the wall time, not this).
+    solve_seconds, write_seconds : float [s]
+        Wall time of :func:`~fem_tether.pipeline.solve_case` and of writing the
+        figures and results.json.
+    solve_cpu_seconds, write_cpu_seconds : float [s]
+        Their CPU time.
+    import_seconds : float [s]
+        Modules the worker loaded for this case (the first case of each worker pays the
+        start-up of numpy, scipy, the analyses and matplotlib).
+    worker : int
+        Process id of the worker that ran it.
+    started : float [s]
+        ``time.time()`` at its start (a timeline of the worker pool).
+    """
 
     path: Path
     name: str
@@ -109,6 +144,14 @@ class CaseRun:
     exit_code: int
     error: str | None
     seconds: float
+    cpu_seconds: float = 0.0
+    solve_seconds: float = 0.0
+    write_seconds: float = 0.0
+    import_seconds: float = 0.0
+    solve_cpu_seconds: float = 0.0
+    write_cpu_seconds: float = 0.0
+    worker: int = 0
+    started: float = 0.0
 
 
 class _Progress:
@@ -162,34 +205,48 @@ class _Progress:
 
 
 def _run_one(path: Path, cases_dir: Path) -> CaseRun:
+    started, t0, c0 = time.time(), time.perf_counter(), time.process_time()
     from fem_tether.cases import load_case
     from fem_tether.errors import CaseError, SolveError
-    from fem_tether.pipeline import run_case
+    from fem_tether.pipeline import solve_case, write_solved
 
-    t0 = time.perf_counter()
+    clock = {"import_seconds": time.perf_counter() - t0}
+
+    def run(result, exit_code: int, error: str | None, name: str) -> CaseRun:
+        return CaseRun(
+            path,
+            name,
+            result,
+            exit_code,
+            error,
+            time.perf_counter() - t0,
+            cpu_seconds=time.process_time() - c0,
+            worker=os.getpid(),
+            started=started,
+            **clock,
+        )
+
     try:
         case = load_case(path)
     except CaseError as exc:
-        return CaseRun(path, path.stem, None, EXIT_BAD_INPUT, str(exc), time.perf_counter() - t0)
+        return run(None, EXIT_BAD_INPUT, str(exc), path.stem)
     try:
-        result = run_case(case, out_dir=cases_dir, figures=True)
-    except SolveError as exc:  # run_case normally returns exit_code 3 itself
-        return CaseRun(
-            path, case.name, None, EXIT_NO_SOLUTION, f"no solution: {exc}", time.perf_counter() - t0
-        )
+        t, c = time.perf_counter(), time.process_time()
+        result = solve_case(case)
+        clock["solve_seconds"] = time.perf_counter() - t
+        clock["solve_cpu_seconds"] = time.process_time() - c
+        t, c = time.perf_counter(), time.process_time()
+        result = write_solved(result, cases_dir, figures=True)
+        clock["write_seconds"] = time.perf_counter() - t
+        clock["write_cpu_seconds"] = time.process_time() - c
+    except SolveError as exc:  # solve_case normally returns exit_code 3 itself
+        return run(None, EXIT_NO_SOLUTION, f"no solution: {exc}", case.name)
     except Exception as exc:  # a bug: shown in the report, never hidden (exit 4)
         tb = traceback.format_exc(limit=6)
-        return CaseRun(
-            path,
-            case.name,
-            None,
-            EXIT_INTERNAL,
-            f"{internal_error_message(exc, case.name)}\n{tb}",
-            time.perf_counter() - t0,
+        return run(
+            None, EXIT_INTERNAL, f"{internal_error_message(exc, case.name)}\n{tb}", case.name
         )
-    return CaseRun(
-        path, case.name, result, int(result.exit_code), result.error, time.perf_counter() - t0
-    )
+    return run(result, int(result.exit_code), result.error, case.name)
 
 
 def _jobs(jobs: int | None, n_cases: int) -> int:
@@ -200,13 +257,90 @@ def _jobs(jobs: int | None, n_cases: int) -> int:
     return max(1, min(int(jobs), n_cases))
 
 
-def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int) -> list[CaseRun]:
-    """Run the cases, in worker processes when ``jobs > 1``; results in input order.
+@dataclass(frozen=True)
+class StudyRun:
+    """A section's study computed in a worker process (see ``sections/_study.py``).
+
+    Parameters
+    ----------
+    section : str
+    prefetched : Prefetched or None
+        None when it raised (the section then computes it again and shows the error).
+    seconds, cpu_seconds : float [s]
+    worker : int
+        Process id.
+    started : float [s]
+        ``time.time()`` at its start.
+    """
+
+    section: str
+    prefetched: Prefetched | None
+    seconds: float
+    cpu_seconds: float
+    worker: int = 0
+    started: float = 0.0
+
+
+def _run_study(section: str, inputs: tuple) -> StudyRun:
+    started, t0, c0 = time.time(), time.perf_counter(), time.process_time()
+    module = importlib.import_module(f"fem_tether.report.sections.{section}")
+    key = module.study_key(inputs) if hasattr(module, "study_key") else inputs
+    try:
+        prefetched = Prefetched(key, module.run_study(inputs))
+    except Exception:  # noqa: BLE001 - the section computes it again and reports the error
+        prefetched = None
+    return StudyRun(
+        section,
+        prefetched,
+        time.perf_counter() - t0,
+        time.process_time() - c0,
+        os.getpid(),
+        started,
+    )
+
+
+#: Expected cost of each section's study [s].
+_STUDY_COST = {"perturbation": 6.0, "verification": 1.5, "exudyn": 1.5, "flow": 1.5}
+
+
+def _study_jobs(cases: Sequence, chosen: Collection[str]) -> list[tuple[str, tuple]]:
+    """(section, inputs) of each chosen section whose study can be computed ahead."""
+    from fem_tether.report import sections as _sections  # noqa: F401 - the package
+
+    jobs = []
+    for name, _ in STUDY_SECTIONS:
+        if name not in chosen:
+            continue
+        module = importlib.import_module(f"fem_tether.report.sections.{name}")
+        if not hasattr(module, "study_inputs"):
+            continue
+        try:
+            jobs.append((name, module.study_inputs(cases)))
+        except Exception:  # noqa: BLE001 - then the section computes (and reports) it
+            continue
+    return jobs
+
+
+def _run_all(
+    paths: Sequence[Path],
+    cases_dir: Path,
+    bar: _Progress,
+    jobs: int,
+    chosen: Collection[str] = (),
+    previous: Path | None = None,
+) -> tuple[list[CaseRun], dict[str, StudyRun], list[str]]:
+    """Run the cases (and the sections' studies), in worker processes when ``jobs > 1``.
+
+    Returns the case runs in input order, the studies computed ahead by section (none
+    with ``jobs == 1``: the sections compute them) and the order the jobs were
+    submitted in. The pool takes the jobs longest expected first
+    (:func:`fem_tether.batch.expected_seconds`), so that two workers finish together rather than one
+    waiting for the longest case that started last.
 
     Every result pickles (the analyses keep plain data), so each comes back from its
-    worker; a case whose worker died is run again in this process, so the report is the
-    same whatever ``jobs`` is. On Ctrl-C (or any exception) the workers are terminated
-    before it propagates.
+    worker; a case whose worker died is run again in this process (a study is then
+    left to its section), so the report is the same whatever ``jobs`` is. On Ctrl-C
+    (or any exception) the workers are terminated before it propagates.
     """
     runs: list[CaseRun] = []
     if jobs == 1:
@@ -214,9 +348,28 @@ def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int) 
             bar.case_started(i - 1, path.stem)
             runs.append(_run_one(path, cases_dir))
             bar.case_done(i, runs[-1])
-        return runs
+        return runs, {}, [p.stem for p in paths]
+    from fem_tether.cases import load_case
+    from fem_tether.errors import CaseError
+
+    costs: dict[tuple[str, object], float] = {}
+    loaded = []
+    for path in paths:
+        try:
+            case = load_case(path)
+        except CaseError:  # the worker reports it
+            costs[("case", path)] = 0.0
+            continue
+        loaded.append(case)
+        costs[("case", path)] = expected_seconds(case, previous)
+    study_inputs = dict(_study_jobs(loaded, chosen))
+    for name in study_inputs:
+        costs[("study", name)] = _STUDY_COST.get(name, 1.0)
+    # longest first; ties in input order (sorted is stable)
+    order = sorted(costs, key=lambda job: -costs[job])
     context = multiprocessing.get_context("spawn")  # no fork of a threaded parent
     done: dict[Path, CaseRun] = {}
+    studies: dict[str, StudyRun] = {}
 
     def finished(path: Path, run: CaseRun) -> None:
         done[path] = run
@@ -224,13 +377,23 @@ def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int) 
         bar.case_started(len(done), "")
 
     # workers are started by submit(): the BLAS setting must hold then
-    with _single_threaded_blas_for_children():
+    with single_threaded_blas_for_children():
         pool = concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context)
         try:
-            futures = {pool.submit(_run_one, p, cases_dir): p for p in paths}
+            futures = {}
+            for kind, item in order:
+                if kind == "case":
+                    futures[pool.submit(_run_one, item, cases_dir)] = (kind, item)
+                else:
+                    futures[pool.submit(_run_study, item, study_inputs[item])] = (kind, item)
             bar.case_started(0, "")
             for future in concurrent.futures.as_completed(futures):
-                path = futures[future]
+                kind, item = futures[future]
+                if kind == "study":
+                    with contextlib.suppress(Exception):  # else its section computes it
+                        studies[item] = future.result()
+                    continue
+                path = item
                 try:
                     run = future.result()
                 except concurrent.futures.process.BrokenProcessPool:  # a worker died
@@ -247,40 +410,12 @@ def _run_all(paths: Sequence[Path], cases_dir: Path, bar: _Progress, jobs: int) 
                     )
                 finished(path, run)
         except BaseException:  # Ctrl-C or a bug: no worker may write after we clean up
-            _stop_workers(pool)
+            stop_workers(pool)
             raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
-    return [done[p] for p in paths]
-
-
-def _stop_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
-    """Terminate the pool's worker processes (none may write after the staging folder
-    is removed). ``_processes`` is the executor's own table of its workers."""
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
-        with contextlib.suppress(Exception):
-            process.terminate()
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
-        with contextlib.suppress(Exception):
-            process.join(timeout=10)
-
-
-@contextlib.contextmanager
-def _single_threaded_blas_for_children():
-    """Workers inherit one BLAS thread each (parallelism is across cases; threaded BLAS
-    on small matrices in several processes on 2 cores is many times slower, measured).
-    A user's explicit setting wins; the parent's environment is restored afterwards."""
-    saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
-    for k in BLAS_THREAD_VARIABLES:
-        os.environ.setdefault(k, "1")
-    try:
-        yield
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+    labels = [item.stem if kind == "case" else f"study {item}" for kind, item in order]
+    return [done[p] for p in paths], studies, labels
 
 
 def _entry(check: dict, case: str) -> dict:
@@ -427,6 +562,7 @@ def build_report(
         built.checks,
         elapsed,
         built.not_verified,
+        built.profile,
     )
 
 
@@ -468,6 +604,7 @@ class _Built:
     exit_code: int
     checks: tuple[dict, ...]
     not_verified: tuple[dict, ...]
+    profile: dict | None = None
 
 
 def _build_into(
@@ -506,7 +643,16 @@ def _build_into(
     cases_dir.mkdir()
     figure_dir.mkdir()
 
-    runs = _run_all(paths, cases_dir, bar, _jobs(jobs, len(paths)))
+    previous = out_dir.parent / "cases"  # an earlier report's cases: their timing
+    runs, studies, order = _run_all(
+        paths,
+        cases_dir,
+        bar,
+        _jobs(jobs, len(paths)),
+        chosen,
+        previous if previous.is_dir() else None,
+    )
+    pool_end = time.time()
     names = [r.name for r in runs]
     problems: list[str] = []
     dup = sorted({n for n in names if names.count(n) > 1})
@@ -526,12 +672,20 @@ def _build_into(
     timings: list[tuple[str, float]] = [
         ("cases (solve, figures, results.json)", sum(r.seconds for r in runs))
     ]
+    phases: list[dict] = []
 
     def add(label: str, make: Callable[[], tuple[Section, str | None]]) -> None:
         bar.message(f"section {label} ...")
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         section, problem = make()
         timings.append((f"section {label}", time.perf_counter() - t))
+        phases.append(
+            {
+                "part": f"section {label} (this process)",
+                "wall": timings[-1][1],
+                "cpu": time.process_time() - c,
+            }
+        )
         bar.message(
             f"section {label}: done in {timings[-1][1]:.2f} s" + (" (FAILED)" if problem else "")
         )
@@ -550,13 +704,17 @@ def _build_into(
             ),
         ), None
 
+    def _prefetched(name: str) -> dict:
+        study = studies.get(name)
+        return {} if study is None or study.prefetched is None else {"prefetched": study.prefetched}
+
     for name, title in STUDY_SECTIONS:
         module = builders[name]
         add(
             name,
             (
                 lambda m=module, t=title, n=name: _own_section(
-                    lambda: _checked_section(m.build(solved, figure_dir)), t, n
+                    lambda: _checked_section(m.build(solved, figure_dir, **_prefetched(n))), t, n
                 )
             )
             if name in chosen
@@ -595,6 +753,7 @@ def _build_into(
         codes.append(EXIT_INTERNAL)
     exit_code = worst_exit_code(codes)
 
+    t_render, c_render = time.perf_counter(), time.process_time()
     (out_dir / "summary.json").write_text(
         json.dumps({"checks": entries, "not_verified": unverified}, indent=1, allow_nan=False)
         + "\n",
@@ -618,4 +777,88 @@ def _build_into(
     (out_dir / "report.md").write_text(
         render_markdown(REPORT_TITLE, sections, out_dir), encoding="utf-8"
     )
-    return _Built(exit_code, tuple(entries), tuple(unverified))
+    phases.append(
+        {
+            "part": "summary.json, index.html, report.md (this process)",
+            "wall": time.perf_counter() - t_render,
+            "cpu": time.process_time() - c_render,
+        }
+    )
+    profile = _profile(runs, studies, order, phases, pool_end)
+    return _Built(exit_code, tuple(entries), tuple(unverified), profile)
+
+
+def _profile(
+    runs: Sequence[CaseRun],
+    studies: Mapping[str, StudyRun],
+    order: Sequence[str],
+    phases: Sequence[dict],
+    pool_end: float,
+) -> dict:
+    """Where the time went: phases, cases, workers (plain data, ``ReportOutcome.profile``)."""
+    rows = [
+        {
+            "part": "cases: solve (sum over workers)",
+            "wall": sum(r.solve_seconds for r in runs),
+            "cpu": sum(r.solve_cpu_seconds for r in runs),
+        },
+        {
+            "part": "cases: figures and results.json (sum over workers)",
+            "wall": sum(r.write_seconds for r in runs),
+            "cpu": sum(r.write_cpu_seconds for r in runs),
+        },
+        {
+            "part": "cases: worker start-up, imports (sum over workers)",
+            "wall": sum(r.import_seconds for r in runs),
+            "cpu": None,
+        },
+        {
+            "part": "cases: total (sum over workers)",
+            "wall": sum(r.seconds for r in runs),
+            "cpu": sum(r.cpu_seconds for r in runs),
+        },
+    ]
+    rows += [
+        {"part": f"study {name} (worker)", "wall": st.seconds, "cpu": st.cpu_seconds}
+        for name, st in studies.items()
+    ]
+    jobs = [(r.worker, r.started, r.seconds, r.cpu_seconds) for r in runs]
+    jobs += [(st.worker, st.started, st.seconds, st.cpu_seconds) for st in studies.values()]
+    workers: dict[int, dict] = {}
+    for pid, _, wall, cpu in jobs:
+        w = workers.setdefault(pid, {"worker": pid, "jobs": 0, "busy": 0.0, "cpu": 0.0})
+        w["jobs"] += 1
+        w["busy"] += wall
+        w["cpu"] += cpu
+    first = min((start for _, start, _, _ in jobs if start), default=pool_end)
+    rows.append(
+        {
+            "part": "worker pool span (first start to last end)",
+            "wall": pool_end - first,
+            "cpu": None,
+        }
+    )
+    cases = []
+    for r in runs:
+        analyses = (r.result.results.get("timing", {}) if r.result is not None else {}) or {}
+        figures = len(getattr(r.result, "figures", ()) or ()) if r.result is not None else 0
+        cases.append(
+            {
+                "name": r.name,
+                "wall": r.seconds,
+                "cpu": r.cpu_seconds,
+                "solve": r.solve_seconds,
+                "write": r.write_seconds,
+                "import": r.import_seconds,
+                "analyses": {k: float(v) for k, v in analyses.items()},
+                "figures": figures,
+                "worker": r.worker,
+            }
+        )
+    return {
+        "phases": rows + list(phases),
+        "cases": cases,
+        "workers": sorted(workers.values(), key=lambda w: -w["busy"]),
+        "order": list(order),
+        "pool_span": pool_end - first,
+    }

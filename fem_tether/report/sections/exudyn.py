@@ -18,6 +18,7 @@ from pathlib import Path
 from fem_tether.plots.exudyn import eigen_convergence_figure
 from fem_tether.report import format as fmt
 from fem_tether.report.blocks import Figure, Paragraph, Section, Table
+from fem_tether.report.sections._study import Prefetched, study_result
 from fem_tether.studies import exudyn as study
 
 TITLE = "Exudyn cross-checks"
@@ -118,10 +119,22 @@ def _case_table(results: Sequence) -> Table | None:
     )
 
 
-def build(results: Sequence, figure_dir: Path) -> Section:
+def study_inputs(cases: Sequence) -> tuple:
+    """What this section's study depends on, given the cases run: nothing (``()``)."""
+    del cases
+    return ()
+
+
+def run_study(inputs: tuple = ()):
+    """The study of this section (:func:`fem_tether.studies.exudyn.run`)."""
+    del inputs
+    return study.run()
+
+
+def build(results: Sequence, figure_dir: Path, prefetched: Prefetched | None = None) -> Section:
     """The Exudyn section (see the module docstring)."""
     figure_dir = Path(figure_dir)
-    result = study.run()
+    result = study_result(prefetched, (), run_study)
     conv = result.convergence
     rate = conv.observed_order
     path = eigen_convergence_figure(

@@ -22,6 +22,7 @@ from fem_tether.galerkin import FlowParameters
 from fem_tether.plots.flow import midspan_history, stability_map
 from fem_tether.report import format as fmt
 from fem_tether.report.blocks import Figure, Paragraph, Section, Table
+from fem_tether.report.sections._study import Prefetched, study_result
 from fem_tether.studies import flow as study
 from fem_tether.studies.flow import FloquetConvergence, SteadyFlowStudy
 
@@ -135,10 +136,6 @@ def _eigen_section(steady: SteadyFlowStudy, fem_omega) -> Section:
         "fluid: it differs from the inextensible exact values by O(T/EA)."
     )
     return Section("Steady-flow eigenvalues", (text, table, conv, e30_table))
-
-
-def _case_params(r) -> FlowParameters:
-    return FlowParameters.from_case(r.case)
 
 
 def _model_notes(r) -> list[str]:
@@ -357,20 +354,56 @@ def _errata_table() -> Section:
     )
 
 
-def build(results: Sequence, figure_dir: Path) -> Section:
+def study_inputs(cases: Sequence) -> tuple:
+    """What the flow study depends on, given the cases run (those with a fluid).
+
+    Returns
+    -------
+    (FlowParameters, Case or None, bool)
+        The first steady-flow case's line (else :data:`fem_tether.studies.flow.REFERENCE`),
+        the case ``flow-fig6-growing`` whose Floquet exponent is converged in N, and
+        whether the stability chart of :data:`fem_tether.studies.flow.CHART_CASE` is
+        drawn (that case ran its stability analysis).
+    """
+    flows = [c for c in cases if c.fluid is not None]
+    steady = next((c for c in flows if c.fluid.pulsation_amplitude == 0.0), None)
+    params = FlowParameters.from_case(steady) if steady is not None else study.REFERENCE
+    growing = next((c for c in flows if c.name == "flow-fig6-growing"), None)
+    chart = any(c.name == study.CHART_CASE and "stability" in c.analyses for c in flows)
+    return params, growing, chart
+
+
+def study_key(inputs: tuple) -> tuple:
+    """The inputs as a comparable key (the case by its name and file hash)."""
+    params, growing, chart = inputs
+    return params, None if growing is None else (growing.name, growing.sha256), chart
+
+
+def run_study(inputs: tuple) -> tuple:
+    """The flow study of ``inputs`` (:func:`study_inputs`) and the charts it draws.
+
+    Returns
+    -------
+    (FlowStudy, dict of str to StabilityChart)
+    """
+    params, growing, chart = inputs
+    charts = {study.CHART_CASE: study.chart_sweep()} if chart else {}
+    return study.run(params, growing), charts
+
+
+def build(results: Sequence, figure_dir: Path, prefetched: Prefetched | None = None) -> Section:
     """The flow section (see the module docstring)."""
     figure_dir = Path(figure_dir)
     flows = _flow_results(results)
     steady = next((r for r in flows if r.case.fluid.pulsation_amplitude == 0.0), None)
-    params = _case_params(steady) if steady is not None else study.REFERENCE
     fem = None
     if steady is not None:
         fem = steady.results.get("modal", {}).get("in_plane", {}).get("fem", {}).get("omega")
-    growing = next((r for r in flows if r.case.name == "flow-fig6-growing"), None)
-    result = study.run(params, None if growing is None else growing.case)
-    charts = {}
-    if any(r.case.name == study.CHART_CASE and "stability" in r.results for r in flows):
-        charts[study.CHART_CASE] = study.chart_sweep()
+    params, growing, _ = study_inputs([r.case for r in flows])
+    # the chart when that case did run its stability analysis (its results say so)
+    chart = any(r.case.name == study.CHART_CASE and "stability" in r.results for r in flows)
+    inputs = (params, growing, chart)
+    result, charts = study_result(prefetched, study_key(inputs), lambda: run_study(inputs))
     blocks = [
         Paragraph(
             "The Galerkin model is the paper's eq. (27) derived again from PDE (26) with "

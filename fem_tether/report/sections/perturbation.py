@@ -20,6 +20,7 @@ import numpy as np
 from fem_tether.plots import perturbation as plots
 from fem_tether.report import format as fmt
 from fem_tether.report.blocks import Figure, Paragraph, Section, Table
+from fem_tether.report.sections._study import Prefetched, study_result
 from fem_tether.resources import validation_file
 from fem_tether.studies import perturbation as study
 from fem_tether.studies.perturbation import AccuracyMap, Fig1Study, ModeShape, Table1Study
@@ -364,11 +365,23 @@ def _cases(results: Sequence) -> list:
     ]
 
 
-def build(results: Sequence, figure_dir: Path) -> Section:
+def study_inputs(cases: Sequence) -> tuple:
+    """What this section's study depends on, given the cases run: nothing (``()``)."""
+    del cases
+    return ()
+
+
+def run_study(inputs: tuple = ()):
+    """The study of this section (:func:`fem_tether.studies.perturbation.run`)."""
+    del inputs
+    return study.run()
+
+
+def build(results: Sequence, figure_dir: Path, prefetched: Prefetched | None = None) -> Section:
     """The Section II report section (see the module docstring)."""
     figure_dir = Path(figure_dir)
     figure_dir.mkdir(parents=True, exist_ok=True)
-    result = study.run()
+    result = study_result(prefetched, (), run_study)
     intro = Paragraph(
         "The paper expands the string equation (1), (T v')' = rho (v_tt - Omega^2 v), about "
         "a uniform string T_0 with modes sin(n pi x/l) (eqs. 2-12). We derived it again: "

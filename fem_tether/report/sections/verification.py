@@ -12,6 +12,7 @@ from pathlib import Path
 from fem_tether.plots.verification import convergence_figure
 from fem_tether.report import format as fmt
 from fem_tether.report.blocks import Figure, Paragraph, Section, Table
+from fem_tether.report.sections._study import Prefetched, study_result
 from fem_tether.studies import verification as study
 from fem_tether.studies.verification import ProblemStudy
 
@@ -40,7 +41,19 @@ def _table(result: ProblemStudy) -> Table:
     )
 
 
-def build(results: Sequence, figure_dir: Path) -> Section:
+def study_inputs(cases: Sequence) -> tuple:
+    """What this section's study depends on, given the cases run: nothing (``()``)."""
+    del cases
+    return ()
+
+
+def run_study(inputs: tuple = ()):
+    """The study of this section (:func:`fem_tether.studies.verification.run`)."""
+    del inputs
+    return study.run()
+
+
+def build(results: Sequence, figure_dir: Path, prefetched: Prefetched | None = None) -> Section:
     """The verification section; ``results`` (the cases run) are not needed here."""
     blocks = [
         Paragraph(
@@ -54,7 +67,7 @@ def build(results: Sequence, figure_dir: Path) -> Section:
             f"{study.FINEST_TOLERANCE:g}."
         )
     ]
-    result = study.run()
+    result = study_result(prefetched, (), run_study)
     for problem_study in result.problems:
         problem = problem_study.problem
         path = convergence_figure(
