@@ -111,7 +111,7 @@ def _summary_line(results: dict) -> str:
 
 
 def _cmd_run(args) -> int:
-    from fem_tether.pipeline import run_case  # the analyses (numpy, scipy): only to solve
+    from fem_tether.batch import run_cases  # the analyses (numpy, scipy): only to solve
 
     cases, code = _load_all(args.cases)
     codes = [code] if code else []
@@ -126,15 +126,15 @@ def _cmd_run(args) -> int:
             "each other in --out"
         )
         return EXIT_BAD_INPUT
-    for case in cases:
-        start = time.perf_counter()
-        result = run_case(
-            case,
-            out_dir=Path(args.out),
-            figures=not args.no_figures,
-            progress=_err if (args.verbose or sys.stderr.isatty()) else (lambda m: None),
-        )
-        wall = time.perf_counter() - start
+    progress = _err if (args.verbose or sys.stderr.isatty()) else None
+    for done in run_cases(
+        cases,
+        Path(args.out),
+        figures=not args.no_figures,
+        workers=args.workers,
+        progress=progress,
+    ):
+        case, result, wall = done.case, done.result, done.seconds
         codes.append(result.exit_code)
         if not result.solved:
             _err(f"error: {result.message} (nothing written for this case)")
@@ -340,10 +340,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--no-figures", action="store_true", help="write results.json only")
     p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=1,
+        metavar="N",
+        help="worker processes for the cases (default 1: all in this process, one "
+        "start-up); the outputs are the same whatever N is",
+    )
+    p.add_argument(
         "-v",
         "--verbose",
         action="store_true",
-        help="progress lines on stderr (default on a terminal)",
+        help="progress lines on stderr (default on a terminal; per analysis with one "
+        "worker, per case otherwise)",
     )
     p.set_defaults(func=_cmd_run)
 

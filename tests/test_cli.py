@@ -82,6 +82,58 @@ def test_run_writes_contract_results(tmp_path):
     assert not list(out.glob(".*")), "no temporary folders left behind"
 
 
+def _without_times(results_json: Path) -> str:
+    """A results.json without the wall times and the provenance, as text."""
+    data = json.loads(results_json.read_text(encoding="utf-8"))
+    data.pop("timing")
+    data.pop("provenance")
+    return json.dumps(data, sort_keys=True)
+
+
+def _lines_without_times(text: str) -> list[str]:
+    return [line.split(" (")[0] for line in text.splitlines()]
+
+
+def test_many_cases_in_one_run_match_separate_runs(tmp_path, capsys):
+    # one process (or a pool of workers) for many cases: every number of every
+    # results.json and every line printed as when each case is run on its own; the
+    # second case fails a verification check, so the worst exit code (1) must win
+    cases = [tmp_path / "one.toml", tmp_path / "two.toml"]
+    cases[0].write_text(TAUT.replace('name = "taut"', 'name = "one"'))
+    capsys.readouterr()
+    separate = []
+    for i, path in enumerate(cases):
+        if i == 1:
+            first = json.loads((tmp_path / "separate" / "one" / "results.json").read_text())
+            check = next(c["name"] for c in first["checks"] if c["kind"] == "verification")
+            path.write_text(
+                TAUT.replace('name = "taut"', 'name = "two"')
+                + f'\n[tolerances]\n"{check}" = 1e-300\n'
+            )
+        code = main(["run", str(path), "--out", str(tmp_path / "separate"), "--no-figures"])
+        separate.append((code, _lines_without_times(capsys.readouterr().out)))
+    assert [code for code, _ in separate] == [0, 1]
+    for workers in ("1", "2"):
+        out = tmp_path / f"together-{workers}"
+        args = ["run", *map(str, cases), "--out", str(out), "--no-figures"]
+        assert main([*args, "--workers", workers]) == 1
+        printed = _lines_without_times(capsys.readouterr().out)
+        expected = [line for _, lines in separate for line in lines]
+        assert printed == [line.replace("separate", out.name) for line in expected]
+        for name in ("one", "two"):
+            assert _without_times(out / name / "results.json") == _without_times(
+                tmp_path / "separate" / name / "results.json"
+            ), (workers, name)
+
+
+def test_run_workers_must_be_positive(tmp_path):
+    case = tmp_path / "taut.toml"
+    case.write_text(TAUT)
+    with pytest.raises(SystemExit) as info:
+        main(["run", str(case), "--out", str(tmp_path / "out"), "--workers", "0"])
+    assert info.value.code == 2
+
+
 def test_failed_verification_exit_1(tmp_path, capsys):
     out = tmp_path / "out"
     case = tmp_path / "taut.toml"
