@@ -315,7 +315,7 @@ def _cmd_report(args) -> int:
     paths = None
     if args.cases:
         paths = [resolve_case_path(s) for s in args.cases]
-    outcome = build_report(paths, Path(args.out))
+    outcome = build_report(paths, Path(args.out), jobs=args.workers)
     return outcome.exit_code
 
 
@@ -395,6 +395,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("report", help="validation report (no CASE: every bundled case)")
     p.add_argument("cases", nargs="*", metavar="CASE")
     p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        metavar="N",
+        help="worker processes for the cases and studies (default: up to 2; 1: all in "
+        "this process); the report does not depend on it",
+    )
     p.set_defaults(func=_cmd_report)
 
     p = sub.add_parser("list", help="bundled cases with one-line descriptions")

@@ -126,12 +126,14 @@ def test_many_cases_in_one_run_match_separate_runs(tmp_path, capsys):
             ), (workers, name)
 
 
-def test_run_workers_must_be_positive(tmp_path):
+@pytest.mark.parametrize("command", ["run", "report"])
+def test_workers_must_be_positive(tmp_path, command):
     case = tmp_path / "taut.toml"
     case.write_text(TAUT)
     with pytest.raises(SystemExit) as info:
-        main(["run", str(case), "--out", str(tmp_path / "out"), "--workers", "0"])
+        main([command, str(case), "--out", str(tmp_path / "out"), "--workers", "0"])
     assert info.value.code == 2
+    assert not (tmp_path / "out").exists()
 
 
 def test_failed_verification_exit_1(tmp_path, capsys):
