@@ -53,6 +53,23 @@ def good_report(tmp_path_factory, small_taut):
     return outcome, root / "out"
 
 
+def test_profile_says_where_the_time_went(good_report):
+    # two cases and the four studies of the sections went through the worker pool
+    outcome, _ = good_report
+    profile = outcome.profile
+    cases = {c["name"]: c for c in profile["cases"]}
+    assert set(cases) == {"small-taut", "small-rotating"}
+    for case in cases.values():
+        assert case["cpu"] > 0 and case["solve"] > 0 and case["write"] > 0
+        assert case["wall"] >= case["solve"] + case["write"]
+        assert case["figures"] > 0 and "modal" in case["analyses"]
+    studies = {f"study {name}" for name in ("verification", "perturbation", "exudyn", "flow")}
+    assert studies <= set(profile["order"])
+    assert sum(w["jobs"] for w in profile["workers"]) == len(profile["order"]) == 6
+    parts = {p["part"] for p in profile["phases"]}
+    assert {"cases: solve (sum over workers)", "section perturbation (this process)"} <= parts
+
+
 class _HtmlCheck(HTMLParser):
     """Balanced tags, every <img> a data URI, no external references."""
 

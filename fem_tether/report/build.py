@@ -328,14 +328,15 @@ def _run_all(
     jobs: int,
     chosen: Collection[str] = (),
     previous: Path | None = None,
-) -> tuple[list[CaseRun], dict[str, StudyRun], list[str]]:
+) -> tuple[list[CaseRun], dict[str, StudyRun], list[str], float]:
     """Run the cases (and the sections' studies), in worker processes when ``jobs > 1``.
 
     Returns the case runs in input order, the studies computed ahead by section (none
-    with ``jobs == 1``: the sections compute them) and the order the jobs were
-    submitted in. The pool takes the jobs longest expected first
-    (:func:`fem_tether.batch.expected_seconds`), so that two workers finish together rather than one
-    waiting for the longest case that started last.
+    with ``jobs == 1``: the sections compute them), the order the jobs were
+    submitted in and the ``time.time()`` the pool was started at (0 without one). The
+    pool takes the jobs longest expected first (:func:`fem_tether.batch.expected_seconds`),
+    so that two workers finish together rather than one waiting for the longest case
+    that started last.
 
     Every result pickles (the analyses keep plain data), so each comes back from its
     worker; a case whose worker died is run again in this process (a study is then
@@ -348,7 +349,7 @@ def _run_all(
             bar.case_started(i - 1, path.stem)
             runs.append(_run_one(path, cases_dir))
             bar.case_done(i, runs[-1])
-        return runs, {}, [p.stem for p in paths]
+        return runs, {}, [p.stem for p in paths], 0.0
     from fem_tether.cases import load_case
     from fem_tether.errors import CaseError
 
@@ -378,6 +379,7 @@ def _run_all(
 
     # workers are started by submit(): the BLAS setting must hold then
     with single_threaded_blas_for_children():
+        pool_start = time.time()
         pool = concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context)
         try:
             futures = {}
@@ -415,7 +417,7 @@ def _run_all(
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
     labels = [item.stem if kind == "case" else f"study {item}" for kind, item in order]
-    return [done[p] for p in paths], studies, labels
+    return [done[p] for p in paths], studies, labels, pool_start
 
 
 def _entry(check: dict, case: str) -> dict:
@@ -644,7 +646,7 @@ def _build_into(
     figure_dir.mkdir()
 
     previous = out_dir.parent / "cases"  # an earlier report's cases: their timing
-    runs, studies, order = _run_all(
+    runs, studies, order, pool_start = _run_all(
         paths,
         cases_dir,
         bar,
@@ -784,7 +786,7 @@ def _build_into(
             "cpu": time.process_time() - c_render,
         }
     )
-    profile = _profile(runs, studies, order, phases, pool_end)
+    profile = _profile(runs, studies, order, phases, pool_start, pool_end)
     return _Built(exit_code, tuple(entries), tuple(unverified), profile)
 
 
@@ -793,6 +795,7 @@ def _profile(
     studies: Mapping[str, StudyRun],
     order: Sequence[str],
     phases: Sequence[dict],
+    pool_start: float,
     pool_end: float,
 ) -> dict:
     """Where the time went: phases, cases, workers (plain data, ``ReportOutcome.profile``)."""
@@ -808,11 +811,6 @@ def _profile(
             "cpu": sum(r.write_cpu_seconds for r in runs),
         },
         {
-            "part": "cases: worker start-up, imports (sum over workers)",
-            "wall": sum(r.import_seconds for r in runs),
-            "cpu": None,
-        },
-        {
             "part": "cases: total (sum over workers)",
             "wall": sum(r.seconds for r in runs),
             "cpu": sum(r.cpu_seconds for r in runs),
@@ -825,11 +823,23 @@ def _profile(
     jobs = [(r.worker, r.started, r.seconds, r.cpu_seconds) for r in runs]
     jobs += [(st.worker, st.started, st.seconds, st.cpu_seconds) for st in studies.values()]
     workers: dict[int, dict] = {}
-    for pid, _, wall, cpu in jobs:
-        w = workers.setdefault(pid, {"worker": pid, "jobs": 0, "busy": 0.0, "cpu": 0.0})
+    for pid, start, wall, cpu in jobs:
+        w = workers.setdefault(
+            pid, {"worker": pid, "jobs": 0, "busy": 0.0, "cpu": 0.0, "first": start}
+        )
         w["jobs"] += 1
         w["busy"] += wall
         w["cpu"] += cpu
+        w["first"] = min(w["first"], start)
+    for w in workers.values():  # spawn and imports until its first job began
+        w["startup"] = max(0.0, w.pop("first") - pool_start) if pool_start else 0.0
+    rows.append(
+        {
+            "part": "worker start-up: spawn and imports before the first job (sum)",
+            "wall": sum(w["startup"] for w in workers.values()),
+            "cpu": None,
+        }
+    )
     first = min((start for _, start, _, _ in jobs if start), default=pool_end)
     rows.append(
         {
