@@ -299,8 +299,9 @@ def _run_study(section: str, inputs: tuple) -> StudyRun:
     )
 
 
-#: Expected cost of each section's study [s].
-_STUDY_COST = {"perturbation": 6.0, "verification": 1.5, "exudyn": 1.5, "flow": 1.5}
+#: Expected cost of each section's study [s] (flow: the Floquet convergence and the
+#: stability chart sweep).
+_STUDY_COST = {"perturbation": 6.0, "verification": 1.5, "exudyn": 1.5, "flow": 10.0}
 
 
 def _study_jobs(cases: Sequence, chosen: Collection[str]) -> list[tuple[str, tuple]]:
