@@ -73,8 +73,8 @@ def floquet_column(model, amplitudes, frequency: float, steps: int) -> list:
     """
     from fem_tether.stability import _result, monodromy_batch
 
-    # the one line to swap for a faster batched Floquet kernel of fem_tether.stability
-    # (same model, amplitudes, frequency and step count -> the monodromy matrices)
+    # monodromy_batch is the batched RK4 kernel of fem_tether.stability (the one the 40 x 40
+    # chart uses, monodromy_points): every mu of the column in one stacked integration
     phis = monodromy_batch(model, amplitudes, frequency, steps)
     return [_result(phi, frequency, steps) for phi in phis]
 
