@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache, singledispatch
+from math import factorial
 
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
@@ -47,6 +48,9 @@ __all__ = [
     "equilibrium",
     "RateParameter",
     "equilibrium_orbit_rate",
+    "RotatingStretchedEquilibrium",
+    "shared_equilibrium",
+    "stretched_start",
     "inextensible_tension",
     "lower_force",
     "orbit_rate_inextensible",
@@ -423,6 +427,179 @@ def equilibrium(tether: Tether, tension_model: TensionModel) -> Equilibrium:
         root_tension=float(profile.tension[0]),
         holding_force=holding,
     )
+
+
+# --------------------------------------------------------------------------- closed forms
+#: (-1)^m / (2m + 1)! for m = 1..9: the Taylor coefficients of sin(z) - z over z^(2m+1)
+_SINE_TAIL = tuple((-1.0) ** m / float(factorial(2 * m + 1)) for m in range(1, 10))
+
+
+def _sin_minus_argument(z: np.ndarray) -> np.ndarray:
+    """sin(z) - z without the cancellation of sin(z) against z at small |z|: the Taylor
+    series to z^19 for |z| <= 0.5 (truncation < 0.5^21 / 21! ~ 1e-26 relative to
+    z^3 / 6), the direct difference above (at most ~1.4 digits lost at |z| = 0.5)."""
+    z = np.asarray(z, dtype=float)
+    z2 = z * z
+    series = np.zeros_like(z)
+    for coefficient in reversed(_SINE_TAIL):
+        series = coefficient + z2 * series
+    return np.where(np.abs(z) <= 0.5, z * z2 * series, np.sin(z) - z)
+
+
+@dataclass(frozen=True)
+class RotatingStretchedEquilibrium:
+    """Closed-form stretched equilibrium of a uniform rotating tether pinned at the spin
+    centre (a fast path for Newton's start; :func:`equilibrium` is the general solver).
+
+    With a(x) = Omega^2 x, x' = 1 + T/EA and T' = -rho Omega^2 x give x'' = -k^2 x,
+    k = Omega sqrt(rho/EA); x(0) = 0 and T(L) = M_E Omega^2 x(L):
+
+        x(s) = sin(k s) / (k D),   T(s) = EA (cos(k s) - D) / D,
+        D = cos(k L) - beta sin(k L),   beta = M_E Omega / sqrt(rho EA),
+
+    written without cancellation: cos(k s) - D = 2 sin(k (L+s)/2) sin(k (L-s)/2)
+    + beta sin(k L), 1 - D = 2 sin^2(k L / 2) + beta sin(k L) and
+    u(s) = x(s) - s = [k s (1 - D) + sin(k s) - k s] / (k D). Its limit EA -> inf is
+    eq. (13). Exists (the stretch stays positive) for D > 0 and k L < pi/2.
+
+    Attributes
+    ----------
+    length : float [m]
+        Unstretched length L.
+    rate : float [rad/s]
+        Spin rate Omega.
+    axial_stiffness : float [N]
+        EA.
+    wavenumber : float [1/m]
+        k.
+    beta : float [-]
+        M_E Omega / sqrt(rho EA).
+    holding_force : None
+        (no held body at the root, as for :class:`Equilibrium` of a rotating tether)
+    """
+
+    length: float
+    rate: float
+    axial_stiffness: float
+    wavenumber: float
+    beta: float
+    holding_force: float | None = None
+
+    @property
+    def _kl(self) -> float:
+        return self.wavenumber * self.length
+
+    @property
+    def _d(self) -> float:
+        return float(np.cos(self._kl) - self.beta * np.sin(self._kl))
+
+    def tension_at(self, s) -> np.ndarray:
+        """T(s) [N] at material coordinates ``s`` [m]."""
+        s = np.asarray(s, dtype=float)
+        k, kl = self.wavenumber, self._kl
+        difference = 2.0 * np.sin(0.5 * (kl + k * s)) * np.sin(0.5 * (kl - k * s))
+        return self.axial_stiffness * (difference + self.beta * np.sin(kl)) / self._d
+
+    def displacement_at(self, s) -> np.ndarray:
+        """u(s) = x(s) - x(0) - s [m] (x(0) = 0), without cancellation."""
+        s = np.asarray(s, dtype=float)
+        k, kl = self.wavenumber, self._kl
+        one_minus_d = 2.0 * np.sin(0.5 * kl) ** 2 + self.beta * np.sin(kl)
+        return (k * s * one_minus_d + _sin_minus_argument(k * s)) / (k * self._d)
+
+    def position_at(self, s) -> np.ndarray:
+        """Stretched axial position x(s) [m] (radius from the spin centre)."""
+        return np.asarray(s, dtype=float) + self.displacement_at(s)
+
+    @property
+    def tip_tension(self) -> float:
+        """T(L) [N]."""
+        return float(self.tension_at(self.length))
+
+    @property
+    def root_tension(self) -> float:
+        """T(0) [N]."""
+        return float(self.tension_at(0.0))
+
+
+@singledispatch
+def _closed_form_stretched(tension_model, tether: Tether):
+    """The closed-form stretched equilibrium of a uniform tether, or None (no closed form)."""
+    return None
+
+
+@_closed_form_stretched.register
+def _(tension_model: RotatingTension, tether: Tether):
+    omega = float(tension_model.spin_rate)
+    rho, ea, length = tether.mass_per_length, tether.axial_stiffness, tether.length
+    if not (omega > 0.0 and rho > 0.0 and ea > 0.0 and tension_model.end_mass > 0.0):
+        return None  # a free massless tip (T(L) = 0 allowed there): the general solver
+    k = omega * float(np.sqrt(rho / ea))
+    beta = float(tension_model.end_mass) * omega / float(np.sqrt(rho * ea))
+    result = RotatingStretchedEquilibrium(float(length), omega, float(ea), k, beta)
+    if not (k * length < 0.5 * np.pi and result._d > 0.0):
+        return None  # no stretched equilibrium: the general solver says why
+    return result
+
+
+def stretched_start(tether: Tether, tension_model: TensionModel):
+    """The stretched equilibrium for Newton's start of the FEM statics: the closed form
+    where one exists (:class:`RotatingStretchedEquilibrium`: a uniform rotating tether
+    with an end mass; microseconds), else :func:`equilibrium` (the spectral solver).
+
+    Both give ``rate``, ``length``, ``tension_at`` and ``position_at`` (the closed form
+    also ``displacement_at``), agree to round-off, and raise the same errors: where the
+    closed form does not exist (slack, folded back) the general solver is called and
+    says why.
+
+    Parameters
+    ----------
+    tether : Tether
+    tension_model : UniformTension | RotatingTension | GravityGradientTension
+
+    Returns
+    -------
+    RotatingStretchedEquilibrium or Equilibrium
+    """
+    if tether.uniform and loads.ends(tension_model).dead_tension is None:
+        closed = _closed_form_stretched(tension_model, tether)
+        if closed is not None:
+            return closed
+    return shared_equilibrium(tether, tension_model)
+
+
+@lru_cache(maxsize=16)
+def _shared_equilibrium(tether: Tether, tension_model: TensionModel) -> Equilibrium:
+    result = equilibrium(tether, tension_model)
+    for values in (result.s, result.tension, result.position):
+        values.setflags(write=False)  # shared by every caller: nobody may change it
+    return result
+
+
+def shared_equilibrium(tether: Tether, tension_model: TensionModel) -> Equilibrium:
+    """:func:`equilibrium`, computed once per (tether, tension model) by content.
+
+    A pure function of frozen, hashable problem data memoised (``functools.lru_cache``,
+    16 entries): the FEM's start and the modal analysis's checks of one case share one
+    spectral solve (for a gravity-gradient case also its orbit-rate root search) instead
+    of repeating it. The same values as :func:`equilibrium`; the arrays are read-only
+    (one object is shared). Errors are not cached (raised again on every call). Data
+    that does not hash is solved afresh.
+
+    Parameters
+    ----------
+    tether : Tether
+    tension_model : UniformTension | RotatingTension | GravityGradientTension
+
+    Returns
+    -------
+    Equilibrium
+    """
+    try:
+        hash((tether, tension_model))
+    except TypeError:
+        return equilibrium(tether, tension_model)
+    return _shared_equilibrium(tether, tension_model)
 
 
 def _holding_force(model: TensionModel, rate: float, profile: _Profile) -> float:

@@ -26,6 +26,7 @@ from fem_tether.tension import (
     equilibrium_orbit_rate,
     inextensible_tension,
     orbit_rate_inextensible,
+    stretched_start,
 )
 
 STATIONS = np.linspace(0.0, 1.0, 23)  # fractions of L, also off the Chebyshev nodes
@@ -105,6 +106,49 @@ def test_rotating_matches_exact_stretched_solution(end_mass, boundary, axial_sti
     # contract: tip tension = M_E Omega^2 x_tip
     assert_allclose(eq.tip_tension, end_mass * 0.2**2 * eq.position[-1], rtol=1e-13, atol=0.0)
     assert eq.rate == 0.2
+
+
+@pytest.mark.parametrize("end_mass", [50.0, 500.0, 1.0e-3])
+@pytest.mark.parametrize("axial_stiffness", [1.0e4, 1.0e6, 1.0e12])
+def test_stretched_start_closed_form_matches_the_spectral_solver(end_mass, axial_stiffness):
+    """Newton's fast start (the closed form) against the spectral solver (an independent
+    method: Chebyshev collocation of the two-point problem), at the spectral nodes, where
+    the solver's displacement u = x - s has full digits: both to a few eps of the largest
+    value (the collocation's round-off is relative to its largest term, not pointwise)."""
+    from fem_tether.tension import _solve
+
+    tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=axial_stiffness)
+    model = RotatingTension(spin_rate=0.2, end_mass=end_mass)
+    fast = stretched_start(tether, model)
+    assert type(fast).__name__ == "RotatingStretchedEquilibrium"
+    spectral = _solve(tether, model, 0.2)
+    t_max, u_max = np.max(spectral.tension), np.max(np.abs(spectral.displacement))
+    assert_allclose(fast.tension_at(spectral.s), spectral.tension, rtol=0.0, atol=1e-14 * t_max)
+    assert_allclose(
+        fast.displacement_at(spectral.s), spectral.displacement, rtol=0.0, atol=1e-14 * u_max
+    )
+    assert fast.displacement_at(0.0) == 0.0
+    assert_allclose(fast.position_at(spectral.s), spectral.position, rtol=1e-15, atol=0.0)
+    assert fast.rate == equilibrium(tether, model).rate
+    assert_allclose(fast.tip_tension, end_mass * 0.2**2 * fast.position_at(100.0), rtol=1e-14)
+
+
+def test_stretched_start_falls_back_to_the_spectral_solver_with_its_errors():
+    tether = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=1.0e6)
+    free = RotatingTension(spin_rate=0.2, end_mass=0.0, boundary="free")
+    assert_allclose(
+        stretched_start(tether, free).tension_at(STATIONS * 100.0),
+        equilibrium(tether, free).tension_at(STATIONS * 100.0),
+        rtol=0.0,
+        atol=0.0,
+    )
+    assert stretched_start(tether, ORBIT).holding_force == equilibrium(tether, ORBIT).holding_force
+    # beyond the static limit (k L = 2 > pi/2) with an end mass: the general solver's error
+    soft = Tether(length=100.0, mass_per_length=0.5, axial_stiffness=1250.0)
+    with pytest.raises(SolveError, match="static limit"):
+        stretched_start(soft, RotatingTension(spin_rate=1.0, end_mass=5.0))
+    with pytest.raises(SlackTetherError):
+        stretched_start(tether, RotatingTension(spin_rate=0.2, end_mass=0.0, boundary="fixed"))
 
 
 def test_rotating_inextensible_limit_is_eq13():

@@ -60,7 +60,7 @@ from fem_tether.fem import ModalSolution, solve_to_tolerance
 from fem_tether.model import Case
 from fem_tether.profile import sections_of
 from fem_tether.sweep.labels import plane_labels
-from fem_tether.tension import Equilibrium, equilibrium
+from fem_tether.tension import Equilibrium, shared_equilibrium
 
 #: Default relative tolerance of the frequency checks: the discretisation target of the
 #: default mesh (which reaches 1e-8, ``fem_tether.fem.solve.default_mesh``) with margin 10.
@@ -694,7 +694,7 @@ def results_fragment(solution: ModalSolution) -> dict:
 
 def verify(case: Case, solution: ModalSolution) -> list[Check | NotVerified]:
     """Every check (or not-verified entry) of a modal solution (module docstring)."""
-    eq = equilibrium(case.tether, case.tension)
+    eq = shared_equilibrium(case.tether, case.tension)  # the solve's, when it needed one
     stations = np.asarray(solution.in_plane.s, dtype=float)
     items: list[Check | NotVerified] = []
     references = {}

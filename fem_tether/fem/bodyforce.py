@@ -71,11 +71,16 @@ class CentrifugalField:
         return b
 
     def gradient(self, position: np.ndarray) -> np.ndarray:
-        """db/dx = Omega^2 diag(1, 1, 0) [1/s^2], shape (..., d, d)."""
+        """db/dx = Omega^2 diag(1, 1, 0) [1/s^2], shape (..., d, d): a read-only
+        broadcast view of :meth:`constant_gradient` (the same matrix at every point, not
+        copied per point)."""
         d = position.shape[-1]
-        return np.broadcast_to(
-            self.spin_rate**2 * _planar_projector(d), position.shape[:-1] + (d, d)
-        ).copy()
+        return np.broadcast_to(self.constant_gradient(d), position.shape[:-1] + (d, d))
+
+    def constant_gradient(self, d: int) -> np.ndarray:
+        """db/dx = Omega^2 diag(1, 1, 0) [1/s^2], shape (d, d): the same everywhere (the
+        load stiffness is then the element mass matrix times it; ``fem.elements``)."""
+        return self.spin_rate**2 * _planar_projector(d)
 
     def magnitude(self, position: np.ndarray) -> np.ndarray:
         """|b| [m/s^2] (a single term: nothing cancels)."""

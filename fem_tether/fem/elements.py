@@ -175,7 +175,9 @@ def body_load_and_stiffness(
     mass_per_length : float or ndarray, shape (elements, quadrature points) [kg/m]
         rho per unstretched length, constant or at the Gauss points (a sectioned tether).
     field : body-force field
-        ``acceleration(x)`` [m/s^2] and ``gradient(x)`` [1/s^2].
+        ``acceleration(x)`` [m/s^2] and ``gradient(x)`` [1/s^2]; a field whose gradient
+        is the same everywhere may also have ``constant_gradient(d)`` (shape (d, d)), then
+        the load stiffness is the element mass matrices times it (constant rho).
     origin : ndarray, shape (d,) [m]
         X_0, the reference position of s = 0.
     axis : ndarray, shape (d,)
@@ -197,13 +199,26 @@ def body_load_and_stiffness(
     # reference position plus displacement, reference part added last (u keeps its digits)
     x = origin + s[..., None] * axis + n @ ue
     b = field.acceleration(x)
-    g = field.gradient(x)
-    if frame is not None:
-        g = frame.T @ g @ frame
+    constant = getattr(field, "constant_gradient", None)
     if getattr(mass_per_length, "ndim", 0) == 0:
         load = mass_per_length * np.einsum("eq,qa,eqd->ead", w, n, b)
+        if constant is not None:
+            # a constant gradient G (centrifugal): int rho N_a N_b G ds = rho M_e,ab G,
+            # the element mass matrices (the mass table's Gauss sum) times G; no G per point
+            g = constant(x.shape[-1])
+            if frame is not None:
+                g = frame.T @ g @ frame
+            ne, na = ue.shape[:2]
+            mass = mesh.mass_table.sum(axis=-1).reshape(ne, na, 1, na, 1)
+            return load, mass_per_length * mass * g[:, None, :]
+        g = field.gradient(x)
+        if frame is not None:
+            g = frame.T @ g @ frame
         load_stiffness = mass_per_length * _tabled_outer(mesh.mass_table, g)
     else:
+        g = field.gradient(x)
+        if frame is not None:
+            g = frame.T @ g @ frame
         load = np.einsum("eq,qa,eqd->ead", w * mass_per_length, n, b)
         load_stiffness = _weighted_outer(w * mass_per_length, n, n, g)
     return load, load_stiffness

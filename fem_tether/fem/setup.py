@@ -324,18 +324,23 @@ def build_setup(case: Case, mesh: Mesh, frame: np.ndarray, rate: float | None = 
 def initial_displacement(case: Case, mesh: Mesh, rate: float | None, stretched=None) -> np.ndarray:
     """Newton's start: local u with u(0) = 0 and u_axial from the analytic equilibrium.
 
-    ``stretched`` (``fem_tether.tension.Equilibrium`` of a uniform tether): u_axial(s) =
-    x(s) - x(0) - s of its spectrally resolved stretched solution, within round-off of
-    the FEM's equilibrium, so Newton's method converges in one step (issue 14: 2
-    iterations before). Otherwise u_axial(s) = int_0^s T_inext / EA ds (the inextensible
-    tension's strain; not tension-free).
+    ``stretched`` (``fem_tether.tension.Equilibrium`` of a uniform tether, or the closed
+    form of ``fem_tether.tension.stretched_start``): u_axial(s) = x(s) - x(0) - s of the
+    stretched solution (the closed form's ``displacement_at``, else the spectral
+    solution's interpolant), within round-off of the FEM's equilibrium, so Newton's
+    method converges in one step (issue 14: 2 iterations before). Otherwise
+    u_axial(s) = int_0^s T_inext / EA ds (the inextensible tension's strain; not
+    tension-free).
     """
     if stretched is not None and case.tether.uniform and hasattr(stretched, "position_at"):
         u = np.zeros((mesh.n_nodes, 3))
         nodes = np.clip(mesh.nodes, 0.0, stretched.length)
-        # one interpolation of the spectral solution: the root (s = 0) and the nodes
-        position = stretched.position_at(np.concatenate(([0.0], nodes)))
-        u[:, AXIAL] = position[1:] - position[0] - nodes
+        if hasattr(stretched, "displacement_at"):  # a closed form: u itself, full digits
+            u[:, AXIAL] = stretched.displacement_at(nodes)
+        else:
+            # one interpolation of the spectral solution: the root (s = 0) and the nodes
+            position = stretched.position_at(np.concatenate(([0.0], nodes)))
+            u[:, AXIAL] = position[1:] - position[0] - nodes
         u[0, AXIAL] = 0.0
         return u
     xi, w = gauss_rule(8)
@@ -470,9 +475,10 @@ def fem_problem(
     # existence first: the integrated equilibrium (fem_tether.tension) says why there is
     # none (slack, or a spin beyond the static limit) in the physics' words, where the FEM
     # statics would only report a negative tension or a failing Newton iteration
-    from fem_tether.tension import equilibrium
+    # (the closed form where one exists, a rotating tether: microseconds; issue 14)
+    from fem_tether.tension import stretched_start
 
-    reference = equilibrium(case.tether, case.tension)
+    reference = stretched_start(case.tether, case.tension)
     setup = build_setup(case, mesh, frame, reference.rate)
     u0 = initial_displacement(case, mesh, setup.rate, reference)
     return FemProblem(mesh, order, setup, u0, sparse)
