@@ -83,11 +83,18 @@ def test_run_writes_contract_results(tmp_path):
 
 
 def _without_times(results_json: Path) -> str:
-    """A results.json without the wall times and the provenance, as text."""
+    """A results.json without the wall times (top-level and per method) and the provenance."""
+
+    def drop(node):
+        if isinstance(node, dict):
+            return {k: drop(v) for k, v in node.items() if k != "timing"}
+        if isinstance(node, list):
+            return [drop(v) for v in node]
+        return node
+
     data = json.loads(results_json.read_text(encoding="utf-8"))
-    data.pop("timing")
     data.pop("provenance")
-    return json.dumps(data, sort_keys=True)
+    return json.dumps(drop(data), sort_keys=True)
 
 
 def _lines_without_times(text: str) -> list[str]:
