@@ -235,11 +235,7 @@ MATHIEU_MAX_AMPLITUDE = 0.3
 def _mathieu_amplitude(params: FlowParameters) -> float:
     """mu giving eps = MATHIEU_EPSILON (at most MATHIEU_MAX_AMPLITUDE, below divergence)."""
     rf, c0 = params.fluid_mass_per_length, params.velocity
-    q = rf * c0**2
-    if not q > 0.0:
-        # rho_F c_0^2 underflowed (c_0 ~ 1e-300 m/s): no amplitude reaches eps; the
-        # largest one gives eps = 0 and the check says why it cannot measure a growth rate
-        return MATHIEU_MAX_AMPLITUDE
+    q = rf * c0**2  # > 0: _mathieu_check refuses rho_F c_0^2 = 0 first
     # eps = 2 mu q / (T - q (1 + mu^2/2)): q eps mu^2 / 2 + 2 q mu - eps (T - q) = 0
     e = MATHIEU_EPSILON
     mu = (-2.0 * q + math.sqrt(4.0 * q * q + 2.0 * q * e * e * (params.tension - q))) / (q * e)
@@ -251,8 +247,13 @@ def _mathieu_check(model: GalerkinModel, tol) -> Check | NotVerified:
     """Pulsating flow: the one-mode reduction against the first-order Mathieu tongue."""
     name = "stability.floquet.one_mode_mathieu.exponent"
     params = model.params
-    if not params.velocity > 0.0:
-        return NotVerified(name, "c_0 = 0: the pulsation does not modulate the stiffness")
+    # the modulation is rho_F c_0^2, not c_0: a c_0 of 1e-300 m/s underflows it to 0
+    if not params.fluid_mass_per_length * params.velocity**2 > 0.0:
+        return NotVerified(
+            name,
+            f"rho_F c_0^2 = 0 (c_0 = {params.velocity:.3g} m/s): no parametric modulation "
+            "of the stiffness by the pulsation",
+        )
     mu = _mathieu_amplitude(params)
     try:
         limit = mathieu_limit(params, mu)
