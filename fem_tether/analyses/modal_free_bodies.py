@@ -33,7 +33,8 @@ beside them the bounce (the tether's axial stretching between the bodies,
   (comparison): the Coriolis shift of the pitch omega_coriolis / omega - 1 (FEM: against
   its own Coriolis-free pitch) against Hill's quartic with k/m_r = omega_rod^2
   (-2 Omega^2 / omega_rod^2 to leading order), expected 20 l/r of the shift (measured
-  1e-3 to 4e-2 of it);
+  1e-3 to 4e-2 of it) + 2 x the FEM's 1e-7 relative to the shift (the difference of two
+  pitches: on a stiff line, EA 6.1e8 N, the shift is ~4e-7 and this floor dominates);
 - ``modal.in_plane.fem_coriolis.omega_<n>.vs_refined`` and ``.bounce.vs_refined``
   (consistency): the same problem on a mesh two elements finer, tolerance the 1e-7
   discretisation target + 4 x both solves' round-off estimates;
@@ -170,11 +171,14 @@ def free_body_checks(case, solution, eq) -> list[Check | NotVerified]:
                 "comparison",
                 shift_fem,
                 shift_ref,
-                20.0 * ell / r1,
+                # the shift is the difference of two FEM pitches, each good to TOLERANCE:
+                # on a stiff line (shift ~ 1e-7) that floor, not Hill's l/r, sets the size
+                20.0 * ell / r1 + 2.0 * TOLERANCE / abs(shift_ref),
                 tol,
                 error_model="the Coriolis shift omega_coriolis/omega - 1 of the pitch against "
                 "Hill's quartic with k/m_r = omega_rod^2 (-2 Omega^2/omega_rod^2); Hill's "
-                "equations leave out O(l/r): 20 l/r of the shift",
+                "equations leave out O(l/r): 20 l/r of the shift, + the two FEM pitches' "
+                f"{TOLERANCE:g} each relative to the shift ({shift_ref:.2g})",
             )
         )
         # the bounce
