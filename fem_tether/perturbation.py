@@ -310,6 +310,12 @@ def galerkin_matrices(problem: PerturbationProblem, basis: int):
     M1_mn = rho_0 int eps V_m V_n dx, m, n = 1..basis, by composite Gauss-Legendre
     quadrature (16 points per panel, ~2 waves of sin(basis pi x / l)^2 per panel).
 
+    The products of the basis are sums of cosines, sin(a) sin(b) = [cos(a - b) -
+    cos(a + b)]/2 and cos(a) cos(b) = [cos(a - b) + cos(a + b)]/2, so each weighted
+    integral is one cosine moment C_j = int f cos(j pi x/l) dx, j = 0 .. 2 basis, read
+    at j = |m - n| and m + n: (2 basis + 1) quadratures instead of basis^2 (the same
+    integrands, so the same quadrature error; the sums differ at round-off).
+
     Returns
     -------
     k1 : ndarray [N/m], shape (basis, basis)
@@ -328,9 +334,6 @@ def galerkin_matrices(problem: PerturbationProblem, basis: int):
     weights = w * length
     m = np.arange(1, basis + 1)
     k = m * np.pi / length
-    phase = np.multiply.outer(k, x)
-    sines = np.sin(phase)
-    cosines = k[:, None] * np.cos(phase)
     delta = np.broadcast_to(np.asarray(problem.tension_gradient(x), dtype=float), x.shape)
     eps = (
         np.zeros_like(x)
@@ -342,9 +345,17 @@ def galerkin_matrices(problem: PerturbationProblem, basis: int):
     else:
         q = np.broadcast_to(np.asarray(problem.stiffness(x), dtype=float), x.shape)
         extra = (1.0 + eps) * q - ref.stiffness
-    k1 = ref.tension * (cosines * (weights * delta)) @ cosines.T
-    k1 += ref.mass_per_length * (sines * (weights * extra)) @ sines.T
-    m1 = ref.mass_per_length * (sines * (weights * eps)) @ sines.T
+    # cosine moments of the three weights: rows j = 0 .. 2 basis
+    moments = np.cos(np.multiply.outer(np.arange(2 * basis + 1) * (np.pi / length), x)) @ (
+        weights[:, None] * np.stack([delta, extra, eps], axis=1)
+    )
+    diff = np.abs(np.subtract.outer(m, m))
+    total = np.add.outer(m, m)
+    delta_d, extra_d, eps_d = moments[diff].transpose(2, 0, 1)  # at j = |m - n|
+    delta_s, extra_s, eps_s = moments[total].transpose(2, 0, 1)  # at j = m + n
+    k1 = ref.tension * np.outer(k, k) * (0.5 * (delta_d + delta_s))
+    k1 += ref.mass_per_length * (0.5 * (extra_d - extra_s))
+    m1 = ref.mass_per_length * (0.5 * (eps_d - eps_s))
     for position, mass, q_mass in problem.point_masses:
         v = np.sin(k * float(position))
         m1 += float(mass) * np.outer(v, v)
