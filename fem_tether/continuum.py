@@ -462,27 +462,44 @@ def _solve_degree(
     return omega_squared, z @ vectors
 
 
+def _inverse_map(mapping: _Map, s: np.ndarray) -> np.ndarray:
+    """xi in [-1, 1] with s(xi) = s at every station ``s`` [m], all stations at once.
+
+    The map is increasing (positive jacobian), so each root is bracketed by [-1, 1];
+    Newton steps that leave the current bracket are replaced by bisection (the
+    safeguarded Newton of Numerical Recipes' rtsafe, vectorised), to |step| <= 1e-15 +
+    4 eps |xi| (the tolerances of the per-station brentq this replaces). Stations at or
+    beyond the ends map to -1 and 1.
+    """
+    length = mapping.length
+    lo = np.full(s.shape, -1.0)
+    hi = np.full(s.shape, 1.0)
+    xi = np.clip(2.0 * s / length - 1.0, -1.0, 1.0)
+    inside = (s > 0.0) & (s < length)
+    for _ in range(200):
+        residual = mapping.position(xi) - s
+        below = residual < 0.0
+        lo = np.where(below, xi, lo)
+        hi = np.where(below, hi, xi)
+        with np.errstate(divide="ignore", invalid="ignore"):  # s'(xi) = 0 at a layer's end
+            newton = xi - residual / mapping.jacobian(xi)
+        bisect = ~((newton > lo) & (newton < hi))  # also where newton is not finite
+        step = np.where(bisect, 0.5 * (lo + hi), newton) - xi
+        step = np.where(inside & (residual != 0.0), step, 0.0)
+        xi = xi + step
+        if np.all(np.abs(step) <= 1e-15 + 4 * _EPS * np.abs(xi)):
+            break
+    else:  # pragma: no cover - a monotone map converges in a few steps
+        raise ConvergenceError("continuum: the coordinate map could not be inverted")
+    return np.where(s <= 0.0, -1.0, np.where(s >= length, 1.0, xi))
+
+
 def _shapes(
     coefficients: np.ndarray, degree: int, s: np.ndarray, mapping: _Map, bending: bool
 ) -> np.ndarray:
     """Sampled, normalised shapes at material stations ``s`` (inverting the map)."""
-    from scipy.optimize import brentq
-
     length = mapping.length
-    xi = np.empty_like(s)
-    for i, si in enumerate(s):
-        if si <= 0.0:
-            xi[i] = -1.0
-        elif si >= length:
-            xi[i] = 1.0
-        else:
-            xi[i] = brentq(
-                lambda x, si=si: float(mapping.position(np.array([x]))[0]) - si,
-                -1.0,
-                1.0,
-                xtol=1e-15,
-                rtol=4 * _EPS,
-            )
+    xi = _inverse_map(mapping, np.asarray(s, dtype=float))
     if bending:
         phi, dphi_dxi, _ = _beam_basis(xi, degree)
         _, d0, _ = _beam_basis(np.array([-1.0]), degree)
