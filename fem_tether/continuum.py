@@ -483,7 +483,7 @@ def _inverse_map(mapping: _Map, s: np.ndarray) -> np.ndarray:
         hi = np.where(below, hi, xi)
         with np.errstate(divide="ignore", invalid="ignore"):  # s'(xi) = 0 at a layer's end
             newton = xi - residual / mapping.jacobian(xi)
-        bisect = ~((newton > lo) & (newton < hi))  # also where newton is not finite
+        bisect = ~((newton >= lo) & (newton <= hi))  # also where newton is not finite
         step = np.where(bisect, 0.5 * (lo + hi), newton) - xi
         step = np.where(inside & (residual != 0.0), step, 0.0)
         xi = xi + step
