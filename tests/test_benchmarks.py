@@ -21,7 +21,10 @@ FIELDS = {
     "repeats",
     "peak_rss_mib",
     "peak_heap_mib",
+    "status",
+    "split_ms",
 }
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
 
 def test_quick_benchmark_writes_the_table(tmp_path):
@@ -35,7 +38,9 @@ def test_quick_benchmark_writes_the_table(tmp_path):
     assert done.returncode == 0, done.stderr
     record = json.loads((tmp_path / "bench.json").read_text(encoding="utf-8"))
     rows = record["rows"]
+    assert record["header"]["complete"] is True
     assert rows and all(set(row) == FIELDS for row in rows)
+    assert all(row["status"] == "measured" for row in rows), rows  # nothing over budget
     methods = {(row["case"], row["method"]) for row in rows}
     expected = {
         ("taut-string", "fem"),
@@ -64,3 +69,38 @@ def test_quick_benchmark_writes_the_table(tmp_path):
     assert targeted and all(r["error"] <= 1e-8 for r in targeted), targeted
     table = (tmp_path / "bench.md").read_text(encoding="utf-8")
     assert table.count("\n| ") == len(rows) + 1  # header + one line per row
+
+
+def test_rows_over_the_budget_skip_the_larger_meshes_and_say_so(tmp_path):
+    """A method's larger meshes are recorded as skipped once a run exceeds the budget,
+    without being run, and bench.json is valid after every row (a cut run keeps them)."""
+    import run
+
+    calls = []
+
+    def method():
+        calls.append(1)
+        return 2.0
+
+    def describe(value, mesh):
+        return mesh, 3, None if value is None else abs(value - 2.0), "exact"
+
+    header = run.run_header(quick=True, repeats=1, budget_s=0.0)
+    recorder = run.Recorder(tmp_path, header, budget_s=0.0)  # any run exceeds 0 s
+    first = run.measure(recorder, "c", "m", method, 2, lambda v: describe(v, "small"))
+    partial = json.loads((tmp_path / "bench.json").read_text(encoding="utf-8"))
+    assert partial["header"]["complete"] is False and len(partial["rows"]) == 1
+    runs = len(calls)  # warm-up + 2 timed + 1 for memory (in a forked child: not seen)
+    second = run.measure(recorder, "c", "m", method, 2, lambda v: describe(v, "large"))
+    other = run.measure(recorder, "c", "other", method, 1, lambda v: describe(v, "small"))
+    assert first == 2.0 and second is None and other == 2.0
+    assert runs == 3 and len(calls) == 5  # the skipped mesh never ran
+    record = json.loads((tmp_path / "bench.json").read_text(encoding="utf-8"))
+    measured, skipped, kept = record["rows"]
+    assert measured["status"] == "measured" and measured["repeats"] == 2
+    assert skipped["mesh"] == "large" and skipped["status"].startswith("skipped: small took")
+    assert skipped["error"] is None and skipped["wall_ms"] is None and skipped["repeats"] == 0
+    assert kept["status"] == "measured"  # the budget is per method
+    table = (tmp_path / "bench.md").read_text(encoding="utf-8")
+    assert "PARTIAL" in table and "skipped: small took" in table
+    assert table.count("\n| ") == 4  # header + one line per row, the skipped one too
