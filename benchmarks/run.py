@@ -97,7 +97,9 @@ class Row:
     status : str
         ``"measured"``, or ``"skipped: <why>"`` (then error, times and memory are None).
     split_ms : dict of str to float [ms]
-        Median phases of the repeats where the method reports them, else empty.
+        Median phases (wall) of the repeats where the method reports them, else empty.
+    cpu_ms : float [ms]
+        Median CPU time of this process over the same runs (None when skipped).
     """
 
     case: str
@@ -112,6 +114,7 @@ class Row:
     peak_heap_mib: float | None
     status: str = "measured"
     split_ms: dict = dataclasses.field(default_factory=dict)
+    cpu_ms: float | None = None
 
 
 SLOW_S = 1.0  # a row whose warm-up run takes longer is the median of 3 runs
@@ -208,6 +211,9 @@ class Timed:
         Wall time of the warm-up run.
     wall_ms : float [ms]
         Median wall time of the timed runs.
+    cpu_ms : float [ms]
+        Median CPU time of this process over the same runs (``time.process_time``: what
+        the other jobs on a shared machine do not inflate, one BLAS thread).
     repeats : int
         Number of runs in the median.
     split_ms : dict of str to float [ms]
@@ -217,6 +223,7 @@ class Timed:
     value: object
     first_s: float
     wall_ms: float
+    cpu_ms: float
     repeats: int
     split_ms: dict
 
@@ -224,20 +231,29 @@ class Timed:
 def timed(function, repeats: int, phases=None) -> Timed:
     """One warm-up run (its answer is kept), then the median of ``repeats`` runs; a
     warm-up over ``SLOW_S`` seconds counts as one of only 3 runs."""
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     value = function()
-    first = time.perf_counter() - start
-    times, answers = ([first], [value]) if first > SLOW_S else ([], [])
-    runs = min(repeats, 3) if first > SLOW_S else repeats
+    first, first_cpu = time.perf_counter() - start, time.process_time() - cpu
+    slow = first > SLOW_S
+    times, cpus, answers = ([first], [first_cpu], [value]) if slow else ([], [], [])
+    runs = min(repeats, 3) if slow else repeats
     while len(times) < runs:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         answers.append(function())
         times.append(time.perf_counter() - start)
+        cpus.append(time.process_time() - cpu)
     split = {}
     if phases is not None:
         split = {k: 1e3 * float(np.median([phases(a)[k] for a in answers])) for k in phases(value)}
     split["run"] = 1e3 * first
-    return Timed(value, first, 1e3 * float(np.median(times)), len(times), split)
+    return Timed(
+        value,
+        first,
+        1e3 * float(np.median(times)),
+        1e3 * float(np.median(cpus)),
+        len(times),
+        split,
+    )
 
 
 def _rss_bytes() -> int:
@@ -303,12 +319,13 @@ def measure(
             rss,
             heap,
             split_ms=run.split_ms,
+            cpu_ms=run.cpu_ms,
         ),
         single_run_s=run.first_s,
     )
     print(
         f"  {case:14s} {method:14s} {mesh:>10s} dofs {dofs:6d} err {error:9.2e} "
-        f"{run.wall_ms:9.3f} ms x{run.repeats}",
+        f"{run.wall_ms:9.3f} ms (CPU {run.cpu_ms:9.3f}) x{run.repeats}",
         flush=True,
     )
     return run.value
@@ -583,26 +600,29 @@ def ratio_notes(rows: list, target: float = 1e-8) -> list[str]:
             continue
         fastest = min(reached, key=lambda r: r.wall_ms)
         what = (
-            f"{peer} {fastest.mesh} elements: error {fastest.error:.1e} in {fastest.wall_ms:.0f} ms"
+            f"{peer} {fastest.mesh} elements: error {fastest.error:.1e} in "
+            f"{fastest.wall_ms:.0f} ms wall, {fastest.cpu_ms:.0f} ms CPU"
         )
         build, eigen = fastest.split_ms.get("build"), fastest.split_ms.get("eigen")
         if build is not None and eigen is not None:
             what += (
-                f" (both planes: model build through the Python API {build:.0f} ms + "
+                f" (both planes, wall: model build through the Python API {build:.0f} ms + "
                 f"`ops.eigen` {eigen:.0f} ms)"
             )
         notes.append(f"side by side at {target:.0e} on the rotating bar: {what}")
         for row in ours:
             line = (
                 f"{row.method} ({row.mesh}, {row.dofs} DOFs per plane): error "
-                f"{row.error:.1e} in {row.wall_ms:.2f} ms ({contents[row.method]}): "
-                f"{fastest.wall_ms / row.wall_ms:.0f}x faster, build + solve on both sides"
+                f"{row.error:.1e} in {row.wall_ms:.2f} ms wall, {row.cpu_ms:.2f} ms CPU "
+                f"({contents[row.method]}): {fastest.wall_ms / row.wall_ms:.0f}x faster in "
+                f"wall time, {fastest.cpu_ms / row.cpu_ms:.0f}x in CPU time, model build + "
+                "solve on both sides"
             )
             if eigen is not None:
                 line += (
-                    f"; {eigen / row.wall_ms:.0f}x against `ops.eigen` alone (OpenSees's "
-                    "solve without its model build, against our whole call: a lower "
-                    "bound of the solve-only ratio)"
+                    f"; {eigen / row.wall_ms:.0f}x (wall) against `ops.eigen` alone "
+                    "(OpenSees's solve without its model build, against our whole call: "
+                    "a lower bound of the solve-only ratio)"
                 )
             notes.append(line)
     return notes
@@ -627,8 +647,9 @@ def markdown(rows: list, header: dict, notes: list) -> str:
         f"{header['scipy']}, one BLAS thread; budget {header['budget_s']:.0f} s per run "
         "(larger meshes of a method skipped after a run over it)",
         "- error: max relative error of the first 5 frequencies of both planes "
-        "against `reference`; wall: median of `repeats` runs after a warm-up (rows over "
-        "1 s: median of 3 with it); split: median phases [ms] (fem: statics / fem = both "
+        "against `reference`; wall and CPU (this process's `process_time`, not inflated by "
+        "other jobs): medians of `repeats` runs after a warm-up (rows over 1 s: median of "
+        "3 with it); split: median phases [ms] (fem: statics / fem = both "
         "planes' eigenproblems / fem_coriolis; opensees: build / eigen, both planes; "
         "run = the warm-up run); memory: resident-set growth / Python-heap peak of one run",
         "",
@@ -636,16 +657,17 @@ def markdown(rows: list, header: dict, notes: list) -> str:
     if header.get("note"):
         lines[3:3] = [f"- {header['note']}"]
     lines.append(
-        "| case | method | mesh | DOFs | error | reference | wall [ms] | "
+        "| case | method | mesh | DOFs | error | reference | wall [ms] | CPU [ms] | "
         "repeats | split [ms] | peak RSS [MiB] | heap [MiB] |"
     )
-    lines.append("|---|---|---|---:|---:|---|---:|---:|---|---:|---:|")
+    lines.append("|---|---|---|---:|---:|---|---:|---:|---:|---|---:|---:|")
     for r in rows:
         split = ", ".join(f"{k} {v:.3g}" for k, v in r.split_ms.items() if k != "run")
         reference = r.reference if r.status == "measured" else r.status
         lines.append(
             f"| {r.case} | {r.method} | {r.mesh} | {r.dofs} | {_cell(r.error, '.2e')} | "
-            f"{reference} | {_cell(r.wall_ms, '.3f')} | {r.repeats} | {split} | "
+            f"{reference} | {_cell(r.wall_ms, '.3f')} | {_cell(r.cpu_ms, '.3f')} | "
+            f"{r.repeats} | {split} | "
             f"{_cell(r.peak_rss_mib, '.1f')} | {_cell(r.peak_heap_mib, '.2f')} |"
         )
     if notes:

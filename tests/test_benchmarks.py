@@ -23,6 +23,7 @@ FIELDS = {
     "peak_heap_mib",
     "status",
     "split_ms",
+    "cpu_ms",
 }
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
@@ -59,7 +60,7 @@ def test_quick_benchmark_writes_the_table(tmp_path):
     assert expected <= methods, methods
     for row in rows:
         assert math.isfinite(row["error"]) and row["error"] >= 0.0, row
-        assert row["wall_ms"] > 0.0 and row["dofs"] > 0, row
+        assert row["wall_ms"] > 0.0 and row["cpu_ms"] > 0.0 and row["dofs"] > 0, row
     # the default mesh is sized for 1e-8 (fem/solve.py default_mesh); the taut string's
     # reference is exact
     string = [r for r in rows if r["case"] == "taut-string" and r["method"] == "fem"]
@@ -100,6 +101,7 @@ def test_rows_over_the_budget_skip_the_larger_meshes_and_say_so(tmp_path):
     assert measured["status"] == "measured" and measured["repeats"] == 2
     assert skipped["mesh"] == "large" and skipped["status"].startswith("skipped: small took")
     assert skipped["error"] is None and skipped["wall_ms"] is None and skipped["repeats"] == 0
+    assert skipped["cpu_ms"] is None
     assert kept["status"] == "measured"  # the budget is per method
     table = (tmp_path / "bench.md").read_text(encoding="utf-8")
     assert "PARTIAL" in table and "skipped: small took" in table
