@@ -628,6 +628,37 @@ def ratio_notes(rows: list, target: float = 1e-8) -> list[str]:
     return notes
 
 
+def order_notes(rows: list) -> list[str]:
+    """Observed convergence order of each external method's mesh sequence on each case,
+    log(e_coarse / e_fine) / log(n_fine / n_coarse) between consecutive measured meshes.
+
+    The finest row of a self-referenced sequence is left out when its error is fixed by
+    the reference's construction (OpenSees: the finest mesh is in its Richardson pair).
+    """
+    notes = []
+    for case in ("taut-string", "rotating-bar"):
+        for peer in ("opensees", "exudyn"):
+            chosen = [
+                r
+                for r in rows
+                if r.case == case and r.method == peer and r.error is not None and r.error > 0
+            ]
+            if peer == "opensees" and chosen and "Richardson" in chosen[-1].reference:
+                chosen = chosen[:-1]
+            if len(chosen) < 2:
+                continue
+            orders = [
+                math.log(a.error / b.error) / math.log(int(b.mesh) / int(a.mesh))
+                for a, b in zip(chosen[:-1], chosen[1:], strict=True)
+            ]
+            steps = ", ".join(
+                f"{a.mesh}->{b.mesh}: {q:.2f}"
+                for a, b, q in zip(chosen[:-1], chosen[1:], orders, strict=True)
+            )
+            notes.append(f"{peer} on the {case}, observed order ({chosen[0].reference}): {steps}")
+    return notes
+
+
 def _cell(value, fmt: str) -> str:
     return "—" if value is None else format(value, fmt)
 
@@ -643,7 +674,8 @@ def markdown(rows: list, header: dict, notes: list) -> str:
         f"at end, {header.get('load_max', math.nan):.2f} at most between rows (shared "
         "machine: times are medians, other jobs ran alongside)"
         + (f"; the run took {header['wall_s']:.0f} s" if "wall_s" in header else ""),
-        f"- python {header['python']}, numpy {header['numpy']}, scipy "
+        f"- `{header.get('command', 'python -m benchmarks')}`, python {header['python']}, "
+        f"numpy {header['numpy']}, scipy "
         f"{header['scipy']}, one BLAS thread; budget {header['budget_s']:.0f} s per run "
         "(larger meshes of a method skipped after a run over it)",
         "- error: max relative error of the first 5 frequencies of both planes "
@@ -690,6 +722,7 @@ def run_header(*, quick: bool, repeats: int, budget_s: float, skip=(), note: str
         "skip": sorted(skip),
         "note": note,
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "command": " ".join(["python -m benchmarks", *sys.argv[1:]]),
     }
 
 
@@ -741,7 +774,7 @@ def main(argv: list[str] | None = None) -> int:
     if "exudyn" not in args.skip:
         note = exudyn_rows(recorder, string, bar, args.quick, repeats)
         recorder.notes += [note] if note else []
-    recorder.notes += ratio_notes(recorder.rows)
+    recorder.notes += order_notes(recorder.rows) + ratio_notes(recorder.rows)
     header["wall_s"] = time.perf_counter() - start
     recorder.write(complete=True)
     print(f"wrote {args.out / 'bench.json'} and bench.md in {header['wall_s']:.0f} s")

@@ -106,3 +106,18 @@ def test_rows_over_the_budget_skip_the_larger_meshes_and_say_so(tmp_path):
     table = (tmp_path / "bench.md").read_text(encoding="utf-8")
     assert "PARTIAL" in table and "skipped: small took" in table
     assert table.count("\n| ") == 4  # header + one line per row, the skipped one too
+
+
+def test_observed_order_of_a_second_order_sequence():
+    """Errors falling 4x per mesh doubling read as order 2; the finest OpenSees row,
+    whose error its Richardson reference fixes, is left out."""
+    import run
+
+    def row(mesh, error, method="opensees", reference="self (Richardson h^2, 400/800)"):
+        return run.Row("rotating-bar", method, str(mesh), mesh - 1, error, reference, 1.0, 1, 0, 0)
+
+    rows = [row(100, 1.6e-3), row(200, 4.0e-4), row(400, 1.0e-4), row(800, 7.0e-9)]
+    rows += [row(8, 1.0e-3, "exudyn", "self"), row(16, 1.0e-3 / 32, "exudyn", "self")]
+    opensees, exudyn = run.order_notes(rows)
+    assert opensees.endswith("100->200: 2.00, 200->400: 2.00") and "->800" not in opensees
+    assert exudyn.endswith("8->16: 5.00")
