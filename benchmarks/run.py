@@ -22,8 +22,10 @@ frequencies of its model; Exudyn rotating frame: its finest mesh).
 
 error = max relative error of the first 5 frequencies of both planes. Times are the
 median of the repeats after one untimed warm-up run (whose answer gives the error),
-measured in this process with one BLAS thread (``_setup``); a row whose warm-up run
-takes over 1 s is the median of 3 runs, the warm-up included. The machine may be
+measured in this process with one BLAS thread (``_setup``): at least ``--repeat`` (7)
+runs and, for a fast row, more until they total 0.5 s (at most 50: millisecond medians
+on a shared machine need many); a row whose warm-up run takes over 1 s is the median
+of 3 runs, the warm-up included. The machine may be
 shared, so the load average is recorded. Peak memory: the growth of the resident set
 (``ru_maxrss``) of a forked child that runs the method once (includes C/C++ allocations
 of OpenSees and Exudyn) and its Python-heap peak (tracemalloc). ``split_ms``: the
@@ -118,6 +120,7 @@ class Row:
 
 
 SLOW_S = 1.0  # a row whose warm-up run takes longer is the median of 3 runs
+MAX_RUNS = 50  # a fast row runs until `min_total_s` of runs, at most this many
 
 
 class Recorder:
@@ -131,10 +134,14 @@ class Recorder:
         Machine, versions, load and date (``load_end`` is refreshed on every write).
     budget_s : float [s]
         A method's larger meshes are skipped once one run of a row exceeds it.
+    min_total_s : float [s]
+        A fast row repeats (beyond ``repeats``, up to ``MAX_RUNS``) until its runs total
+        this much (:func:`timed`).
     """
 
-    def __init__(self, out: Path, header: dict, budget_s: float):
+    def __init__(self, out: Path, header: dict, budget_s: float, min_total_s: float = 0.0):
         self.out, self.header, self.budget_s = out, header, budget_s
+        self.min_total_s = min_total_s  # fast rows: repeats until this much run time [s]
         self.rows: list[Row] = []
         self.notes: list[str] = []
         self._over: dict = {}  # (case, method) -> the row that exceeded the budget
@@ -228,16 +235,18 @@ class Timed:
     split_ms: dict
 
 
-def timed(function, repeats: int, phases=None) -> Timed:
-    """One warm-up run (its answer is kept), then the median of ``repeats`` runs; a
-    warm-up over ``SLOW_S`` seconds counts as one of only 3 runs."""
+def timed(function, repeats: int, phases=None, min_total_s: float = 0.0) -> Timed:
+    """One warm-up run (its answer is kept), then the median of ``repeats`` runs, more
+    (up to ``MAX_RUNS``) while the runs total less than ``min_total_s`` [s]: a
+    millisecond row's median on a shared machine needs many; a warm-up over ``SLOW_S``
+    seconds counts as one of only 3 runs."""
     start, cpu = time.perf_counter(), time.process_time()
     value = function()
     first, first_cpu = time.perf_counter() - start, time.process_time() - cpu
     slow = first > SLOW_S
     times, cpus, answers = ([first], [first_cpu], [value]) if slow else ([], [], [])
     runs = min(repeats, 3) if slow else repeats
-    while len(times) < runs:
+    while len(times) < runs or (not slow and len(times) < MAX_RUNS and sum(times) < min_total_s):
         start, cpu = time.perf_counter(), time.process_time()
         answers.append(function())
         times.append(time.perf_counter() - start)
@@ -303,7 +312,7 @@ def measure(
         mesh, dofs = describe(None)[:2]
         recorder.skip(case, method, mesh, dofs)
         return None
-    run = timed(function, repeats, phases)
+    run = timed(function, repeats, phases, recorder.min_total_s)
     mesh, dofs, error, reference = describe(run.value)
     rss, heap = peak_memory(function)
     recorder.add(
@@ -680,8 +689,9 @@ def markdown(rows: list, header: dict, notes: list) -> str:
         "(larger meshes of a method skipped after a run over it)",
         "- error: max relative error of the first 5 frequencies of both planes "
         "against `reference`; wall and CPU (this process's `process_time`, not inflated by "
-        "other jobs): medians of `repeats` runs after a warm-up (rows over 1 s: median of "
-        "3 with it); split: median phases [ms] (fem: statics / fem = both "
+        "other jobs): medians of `repeats` runs after a warm-up (at least 7, fast rows until "
+        "0.5 s of runs, at most 50; rows over 1 s: median of 3 with it); split: median "
+        "phases [ms] (fem: statics / fem = both "
         "planes' eigenproblems / fem_coriolis; opensees: build / eigen, both planes; "
         "run = the warm-up run); memory: resident-set growth / Python-heap peak of one run",
         "",
@@ -763,7 +773,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     string = load_case(cases_dir() / "taut-string.toml")
     bar = load_case(cases_dir() / "rotating-mass-ratio-1p0.toml")
-    recorder = Recorder(args.out, header, args.budget)
+    recorder = Recorder(args.out, header, args.budget, 0.0 if args.quick else 0.5)
     fem_rows(recorder, "taut-string", string, args.quick, repeats)
     fem_rows(recorder, "rotating-bar", bar, args.quick, repeats)
     if "large" not in args.skip:

@@ -88,6 +88,7 @@ def test_rows_over_the_budget_skip_the_larger_meshes_and_say_so(tmp_path):
 
     header = run.run_header(quick=True, repeats=1, budget_s=0.0)
     recorder = run.Recorder(tmp_path, header, budget_s=0.0)  # any run exceeds 0 s
+    # (min_total_s 0: exactly the repeats asked for)
     first = run.measure(recorder, "c", "m", method, 2, lambda v: describe(v, "small"))
     partial = json.loads((tmp_path / "bench.json").read_text(encoding="utf-8"))
     assert partial["header"]["complete"] is False and len(partial["rows"]) == 1
@@ -121,3 +122,21 @@ def test_observed_order_of_a_second_order_sequence():
     opensees, exudyn = run.order_notes(rows)
     assert opensees.endswith("100->200: 2.00, 200->400: 2.00") and "->800" not in opensees
     assert exudyn.endswith("8->16: 5.00")
+
+
+def test_fast_rows_repeat_until_their_runs_total_the_minimum():
+    """A microsecond method asked for 3 repeats with 1 s minimum runs MAX_RUNS times; a
+    >= 0.02 s method stops once its runs total 0.1 s: by the 5th run, never before the
+    3 asked for."""
+    import time
+
+    import run
+
+    quick = run.timed(lambda: None, 3, min_total_s=1.0)
+    assert quick.repeats == run.MAX_RUNS
+
+    def sleeper():
+        time.sleep(0.02)
+
+    slow = run.timed(sleeper, 3, min_total_s=0.1)
+    assert 3 <= slow.repeats <= 5
