@@ -12,23 +12,24 @@ transverse direction from the held root node to that node; the Coriolis coupling
 left out (as ``fem``). Second-order accurate in h (linear elements, lumped mass).
 
 Why this form (the cost grew ~n^2.8 before, 125 s at 16384 elements): the softening was
-a ``zeroLength`` spring to an extra *fixed ground node* per cable node, i.e. one
-``fix`` (two SP constraints) per node. OpenSees 3.7 scans every existing SP constraint
-on each ``fix`` (``Domain::addSP_Constraint`` looks for a duplicate), so building them is
+a ``zeroLength`` spring to an extra *fixed ground node* per cable node, i.e. one ``fix``
+(two SP constraints) per node. OpenSees 3.7 scans every existing SP constraint on each
+``fix`` (``Domain::addSP_Constraint`` looks for a duplicate), so building them is
 O(n^2), and the default ``Transformation`` constraint handler that ``eigen`` creates
 searches the constrained-node list for every element (``ID::getLocation`` in
-``TransformationConstraintHandler::handle``, 52 % of a profile), O(n^2) again. Now the
-model has only the 4 SP constraints of root and tip, and ``constraints("Plain")`` (the
-constraints are homogeneous single-point ones: Plain handles them exactly) replaces the
-transformation handler: build and ``eigen`` are linear in n. The link lies on the axis
-(local y = global Y) and the root does not move, so it adds exactly the grounded
-spring's -Omega^2 rho h to the node's transverse diagonal (the two models agree to 3e-15
-at 1000 elements). The axial DOFs stay free: at the straight configuration the
-corotTruss tangent, EA/l e_x e_x^T + N/l (I - e_x e_x^T), does not couple them to the
-transverse ones and the lumped mass is diagonal, so they change no transverse
-eigenvalue (fixing them gives the same values), and ARPACK's shift-invert about 0
-(``-genBandArpack``) does not see their large eigenvalues (~EA/(rho h^2)); fixing them
-would cost n more SP constraints, the quadratic build again.
+``TransformationConstraintHandler::handle``, a third to a half of a perf profile),
+O(n^2) again. Now the model has only the 4 SP constraints of root and tip, and
+``constraints("Plain")`` (the constraints are homogeneous single-point ones: Plain
+handles them exactly) replaces the transformation handler: build and ``eigen`` are
+linear in n (2.7 s CPU for both planes at 32768 elements, 5.7 s at 65536, loaded
+machine). The link lies on the axis (local y = global Y) and the root does not move, so
+it adds exactly the grounded spring's -Omega^2 rho h to the node's transverse diagonal
+(the two models agree to 3e-15 at 1000 elements). The axial DOFs stay free: at the
+straight configuration the corotTruss tangent, EA/l e_x e_x^T + N/l (I - e_x e_x^T),
+does not couple them to the transverse ones and the lumped mass is diagonal, so they
+change no transverse eigenvalue (fixing them gives the same values), and ARPACK's
+shift-invert about 0 (``-genBandArpack``) does not see their large eigenvalues (~EA/(rho
+h^2)); fixing them would cost n more SP constraints, the quadratic build again.
 
 ``openseespy`` is optional. On Linux its wheel ships ``libblas.so.3`` but does not put it
 on the loader path: :func:`load_opensees` loads it with ``RTLD_GLOBAL`` first.
