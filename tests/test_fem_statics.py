@@ -182,3 +182,65 @@ def test_load_stiffness_gives_contract_transverse_stiffness():
     assert_allclose(gradient[0, 0], 2 * gm / r**3 + rate**2, rtol=1e-13)
     centrifugal = CentrifugalField(0.2).gradient(np.array([[3.0, 4.0, 0.0]]))[0]
     assert_allclose(centrifugal, np.diag([0.04, 0.04, 0.0]), atol=1e-17)
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["rotating-mass-ratio-1p0", "taut-string", "two-section-taut-string", "rotating-free-tip"],
+)
+def test_reused_final_evaluation_equals_a_fresh_one(name):
+    """Issue 14: when Newton's last step is round-off of u (<= FINAL_STEP_ULPS eps of its
+    scale), solve_statics returns the last evaluation's tangent and state, the reactions
+    advanced by r + K du, instead of assembling again. A priori, such a step moves u' by
+    at most delta = FINAL_STEP_ULPS eps max|u_axial| Lambda (Lambda = max_q sum_a |dN_a/ds|),
+    so the tension by <= EA delta, the transverse tangent by <= EA delta max_e sum_q w N'N'
+    and a nodal force by <= EA delta max_a int |N'_a| ds (plus the assembly's own round-off,
+    far below): a fresh evaluation must agree within these."""
+    from fem_tether.cases import load_case
+    from fem_tether.fem.setup import fem_problem
+    from fem_tether.fem.statics import FINAL_STEP_ULPS
+    from fem_tether.resources import cases_dir
+
+    problem = fem_problem(load_case(cases_dir() / f"{name}.toml"))
+    model = problem.setup.model
+    reused = solve_statics(model, problem.start)
+    fresh = solve_statics(model, problem.start, reuse_final=False)
+    mesh = model.mesh
+    ea = float(np.max(model.axial_stiffness))
+    u_axial = float(np.max(np.abs(fresh.local_displacement[:, 0])))
+    spread = float(np.max(np.abs(mesh.shape_gradient).sum(axis=-1)))  # Lambda [1/m]
+    delta = FINAL_STEP_ULPS * np.finfo(float).eps * u_axial * spread  # bound of |du'|
+    assert_allclose(reused.displacement, fresh.displacement, rtol=0.0, atol=0.0)
+    assert reused.iterations == fresh.iterations
+    assert_allclose(reused.state.tension, fresh.state.tension, rtol=0.0, atol=ea * delta)
+    table = float(np.max(np.abs(mesh.stiffness_table).sum(axis=-1)))  # [1/m]
+    transverse = (slice(None), slice(1, None), slice(None), slice(1, None))
+    assert_allclose(
+        reused.tangent[transverse], fresh.tangent[transverse], rtol=0.0, atol=ea * delta * table
+    )
+    nodal = float(np.max(np.abs(mesh.shape_gradient * mesh.quadrature_weights[..., None]).sum(1)))
+    assert_allclose(reused.reactions, fresh.reactions, rtol=0.0, atol=ea * delta * nodal)
+    # advanced by its own tangent, the residual at the free DOFs is the linear solve's
+    # round-off (a fresh one is ~1e2 eps T; not advanced it would be K du, ~1e3 eps T)
+    free = ~model.held
+    tension = float(np.max(fresh.state.tension))
+    assert np.max(np.abs(reused.reactions[free])) <= 64.0 * np.finfo(float).eps * tension
+
+
+def test_a_last_step_above_round_off_is_assembled_again():
+    """A start 3e-13 off (relative) converges in one step (below Newton's rtol 1e-12) that
+    is far above FINAL_STEP_ULPS eps: the final state must be a fresh evaluation."""
+    from fem_tether.cases import load_case
+    from fem_tether.fem.setup import fem_problem
+    from fem_tether.resources import cases_dir
+
+    problem = fem_problem(load_case(cases_dir() / "rotating-mass-ratio-1p0.toml"))
+    start = problem.start.copy()
+    start[:, 0] *= 1.0 + 3e-13
+    model = problem.setup.model
+    reused = solve_statics(model, start)
+    fresh = solve_statics(model, start, reuse_final=False)
+    assert reused.iterations == fresh.iterations == 1
+    assert np.array_equal(reused.tangent, fresh.tangent)
+    assert np.array_equal(reused.reactions, fresh.reactions)
+    assert np.array_equal(reused.state.tension, fresh.state.tension)

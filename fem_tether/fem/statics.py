@@ -264,6 +264,7 @@ def solve_statics(
     rtol: float = 1e-12,
     max_iterations: int = 50,
     sparse: bool = False,
+    reuse_final: bool = True,
 ) -> StaticSolution:
     """Newton's method for the static equilibrium, unknown u (local components).
 
@@ -280,6 +281,16 @@ def solve_statics(
     sparse : bool
         Sparse tangent and sparse LU (large meshes); ``StaticSolution.tangent`` is then
         a CSR matrix of shape (n_nodes d, n_nodes d).
+    reuse_final : bool
+        When the last Newton step is at the round-off of u itself (every component <=
+        ``FINAL_STEP_ULPS`` eps times the convergence scale of its direction), return the
+        tangent and state of the last evaluation instead of assembling again at the
+        updated u (issue 14: that second assembly was ~a quarter of the bar case's
+        solve), with the reactions advanced to first order, r + K du (their error is
+        O(K du^2)). Such a step moves u' by no more than storing u in floating point
+        does, so the tension, hence the tangent, changes by at most the round-off it
+        already carries (``tests/test_fem_statics.py`` compares both). False: always
+        re-evaluate at the converged u.
 
     Raises
     ------
@@ -293,7 +304,7 @@ def solve_statics(
     n = u.size
     axial_floor = _axial_round_off(model)
     for iteration in range(1, max_iterations + 1):
-        residual, tangent, _ = residual_and_tangent(model, u @ frame.T, sparse)
+        residual, tangent, state = residual_and_tangent(model, u @ frame.T, sparse)
         r = to_local(frame, residual).ravel()
         try:
             if sparse:
@@ -307,9 +318,9 @@ def solve_statics(
                 f"({exc}); the tether may be slack or unstable"
             ) from exc
         u.ravel()[free] += step
-        full_step = np.zeros(n)
-        full_step[free] = step
-        full_step = np.abs(full_step.reshape(u.shape))
+        signed_step = np.zeros(n)
+        signed_step[free] = step
+        full_step = np.abs(signed_step.reshape(u.shape))
         if not np.all(np.isfinite(u)):
             raise ConvergenceError(
                 f"Newton statics diverged (non-finite u) at iteration {iteration}"
@@ -328,6 +339,26 @@ def solve_statics(
             f"Newton statics did not converge in {max_iterations} iterations "
             f"(last step {np.max(full_step):.3e} m, axial |u| {axial_scale:.3e} m)"
         )
-    residual, tangent, state = residual_and_tangent(model, u @ frame.T, sparse)
-    reactions = to_local(frame, residual)
+    ulp = FINAL_STEP_ULPS * _EPS
+    if (
+        reuse_final
+        and np.max(full_step[:, 0]) <= ulp * axial_scale
+        and np.max(full_step[:, 1:]) <= ulp * transverse_scale
+    ):
+        # the last evaluation is the converged state to round-off: its tangent and
+        # state as they are, the residual advanced by its own tangent (r + K du)
+        flat = tangent if sparse else tangent.reshape(n, n)
+        reactions = (r + flat @ signed_step).reshape(u.shape)
+    else:
+        residual, tangent, state = residual_and_tangent(model, u @ frame.T, sparse)
+        reactions = to_local(frame, residual)
     return StaticSolution(u @ frame.T, u, tangent, reactions, iteration, state)
+
+
+#: A last Newton step of at most this many eps times the scale of u (axial: max
+#: |u_axial|; transverse: max(|u_transverse|, L)) is round-off (the noise of the
+#: Newton solve itself): :func:`solve_statics` then reuses the last evaluation. The
+#: bundled uniform, rotating and sectioned cases' last steps are 0.7-6.8 eps of that
+#: scale; the gravity-gradient ones (17-183 eps: their Newton stops at the loads'
+#: round-off floor) and the flow cases (~1e3 eps) are assembled again.
+FINAL_STEP_ULPS = 8.0
