@@ -150,3 +150,69 @@ def test_the_axial_eliminated_coriolis_solve_declines_near_the_axial_spectrum():
     then solves the full gyroscopic problem)."""
     k_aa, m_aa, k_nn, m_nn, m_an = _coriolis_blocks(axial_scale=1.0)
     assert _schur(0.7, k_aa, m_aa, k_nn, m_nn, m_an, 5) is None
+
+
+def test_a_mass_shifted_stiffness_reuses_the_other_spectrum():
+    """Issue 14: K + c M has K's eigenvectors and lambda + c. mass_shift finds c (and
+    refuses a K that is not K + c M beyond round-off); shifted_modes from K's spectrum
+    agrees with an independent scipy eigh of (K + c M, M) within the round-off estimate."""
+    from fem_tether.fem.eigen import mass_shift, shifted_modes
+
+    rng = np.random.default_rng(7)
+    n = 30
+    a = rng.standard_normal((n, n))
+    stiffness = a @ a.T + n * np.eye(n)
+    b = rng.standard_normal((n, n))
+    mass = b @ b.T / n + np.eye(n)
+    c = -0.37
+    shifted = stiffness + c * mass
+    assert mass_shift(shifted, stiffness, mass) == pytest.approx(c, rel=1e-13)
+    perturbed = shifted.copy()
+    perturbed[3, 5] += 1e-9 * np.max(np.abs(shifted))  # not a mass shift
+    perturbed[5, 3] = perturbed[3, 5]
+    assert mass_shift(perturbed, stiffness, mass) is None
+    base = symmetric_modes(stiffness, mass, 6)
+    modes = shifted_modes(base.spectrum, c, 6, "test")
+    reference = np.sqrt(scipy.linalg.eigh(shifted, mass, eigvals_only=True)[:6])
+    assert_allclose(modes.omega, reference, rtol=8.0 * float(np.max(modes.round_off)))
+    # the same vectors solve the shifted problem: K_s phi = omega^2 M phi
+    residual = shifted @ modes.vectors - mass @ modes.vectors * modes.omega**2
+    assert np.max(np.abs(residual)) <= 64 * np.finfo(float).eps * np.max(np.abs(shifted))
+
+
+def test_the_bar_case_planes_share_one_eigen_solve_within_round_off():
+    """The bar case's out-of-plane block is the in-plane one plus Omega^2 M (centrifugal
+    softening acts in plane only): its frequencies from the shifted spectrum equal a
+    direct eigh of the block (independent solver) within their round-off estimate, and
+    the shift is Omega^2 (omega_out^2 = omega_in^2 + Omega^2 with the same shapes)."""
+    import dataclasses
+
+    from fem_tether.cases import load_case
+    from fem_tether.fem import solve as fem_solve
+    from fem_tether.fem import solve_modal
+    from fem_tether.resources import cases_dir
+
+    case = load_case(cases_dir() / "rotating-mass-ratio-1p0.toml")
+    case = dataclasses.replace(case, solver=dataclasses.replace(case.solver, modes=5))
+    sol = solve_modal(case, coriolis=False)
+    spin = case.tension.spin_rate
+    assert_allclose(
+        sol.out_of_plane.omega**2,
+        sol.in_plane.omega**2 + spin**2,
+        rtol=0.0,
+        atol=4.0 * float(np.max(sol.in_plane.round_off * sol.in_plane.omega**2)),
+    )
+    assert_allclose(sol.out_of_plane.shapes, sol.in_plane.shapes, rtol=0.0, atol=0.0)
+    # the out-of-plane block solved on its own by scipy's eigh
+    problem = fem_solve.fem_problem(case)
+    statics = fem_solve.solve_statics(problem.setup.model, problem.start)
+    mesh = problem.mesh
+    mass = case.tether.mass_per_length * fem_solve.scalar_matrix(mesh, "mass")
+    mass = mass + fem_solve._point_mass_matrix(mesh.n_nodes, problem.setup.point_masses)
+    free = problem.setup.eigen_free[:, fem_solve.BINORMAL]
+    k = statics.tangent[:, fem_solve.BINORMAL, :, fem_solve.BINORMAL][free][:, free]
+    m = mass[free][:, free]
+    direct = np.sqrt(scipy.linalg.eigh(0.5 * (k + k.T), m, eigvals_only=True)[:5])
+    assert_allclose(
+        sol.out_of_plane.omega, direct, rtol=4.0 * float(np.max(sol.out_of_plane.round_off))
+    )

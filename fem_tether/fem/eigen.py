@@ -113,14 +113,70 @@ def symmetric_modes(
             ]
         except np.linalg.LinAlgError as exc:
             raise ConvergenceError(f"{what}: eigh failed ({exc})") from exc
+    return _lowest_pairs(values, vectors, float(largest), n_modes, what, spectrum)
+
+
+def _lowest_pairs(
+    values: np.ndarray,
+    vectors: np.ndarray,
+    largest: float,
+    n_modes: int,
+    what: str,
+    spectrum: tuple | None,
+) -> Eigenpairs:
+    """The lowest ``n_modes`` pairs of an ascending spectrum (one more value, when there
+    is one, sets the rigid-mode scale of :func:`clean_rigid`)."""
+    count = min(values.size, n_modes + 1)
     omega = clean_rigid(values[:n_modes], what, scale=float(np.max(np.abs(values[:count]))))
     return Eigenpairs(
         omega,
         vectors[:, :n_modes],
         values[:n_modes],
-        symmetric_round_off(omega, float(largest)),
+        symmetric_round_off(omega, largest),
         spectrum,
     )
+
+
+#: :func:`mass_shift` accepts K_2 - K_1 = c M when the rest is at most this many eps
+#: of max |K_2| (entrywise).
+SHIFT_ULPS = 4.0
+
+
+def mass_shift(
+    stiffness: np.ndarray, other_stiffness: np.ndarray, mass: np.ndarray
+) -> float | None:
+    """c [rad^2/s^2] with ``stiffness`` = ``other_stiffness`` + c ``mass`` to round-off,
+    else None.
+
+    Two problems K_2 phi = lambda M phi and K_1 phi = lambda M phi with K_2 = K_1 + c M
+    have the same eigenvectors and lambda_2 = lambda_1 + c: the two transverse planes of a
+    straight tether in a centrifugal or orbital field (their load stiffnesses differ by
+    Omega^2 rho per unit length and Omega^2 m at a point mass, the geometric stiffness is
+    the same) and of a uniform tension (c = 0). c is the least-squares fit
+    <D, M> / <M, M> of D = K_2 - K_1; accepted when max |D - c M| <= ``SHIFT_ULPS`` eps
+    max |K_2|, the size of K_2's own round-off: the residual E = D - c M then moves each
+    lambda by at most ||E||_2 / mu_min(M), a few eps ||K_2||_2 / mu_min(M), the order of
+    the backward error of solving K_2 directly (eps lambda_max). On every bundled case
+    the residual is 0-1.2 eps max |K_2| (0.8 eps lambda_max / mu_min(M)).
+    """
+    difference = stiffness - other_stiffness
+    shift = float(np.vdot(difference, mass) / np.vdot(mass, mass))
+    rest = np.max(np.abs(difference - shift * mass))
+    return shift if rest <= SHIFT_ULPS * _EPS * np.max(np.abs(stiffness)) else None
+
+
+def shifted_modes(spectrum: tuple, shift: float, n_modes: int, what: str) -> Eigenpairs:
+    """:func:`symmetric_modes` of K + c M from the whole spectrum (values ascending,
+    M-orthonormal vectors) of K phi = lambda M phi: the same vectors, lambda + c
+    (``mass_shift``); the rigid-mode scale and the round-off as a direct solve."""
+    values = spectrum[0] + shift
+    if n_modes > values.size:
+        raise SolveError(
+            f"{what}: {n_modes} modes asked but the mesh has only {values.size} DOFs; "
+            f"use more elements or a higher order"
+        )
+    vectors = spectrum[1]
+    return _lowest_pairs(values, vectors, float(values[-1]), n_modes, what, (values, vectors))
 
 
 #: Up to this size :func:`symmetric_modes` computes the whole spectrum (one LAPACK
@@ -152,12 +208,12 @@ def symmetric_round_off(omega: np.ndarray, largest_omega_squared: float) -> np.n
     The computed omega^2 carry an absolute error of a few eps lambda_max (backward
     stability of the symmetric-definite solver); inf for rigid modes."""
     omega = np.asarray(omega, dtype=float)
-    with np.errstate(divide="ignore"):
-        return np.where(
-            omega > 0.0,
-            _EPS * abs(largest_omega_squared) / (2.0 * np.where(omega > 0.0, omega, 1.0) ** 2),
-            np.inf,
-        )
+    positive = omega > 0.0  # (the rigid modes' omega replaced by 1: no division by 0)
+    return np.where(
+        positive,
+        _EPS * abs(largest_omega_squared) / (2.0 * np.where(positive, omega, 1.0) ** 2),
+        np.inf,
+    )
 
 
 def gyroscopic_round_off(omega: np.ndarray, largest_omega: float) -> np.ndarray:

@@ -239,7 +239,21 @@ def scalar_matrix(mesh: Mesh, kind: str, coefficient: float = 1.0) -> np.ndarray
     Returns
     -------
     matrix : ndarray, shape (n_nodes, n_nodes)
+        With ``coefficient`` 1: cached on the mesh, read-only.
     """
+    constant = np.ndim(coefficient) == 0
+    if constant and coefficient == 1.0:
+        # a property of the mesh: built once per mesh and kind (read-only), not per solve
+        cache = mesh.__dict__.setdefault("_scalar_matrices", {})
+        if kind not in cache:
+            matrix = _scalar_matrix(mesh, kind, 1.0)
+            matrix.flags.writeable = False
+            cache[kind] = matrix
+        return cache[kind]
+    return _scalar_matrix(mesh, kind, coefficient)
+
+
+def _scalar_matrix(mesh: Mesh, kind: str, coefficient) -> np.ndarray:
     n = np.broadcast_to(mesh.reference.shape, (mesh.elements,) + mesh.reference.shape.shape)
     dn = mesh.shape_gradient
     w = mesh.quadrature_weights

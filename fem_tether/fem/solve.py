@@ -48,6 +48,8 @@ from fem_tether.fem.eigen import (
     Eigenpairs,
     clean_rigid,
     gyroscopic_modes,
+    mass_shift,
+    shifted_modes,
     symmetric_modes,
     symmetric_round_off,
     symmetric_spectrum,
@@ -206,18 +208,47 @@ def _real_shapes(vectors: np.ndarray) -> np.ndarray:
 
 
 def _plane_modes(
-    eig: Eigenpairs, free: np.ndarray, values: np.ndarray, slopes0: np.ndarray, stations: np.ndarray
+    eig: Eigenpairs,
+    free: np.ndarray,
+    values: np.ndarray | None,
+    slopes0: np.ndarray | None,
+    stations: np.ndarray,
+    shapes: np.ndarray | None = None,
 ) -> PlaneModes:
+    """``shapes``: the normalised shapes of these vectors when already known (a copy is
+    kept), else sampled with ``values`` and ``slopes0``."""
+    omega = np.asarray(eig.omega, dtype=float)
+    round_off = None
+    if eig.round_off is not None:
+        round_off = np.where(omega > 0.0, np.asarray(eig.round_off, dtype=float), np.inf)
+    if shapes is not None:
+        return PlaneModes(omega, stations.copy(), shapes.copy(), round_off)
     vectors = eig.vectors
     if np.iscomplexobj(vectors):
         vectors = _real_shapes(vectors)
     nodal = np.zeros((free.size, vectors.shape[1]))
     nodal[free] = vectors
-    omega = np.asarray(eig.omega, dtype=float)
-    round_off = None
-    if eig.round_off is not None:
-        round_off = np.where(omega > 0.0, np.asarray(eig.round_off, dtype=float), np.inf)
     return PlaneModes(omega, stations, _normalise(nodal, values, slopes0), round_off)
+
+
+def _plane_shift(block: _Block, stiffness: np.ndarray, solved: tuple | None) -> float | None:
+    """c with this plane's (supported) K = K + c M of the plane in ``solved`` (the same
+    supports, mass and sampling; :func:`fem_tether.fem.eigen.mass_shift`), else None.
+
+    ``solved``: (block, (its supported stiffness, mass), PlaneModes, Eigenpairs) of a
+    symmetric solve with its whole spectrum, or None."""
+    if solved is None or solved[3].spectrum is None:
+        return None
+    other = solved[0]
+    if not (
+        np.array_equal(block.free, other.free)
+        and (block.mass is other.mass or np.array_equal(block.mass, other.mass))
+        and block.values is other.values
+        and block.slopes0 is other.slopes0
+    ):
+        return None
+    other_stiffness, mass = solved[1]
+    return mass_shift(stiffness, other_stiffness, mass)
 
 
 def _fluid_terms(case: Case, block: _Block):
@@ -276,9 +307,9 @@ def _sub(matrix: np.ndarray, rows: np.ndarray, columns: np.ndarray | None = None
 
 def _same_block(block: _Block, other: _Block) -> bool:
     """Both planes' eigenproblems have bitwise equal inputs (matrices, supports, sampling)."""
-    names = (
-        "free",
+    names = (  # the stiffness first: where the planes differ, it is what differs
         "stiffness",
+        "free",
         "mass",
         "values",
         "slopes0",
@@ -565,6 +596,7 @@ def solve_modal(
     planes = {}
     spectra = {}  # whole spectra of the planes' blocks, where computed (Coriolis reuses)
     previous = None
+    solved = None  # (block, its free stiffness and mass, modes, Eigenpairs) of a symmetric solve
     for name, block in blocks.items():
         if previous is not None and _same_block(block, previous[0]):
             # identical matrices (uniform tension: no body force tells the planes apart):
@@ -589,12 +621,23 @@ def solve_modal(
                 eig.round_off[:n_modes],
             )
         else:
-            eig = symmetric_modes(
-                _sub(block.stiffness, free), _sub(block.mass, free), n_modes, what=what
-            )
+            stiffness = _sub(block.stiffness, free)
+            shift = _plane_shift(block, stiffness, solved)
+            if shift is not None:
+                # K = K_other + c M (the planes differ by the field's Omega^2 only): the
+                # other plane's vectors and lambda + c, no second eigen solve (issue 14)
+                eig = shifted_modes(solved[3].spectrum, shift, n_modes, what)
+                spectra[name] = eig.spectrum
+                planes[name] = _plane_modes(eig, free, None, None, stations, solved[2].shapes)
+                previous = (block, planes[name])
+                continue
+            mass_free = _sub(block.mass, free)
+            eig = symmetric_modes(stiffness, mass_free, n_modes, what=what)
             spectra[name] = eig.spectrum
         planes[name] = _plane_modes(eig, free, block.values, block.slopes0, stations)
         previous = (block, planes[name])
+        if case.fluid is None:
+            solved = (block, (stiffness, mass_free), planes[name], eig)
     coriolis_omega = coriolis_error = None
     timing = {"statics": statics_done - start, "fem": time.perf_counter() - statics_done}
     # free orbiting bodies (root not held): the FEM holds the root axially (the centre of

@@ -302,7 +302,7 @@ def solve_statics(
     u[model.held] = model.prescribed[model.held]
     free = ~model.held.ravel()
     n = u.size
-    axial_floor = _axial_round_off(model)
+    axial_floor = None  # computed when first needed (rtol's test alone often decides)
     for iteration in range(1, max_iterations + 1):
         residual, tangent, state = residual_and_tangent(model, u @ frame.T, sparse)
         r = to_local(frame, residual).ravel()
@@ -329,8 +329,11 @@ def solve_statics(
         # transverse: relative to max(|u_transverse|, L) (round-off of t is ~eps)
         axial_scale = np.max(np.abs(u[:, 0]))
         transverse_scale = max(np.max(np.abs(u[:, 1:])), model.mesh.length)
+        axial_step = np.max(full_step[:, 0])
+        if axial_step > rtol * axial_scale and axial_floor is None:
+            axial_floor = _axial_round_off(model)
         if (
-            np.max(full_step[:, 0]) <= max(rtol * axial_scale, axial_floor)
+            axial_step <= max(rtol * axial_scale, axial_floor or 0.0)
             and np.max(full_step[:, 1:]) <= rtol * transverse_scale
         ):
             break
@@ -342,7 +345,7 @@ def solve_statics(
     ulp = FINAL_STEP_ULPS * _EPS
     if (
         reuse_final
-        and np.max(full_step[:, 0]) <= ulp * axial_scale
+        and axial_step <= ulp * axial_scale
         and np.max(full_step[:, 1:]) <= ulp * transverse_scale
     ):
         # the last evaluation is the converged state to round-off: its tangent and
