@@ -20,15 +20,19 @@ into its own reference; written twice, a mistake in either shows up as a failed 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 
+@lru_cache(maxsize=4)
 def _planar_projector(d: int) -> np.ndarray:
-    """diag(1, 1, 0) in 3-D, the identity in 2-D: the centrifugal gradient / Omega^2."""
+    """diag(1, 1, 0) in 3-D, the identity in 2-D: the centrifugal gradient / Omega^2
+    (built once per d, read-only)."""
     projector = np.eye(d)
     if d == 3:
         projector[2, 2] = 0.0
+    projector.flags.writeable = False
     return projector
 
 

@@ -112,10 +112,8 @@ def internal_force_and_tangent(
     state : CableState
     """
     state = cable_state(mesh, axis, axial_stiffness, displacement)
-    dn = mesh.shape_gradient
-    w = mesh.quadrature_weights
-    # int T t dN_a/ds ds: (ne, p+1, nq) @ (ne, nq, d)
-    force = np.swapaxes(dn * (w * state.tension)[..., None], 1, 2) @ state.tangent
+    # int T t dN_a/ds ds: (ne, p+1, nq) @ (ne, nq, d), the weights w dN_a/ds tabled
+    force = mesh.force_table @ (state.tension[..., None] * state.tangent)
     d = axis.size
     t = state.tangent if frame is None else state.tangent @ frame
     tt = t[..., :, None] * t[..., None, :]
@@ -201,16 +199,14 @@ def body_load_and_stiffness(
     b = field.acceleration(x)
     constant = getattr(field, "constant_gradient", None)
     if getattr(mass_per_length, "ndim", 0) == 0:
-        load = mass_per_length * np.einsum("eq,qa,eqd->ead", w, n, b)
+        load = mass_per_length * (mesh.load_table @ b)  # int rho N_a b ds
         if constant is not None:
             # a constant gradient G (centrifugal): int rho N_a N_b G ds = rho M_e,ab G,
             # the element mass matrices (the mass table's Gauss sum) times G; no G per point
             g = constant(x.shape[-1])
             if frame is not None:
                 g = frame.T @ g @ frame
-            ne, na = ue.shape[:2]
-            mass = mesh.mass_table.sum(axis=-1).reshape(ne, na, 1, na, 1)
-            return load, mass_per_length * mass * g[:, None, :]
+            return load, mass_per_length * mesh.element_mass * g[:, None, :]
         g = field.gradient(x)
         if frame is not None:
             g = frame.T @ g @ frame

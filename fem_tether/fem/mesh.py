@@ -100,6 +100,28 @@ class Mesh:
         table = w[:, :, None, None] * n[None, :, :, None] * n[None, :, None, :]
         return _frozen(np.ascontiguousarray(table.reshape(w.shape + (-1,)).transpose(0, 2, 1)))
 
+    @cached_property
+    def load_table(self) -> np.ndarray:
+        """w_q N_a(xi_q) per element, shape (elements, p + 1, nq) [m]: the consistent
+        load int N_a f ds of values f at the Gauss points (elements, nq, d) is one batched
+        matmul with it."""
+        w, n = self.quadrature_weights, self.reference.shape
+        return _frozen(np.ascontiguousarray((w[:, :, None] * n[None, :, :]).transpose(0, 2, 1)))
+
+    @cached_property
+    def force_table(self) -> np.ndarray:
+        """w_q dN_a/ds(xi_q) per element, shape (elements, p + 1, nq) [-]: as
+        :attr:`load_table` for int dN_a/ds f ds (the internal force)."""
+        w, dn = self.quadrature_weights, self.shape_gradient
+        return _frozen(np.ascontiguousarray((w[:, :, None] * dn).transpose(0, 2, 1)))
+
+    @cached_property
+    def element_mass(self) -> np.ndarray:
+        """int N_a N_b ds per element (the Gauss sum of :attr:`mass_table`), shape
+        (elements, p+1, 1, p+1, 1) [m]: broadcasts against (d, 1, d) coefficients."""
+        ne, na = self.connectivity.shape
+        return _frozen(self.mass_table.sum(axis=-1).reshape(ne, na, 1, na, 1))
+
     def scatter_index(self, d: int) -> tuple[np.ndarray, np.ndarray]:
         """Flat indices that sum element arrays into assembled ones, cached per ``d``.
 
