@@ -272,7 +272,8 @@ def graded_boundaries(
     ndarray, shape (>= elements + 1,) [m]
     """
     h = length / elements
-    points = list(np.linspace(0.0, length, elements + 1))
+    uniform = np.linspace(0.0, length, elements + 1)
+    points = list(uniform)
     for end, layer in zip((0.0, length), layers, strict=True):
         if layer is None or layer <= 0.0 or layer >= h:
             continue
@@ -280,6 +281,8 @@ def graded_boundaries(
         while distance < 0.75 * h:
             points.append(distance if end == 0.0 else length - distance)
             distance *= ratio
+    if len(points) == uniform.size:  # no layer refined: the uniform mesh as it is
+        return uniform
     points = np.unique(np.asarray(points))
     points[0], points[-1] = 0.0, length
     return points
