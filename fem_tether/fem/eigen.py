@@ -5,6 +5,8 @@
   vectors reused by the Coriolis step; scipy ``eigh`` with ``subset_by_index`` above).
   Solving each plane on its own keeps the stiff axial DOFs out (their round-off floor
   eps * lambda_max / lambda_1) and never mixes equal frequencies of the two planes.
+  ``mass_shift`` / ``shifted_modes``: a plane whose K is the other's plus c M (to
+  round-off) takes the other's spectrum shifted by c instead of a second solve.
 * ``gyroscopic_modes`` / ``gyroscopic_frequencies``: (-omega^2 M + i omega G + K) x = 0
   with G skew (Coriolis 2 rho Omega, or the moving fluid's 2 rho_F c), M positive
   definite and K positive semidefinite (a rigid mode such as the free-tip swing allowed).

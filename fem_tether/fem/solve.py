@@ -12,7 +12,10 @@ linearises about the equilibrium and solves the eigenproblems (steps 3-4).
    body force, so centrifugal softening and gravity stiffness come from the field).
 4. Per plane (in-plane transverse n, out-of-plane transverse b) a generalized symmetric
    eigenproblem (with EI > 0 on C1 Hermite elements, ``fem_tether.fem.bending``, fed
-   with the statics' tension and body-force gradient); for rotating and orbiting cases
+   with the statics' tension and body-force gradient; when the planes' stiffnesses differ
+   by c M, as on any straight tether in a centrifugal or orbital field (c = Omega^2), one
+   solve serves both: the same vectors and lambda + c, ``fem_tether.fem.eigen.mass_shift``);
+   for rotating and orbiting cases
    also the in-plane Coriolis-coupled quadratic eigenproblem (transverse + axial DOFs),
    with the axial DOFs eliminated exactly when the wanted modes are well below the
    axial ones (``fem_tether.fem.coriolis``), else in state space; with a fluid the
