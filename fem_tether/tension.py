@@ -437,11 +437,20 @@ _SINE_TAIL = tuple((-1.0) ** m / float(factorial(2 * m + 1)) for m in range(1, 1
 def _sin_minus_argument(z: np.ndarray) -> np.ndarray:
     """sin(z) - z without the cancellation of sin(z) against z at small |z|: the Taylor
     series to z^19 for |z| <= 0.5 (truncation < 0.5^21 / 21! ~ 1e-26 relative to
-    z^3 / 6), the direct difference above (at most ~1.4 digits lost at |z| = 0.5)."""
+    z^3 / 6; fewer terms when every |z| is smaller, each dropped one below 2^-60 of the
+    first), the direct difference above (at most ~1.4 digits lost at |z| = 0.5)."""
     z = np.asarray(z, dtype=float)
     z2 = z * z
+    # only the terms that can matter at the largest |z| <= 0.5: a term whose size
+    # relative to the first, |c_m / c_1| |z|^(2m - 2), is below 2^-60 is dropped
+    top = min(float(np.max(z2, initial=0.0)), 0.25)
+    terms = 1
+    while terms < len(_SINE_TAIL) and (
+        abs(_SINE_TAIL[terms] / _SINE_TAIL[0]) * top**terms >= 2.0**-60
+    ):
+        terms += 1
     series = np.zeros_like(z)
-    for coefficient in reversed(_SINE_TAIL):
+    for coefficient in reversed(_SINE_TAIL[:terms]):
         series = coefficient + z2 * series
     return np.where(np.abs(z) <= 0.5, z * z2 * series, np.sin(z) - z)
 

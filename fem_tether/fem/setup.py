@@ -12,6 +12,7 @@ and the eigenproblems are in :mod:`fem_tether.fem.solve` (dense) and
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -218,9 +219,14 @@ def _interior_masses(tether, mesh: Mesh) -> tuple:
     return tuple(out)
 
 
+@lru_cache(maxsize=16)
 def axis_frame(direction_angle: float) -> np.ndarray:
+    """Local axes (e, n, b) as columns, e at ``direction_angle`` [rad] in the plane of
+    rotation (built once per angle, read-only)."""
     c, s = np.cos(direction_angle), np.sin(direction_angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    frame = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    frame.flags.writeable = False
+    return frame
 
 
 def build_setup(case: Case, mesh: Mesh, frame: np.ndarray, rate: float | None = None) -> FemSetup:
