@@ -19,7 +19,9 @@ One module a job:
                           conventions) -> assembled model; flow speed and damping of eq. (28)
 ``sectioned``             a non-uniform tether (sections, tapers, point masses) under a
                           uniform tension: per-element cables, tied twin nodes at the
-                          point masses, the tapers' correction mass; its release
+                          point masses (:func:`~fem_tether.exudyn_models.sectioned.tie_twin`,
+                          every model's twin, the uniform cable's at a point force too),
+                          the tapers' correction mass; its release
                           (:func:`~fem_tether.exudyn_models.sectioned.simulate_sectioned`)
 ``modes``                 :func:`linearized_modes`: eigenvalues of the linearised system
                           (gyroscopic state-space solve with flow)
@@ -32,7 +34,10 @@ One module a job:
 ``rotating``              :func:`simulate_rotating`: a spinning tether in the inertial frame
                           (uniform or with sections, tapers and point masses)
 ``frames``                :func:`rotating_frame_modes`, :func:`orbit_frame_modes`: modes in
-                          the turning frame, its body forces as one ``ObjectGenericODE2``
+                          the turning frame, its body forces as one ``ObjectGenericODE2``;
+                          the non-uniform line's cable data and the 3-D cables
+                          (:func:`~fem_tether.exudyn_models.frames.add_cables`), shared
+                          with ``rotating``
 ========================  ===================================================================
 
 The signal fits of the cross-checks (damped-sine and multi-sine fits, growth rates, the

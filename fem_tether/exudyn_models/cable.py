@@ -27,6 +27,7 @@ import numpy as np
 from fem_tether import loads
 from fem_tether.errors import SolveError
 from fem_tether.exudyn_models.engine import Convention, Plane, hermite_element_mass, quiet
+from fem_tether.exudyn_models.sectioned import tie_twin
 from fem_tether.model import Case, Fluid
 
 
@@ -255,12 +256,7 @@ def build_uniform(
     for index in kinks:
         twin = add_node(index)
         twins[nodes[index]] = twin
-        for coordinate in range(dim):
-            markers = [
-                mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=coordinate))
-                for n in (nodes[index], twin)
-            ]
-            mbs.AddObject(CoordinateConstraint(markerNumbers=markers))
+        tie_twin(mbs, nodes[index], twin, dim)
     left = [twins.get(nodes[i], nodes[i]) for i in range(elements)]
 
     ale_node = None

@@ -16,6 +16,7 @@ from fem_tether.exudyn_models.engine import (
     quiet,
     settings,
 )
+from fem_tether.exudyn_models.sectioned import tie_twin
 from fem_tether.model import Case, Tether
 
 
@@ -101,8 +102,7 @@ def rotating_frame_modes(
 
     model = case.tension
     tether = case.tether
-    n_modes = n_modes or case.solver.modes
-    elements = elements or max(case.exudyn.elements, 8 * n_modes)
+    n_modes, elements = _mesh_size(case, elements, n_modes)
     if not tether.uniform:
         return _rotating_sectioned(case, elements, n_modes)
     length, om = tether.length, model.spin_rate
@@ -110,37 +110,85 @@ def rotating_frame_modes(
     eq = exact.rotating_stretched_equilibrium(
         s, length, tether.mass_per_length, tether.axial_stiffness, om, model.end_mass
     )
-    # rotating-frame body forces on all cable coordinates (6 per node: pos, slope)
     scalar = _scalar_hermite_mass(elements, length, tether.mass_per_length)
     scalar[-2, -2] += model.end_mass  # the tip mass point (position dof of the last node)
-    size = 6 * (elements + 1)
-    idx = _frame_index(elements)
-    m_xy = np.zeros((size, size))
-    for k in (0, 1):
-        m_xy[np.ix_(idx + k, idx + k)] = scalar
-    q_ref = np.zeros(size)
-    q_ref[idx[0::2]] = s  # reference X of the nodes; reference slope (1, 0, 0)
-    q_ref[idx[1::2]] = 1.0
-    q_start = np.zeros(size)
-    q_start[idx[0::2]] = eq.position - s
-    q_start[idx[1::2]] = eq.tension / tether.axial_stiffness
+    q_start = _axial_coordinates(eq.position - s, eq.tension / tether.axial_stiffness)
     # residual floor: round-off of the axial forces ~ EA * 1e-16 per unit strain
     tolerance = max(1e-9 * float(np.max(eq.tension)), 1e-12 * tether.axial_stiffness)
+    return _spinning_frame_modes(case, elements, n_modes, s, scalar, q_start, tolerance)
+
+
+def _mesh_size(case: Case, elements: int | None, n_modes: int | None) -> tuple[int, int]:
+    """(modes reported, elements) of a frame model: by default the case's
+    ``solver.modes`` and at least 8 elements per reported mode (``exudyn.elements`` if
+    more)."""
+    n_modes = n_modes or case.solver.modes
+    return n_modes, elements or max(case.exudyn.elements, 8 * n_modes)
+
+
+def _spinning_frame_modes(
+    case: Case,
+    elements: int,
+    n_modes: int,
+    node_s: np.ndarray,
+    scalar_mass: np.ndarray,
+    q_start: np.ndarray,
+    absolute_tolerance: float,
+    sectioned=None,
+) -> RotatingFrameModes:
+    """:func:`_frame_modes` of a tether spinning at Omega about z, in the rotating frame.
+
+    The centrifugal force on every cable coordinate (6 per node: position, slope) is
+    linear, Omega^2 M_xy (q_ref + q) [N], with M_xy the consistent mass ``scalar_mass``
+    [kg] on the x and y components and q_ref the reference line (X = s at the nodes
+    ``node_s`` [m], slope (1, 0, 0)): stiffness -Omega^2 M_xy [N/m], constant force
+    Omega^2 M_xy q_ref [N]. ``q_start`` [m, -]: the static solve's start;
+    ``absolute_tolerance`` [N]: its residual floor; ``sectioned``: the non-uniform
+    line's data (:func:`_frame_modes`).
+    """
+    model = case.tension
+    om = model.spin_rate
+    m_xy = _on_components((scalar_mass, scalar_mass), node_s.size)
+    q_ref = _axial_coordinates(node_s, 1.0)
     return _frame_modes(
-        tether,
+        case.tether,
         elements,
         q_start,
         tip_fixed=model.boundary == "fixed",
         tip_mass=model.end_mass,
-        scalar_mass=scalar,
+        scalar_mass=scalar_mass,
         spin_rate=om,
         stiffness=-(om**2) * m_xy,
         force=om**2 * m_xy @ q_ref,
-        absolute_tolerance=tolerance,
+        absolute_tolerance=absolute_tolerance,
         what="rotating",
         n_modes=n_modes,
         moved_from=None,
+        sectioned=sectioned,
     )
+
+
+def _on_components(blocks, nodes: int) -> np.ndarray:
+    """A frame-model matrix over every cable coordinate (6 per node) with one scalar
+    Hermite matrix per component: ``blocks[k]`` (dofs w_i, w'_i of the ``nodes`` nodes)
+    on component k = 0, 1, 2 (x, y, z) of the positions and slopes, zero elsewhere."""
+    size = 6 * nodes
+    idx = _frame_index(nodes - 1)
+    out = np.zeros((size, size))
+    for k, block in enumerate(blocks):
+        out[np.ix_(idx + k, idx + k)] = block
+    return out
+
+
+def _axial_coordinates(position, slope) -> np.ndarray:
+    """A frame-model coordinate vector with only x components: each node's x position
+    ``position`` [m] and x slope ``slope`` [-] (a scalar: the same at every node)."""
+    position = np.asarray(position)
+    idx = _frame_index(position.size - 1)
+    q = np.zeros(6 * position.size)
+    q[idx[0::2]] = position
+    q[idx[1::2]] = slope
+    return q
 
 
 @dataclass(frozen=True)
@@ -181,6 +229,67 @@ def _sectioned_layout(tether: Tether, elements: int) -> _Layout:
     return _Layout(s, twins, connect)
 
 
+@dataclass(frozen=True)
+class _SectionedLine:
+    """The cable data of a non-uniform turning-frame model (or of the inertial-frame
+    spinning one): the :class:`_Layout`; per element the mass per length ``rho``
+    [kg/m], axial stiffness ``ea`` [N] and bending stiffness ``ei`` [N m^2] at its
+    midpoint (the cables' uniform data; the tapers' remainder is a correction mass);
+    ``masses``: primary node index -> point mass [kg], the tip mass included."""
+
+    layout: _Layout
+    rho: np.ndarray
+    ea: np.ndarray
+    ei: np.ndarray
+    masses: dict
+
+    @property
+    def cables(self) -> tuple:
+        """(length [m], rho [kg/m], EI [N m^2], EA [N]) of each element."""
+        s = self.layout.s
+        return tuple(
+            (float(s[e + 1] - s[e]), float(self.rho[e]), float(self.ei[e]), float(self.ea[e]))
+            for e in range(s.size - 1)
+        )
+
+
+def _sectioned_line(tether: Tether, elements: int, tip_mass: float) -> _SectionedLine:
+    """:class:`_SectionedLine` of a tether with sections, tapers or point masses on the
+    FEM's aligned mesh of about ``elements`` elements, ``tip_mass`` [kg] on the last
+    node (none if 0)."""
+    from fem_tether.profile import axial_stiffness_at, bending_stiffness_at, mass_per_length_at
+
+    layout = _sectioned_layout(tether, elements)
+    s = layout.s
+    mid = 0.5 * (s[:-1] + s[1:])
+    rho = mass_per_length_at(tether, mid)
+    ea = axial_stiffness_at(tether, mid)
+    ei = bending_stiffness_at(tether, mid)
+    masses = {int(np.argmin(np.abs(s - pm.position))): float(pm.mass) for pm in tether.point_masses}
+    if tip_mass > 0.0:
+        masses[s.size - 1] = masses.get(s.size - 1, 0.0) + float(tip_mass)
+    return _SectionedLine(layout, rho, ea, ei, masses)
+
+
+def _node_strain(tether: Tether, layout: _Layout, eq) -> np.ndarray:
+    """Axial strain T/EA [-] of the stretched equilibrium ``eq`` (``tension_at``) at each
+    node of the layout, on the node's side of a point mass, where the tension jumps: a
+    primary node takes the value just left of its s (the element on its left), a twin
+    the value just right of it, the root its own."""
+    from fem_tether.profile import axial_stiffness_at
+
+    s = layout.s
+    tiny = 1e-9 * tether.length
+    side = np.concatenate(
+        [
+            np.clip(s - tiny, 0.0, tether.length),
+            np.clip(layout.node_s()[s.size :] + tiny, 0.0, tether.length),
+        ]
+    )
+    side[0] = 0.0
+    return eq.tension_at(side) / axial_stiffness_at(tether, side)
+
+
 def _layout_mass(
     layout: _Layout, tether: Tether, rho: np.ndarray, masses: dict
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -218,63 +327,20 @@ def _rotating_sectioned(case: Case, elements: int, n_modes: int) -> RotatingFram
     The static solve starts from the piecewise equilibrium of
     :func:`fem_tether.tension.equilibrium`.
     """
-    from fem_tether.profile import axial_stiffness_at, bending_stiffness_at, mass_per_length_at
     from fem_tether.tension import equilibrium
 
     model, tether = case.tension, case.tether
-    om = model.spin_rate
-    layout = _sectioned_layout(tether, elements)
-    s = layout.s
-    mid = 0.5 * (s[:-1] + s[1:])
-    rho = mass_per_length_at(tether, mid)
-    ea = axial_stiffness_at(tether, mid)
-    ei = bending_stiffness_at(tether, mid)
-    masses = {int(np.argmin(np.abs(s - pm.position))): float(pm.mass) for pm in tether.point_masses}
-    if model.end_mass > 0.0:
-        masses[s.size - 1] = masses.get(s.size - 1, 0.0) + float(model.end_mass)
-    scalar, correction = _layout_mass(layout, tether, rho, masses)
+    line = _sectioned_line(tether, elements, model.end_mass)
+    layout = line.layout
+    scalar, correction = _layout_mass(layout, tether, line.rho, line.masses)
     eq = equilibrium(tether, model)
     node_s = layout.node_s()
-    # the state on each side of a point mass (the tension jumps there): primary nodes
-    # take the left value (the element on their left), twins the right one
-    tiny = 1e-9 * tether.length
-    side = np.concatenate(
-        [
-            np.clip(s - tiny, 0.0, tether.length),
-            np.clip(node_s[s.size :] + tiny, 0.0, tether.length),
-        ]
-    )
-    side[0] = 0.0
-    strain = eq.tension_at(side) / axial_stiffness_at(tether, side)
-    size = 6 * layout.size
-    idx = _frame_index(layout.size - 1)
-    m_xy = np.zeros((size, size))
-    for k in (0, 1):
-        m_xy[np.ix_(idx + k, idx + k)] = scalar
-    q_ref = np.zeros(size)
-    q_ref[idx[0::2]] = node_s
-    q_ref[idx[1::2]] = 1.0
-    q_start = np.zeros(size)
-    q_start[idx[0::2]] = eq.position_at(node_s) - node_s
-    q_start[idx[1::2]] = strain
+    q_start = _axial_coordinates(eq.position_at(node_s) - node_s, _node_strain(tether, layout, eq))
     # residual floor: round-off of the axial forces, ~1e-11 EA on km-long coordinates
     # (1e-12 EA stalled at 96 elements on a 20 km tether)
-    tolerance = max(1e-9 * float(np.max(eq.tension_at(s))), 1e-10 * float(np.max(ea)))
-    return _frame_modes(
-        tether,
-        elements,
-        q_start,
-        tip_fixed=model.boundary == "fixed",
-        tip_mass=model.end_mass,
-        scalar_mass=scalar,
-        spin_rate=om,
-        stiffness=-(om**2) * m_xy,
-        force=om**2 * m_xy @ q_ref,
-        absolute_tolerance=tolerance,
-        what="rotating",
-        n_modes=n_modes,
-        moved_from=None,
-        sectioned=(layout, rho, ea, ei, masses, correction),
+    tolerance = max(1e-9 * float(np.max(eq.tension_at(layout.s))), 1e-10 * float(np.max(line.ea)))
+    return _spinning_frame_modes(
+        case, elements, n_modes, node_s, scalar, q_start, tolerance, (line, correction)
     )
 
 
@@ -327,8 +393,7 @@ def orbit_frame_modes(
 
     model = case.tension
     tether = case.tether
-    n_modes = n_modes or case.solver.modes
-    elements = elements or max(case.exudyn.elements, 8 * n_modes)
+    n_modes, elements = _mesh_size(case, elements, n_modes)
     eq = equilibrium(tether, model)
     if not tether.uniform:
         return _orbit_sectioned(case, eq, elements, n_modes, quadrature)
@@ -346,38 +411,60 @@ def orbit_frame_modes(
     stiff = [np.zeros((n_scalar, n_scalar)) for _ in range(3)]
     for i in range(elements):
         sq = s[i] + xi * le
-        r = eq.position_at(sq)
-        g3 = gm / r**3
-        coeffs = (2.0 * g3 + om**2, om**2 - g3, -g3)
-        bx = -gm / r**2 + om**2 * r
+        coeffs, bx = _orbit_field(eq.position_at(sq), gm, om)
         shape = _hermite(xi, le)
         sl = slice(2 * i, 2 * i + 4)
         force_x[sl] += shape @ (wq * rho * bx)
         for k in range(3):
             stiff[k][sl, sl] += (shape * (wq * rho * coeffs[k])) @ shape.T
-    r_top = r_nodes[-1]
-    g3_top = gm / r_top**3
-    force_x[-2] += model.upper_mass * (-gm / r_top**2 + om**2 * r_top)
-    for k, c in enumerate((2.0 * g3_top + om**2, om**2 - g3_top, -g3_top)):
+    coeffs, bx = _orbit_field(r_nodes[-1], gm, om)
+    force_x[-2] += model.upper_mass * bx
+    for k, c in enumerate(coeffs):
         stiff[k][-2, -2] += model.upper_mass * c
     scalar_mass = _scalar_hermite_mass(elements, length, rho)
     scalar_mass[-2, -2] += model.upper_mass
-    size = 6 * (elements + 1)
-    idx = _frame_index(elements)
-    jac = np.zeros((size, size))
-    for k in range(3):
-        jac[np.ix_(idx + k, idx + k)] = stiff[k]
     # displacement coordinates q (reference: straight line X = s from r_1, slope (1,0,0))
-    q_eq = np.zeros(size)
-    q_eq[idx[0::2]] = r_nodes - r1 - s
-    q_eq[idx[1::2]] = t_nodes / ea
-    f_eq = np.zeros(size)
-    f_eq[idx] = force_x
+    q_eq = _axial_coordinates(r_nodes - r1 - s, t_nodes / ea)
     # round-off floor of the residual: ~5e-12 EA here (tens of km of coordinates)
     tolerance = max(1e-9 * float(np.max(t_nodes)), 1e-10 * ea)
-    # F(q) = f(q_eq) + J (q - q_eq): stiffness -J, constant force f(q_eq) - J q_eq
+    return _orbiting_frame_modes(
+        case, elements, n_modes, om, stiff, force_x, q_eq, scalar_mass, tolerance
+    )
+
+
+def _orbit_field(r, gm: float, om: float):
+    """The orbit frame's body force per unit mass on the local vertical at radius ``r``
+    [m]: its gradient (db_x/dR_x, db_y/dR_y, db_z/dR_z) = (2 GM/r^3 + Omega^2,
+    Omega^2 - GM/r^3, -GM/r^3) [1/s^2] and its radial part b_x = -GM/r^2 + Omega^2 r
+    [m/s^2] (``gm`` [m^3/s^2], ``om`` the orbit rate [rad/s])."""
+    g3 = gm / r**3
+    return (2.0 * g3 + om**2, om**2 - g3, -g3), -gm / r**2 + om**2 * r
+
+
+def _orbiting_frame_modes(
+    case: Case,
+    elements: int,
+    n_modes: int,
+    om: float,
+    stiff,
+    force_x: np.ndarray,
+    q_eq: np.ndarray,
+    scalar_mass: np.ndarray,
+    absolute_tolerance: float,
+    sectioned=None,
+) -> RotatingFrameModes:
+    """:func:`_frame_modes` of a gravity-gradient tether in the orbit frame (rate ``om``
+    [rad/s]), from the body force's expansion about the equilibrium ``q_eq`` [m, -]:
+    ``stiff[k]`` [N/m] the scalar Hermite matrix of its gradient on component k,
+    ``force_x`` [N] its consistent radial force. F(q) = f(q_eq) + J (q - q_eq):
+    stiffness -J, constant force f(q_eq) - J q_eq; the static solve starts at q_eq and
+    records its distance from it."""
+    model = case.tension
+    jac = _on_components(stiff, q_eq.size // 6)
+    f_eq = np.zeros(q_eq.size)
+    f_eq[_frame_index(q_eq.size // 6 - 1)] = force_x
     return _frame_modes(
-        tether,
+        case.tether,
         elements,
         q_eq,
         tip_fixed=True,
@@ -386,10 +473,11 @@ def orbit_frame_modes(
         spin_rate=om,
         stiffness=-jac,
         force=f_eq - jac @ q_eq,
-        absolute_tolerance=tolerance,
+        absolute_tolerance=absolute_tolerance,
         what="orbiting",
         n_modes=n_modes,
         moved_from=q_eq,
+        sectioned=sectioned,
     )
 
 
@@ -402,80 +490,50 @@ def _orbit_sectioned(case: Case, eq, elements: int, n_modes: int, quadrature: in
     each point mass (and M_2 at the top) its own force m b(r) and stiffness m db/dR at its
     node; the static solve starts from the piecewise equilibrium.
     """
-    from fem_tether.profile import axial_stiffness_at, bending_stiffness_at, mass_per_length_at
+    from fem_tether.profile import mass_per_length_at
 
     model, tether = case.tension, case.tether
     om, gm, r1 = float(eq.rate), model.gm, model.lower_radius
-    layout = _sectioned_layout(tether, elements)
+    line = _sectioned_line(tether, elements, model.upper_mass)
+    layout, masses = line.layout, line.masses
     s = layout.s
-    mid = 0.5 * (s[:-1] + s[1:])
-    rho = mass_per_length_at(tether, mid)
-    ea = axial_stiffness_at(tether, mid)
-    ei = bending_stiffness_at(tether, mid)
-    masses = {int(np.argmin(np.abs(s - pm.position))): float(pm.mass) for pm in tether.point_masses}
-    top = s.size - 1
-    masses[top] = masses.get(top, 0.0) + float(model.upper_mass)
-    scalar_mass, correction = _layout_mass(layout, tether, rho, masses)
+    scalar_mass, correction = _layout_mass(layout, tether, line.rho, masses)
     n_scalar = 2 * layout.size
     gx, gw = np.polynomial.legendre.leggauss(quadrature)
     xi = 0.5 * (gx + 1.0)
     force_x = np.zeros(n_scalar)
     stiff = [np.zeros((n_scalar, n_scalar)) for _ in range(3)]
-
-    def field(r):
-        g3 = gm / r**3
-        return (2.0 * g3 + om**2, om**2 - g3, -g3), -gm / r**2 + om**2 * r
-
     for e, (left, right) in enumerate(layout.connect):
         le = float(s[e + 1] - s[e])
         sq = s[e] + xi * le
         wq = 0.5 * gw * le * mass_per_length_at(tether, sq)
-        coeffs, bx = field(eq.position_at(sq))
+        coeffs, bx = _orbit_field(eq.position_at(sq), gm, om)
         shape = _hermite(xi, le)
         dofs = [2 * left, 2 * left + 1, 2 * right, 2 * right + 1]
         force_x[dofs] += shape @ (wq * bx)
         for k in range(3):
             stiff[k][np.ix_(dofs, dofs)] += (shape * (wq * coeffs[k])) @ shape.T
     for j, mass in masses.items():
-        coeffs, bx = field(float(eq.position_at(s[j])))
+        coeffs, bx = _orbit_field(float(eq.position_at(s[j])), gm, om)
         force_x[2 * j] += mass * bx
         for k in range(3):
             stiff[k][2 * j, 2 * j] += mass * coeffs[k]
-    size = 6 * layout.size
-    idx = _frame_index(layout.size - 1)
-    jac = np.zeros((size, size))
-    for k in range(3):
-        jac[np.ix_(idx + k, idx + k)] = stiff[k]
     node_s = layout.node_s()
-    tiny = 1e-9 * tether.length  # each side of a point mass: the tension jumps there
-    side = np.concatenate(
-        [
-            np.clip(s - tiny, 0.0, tether.length),
-            np.clip(node_s[s.size :] + tiny, 0.0, tether.length),
-        ]
+    q_eq = _axial_coordinates(
+        eq.position_at(node_s) - r1 - node_s, _node_strain(tether, layout, eq)
     )
-    side[0] = 0.0
-    q_eq = np.zeros(size)
-    q_eq[idx[0::2]] = eq.position_at(node_s) - r1 - node_s
-    q_eq[idx[1::2]] = eq.tension_at(side) / axial_stiffness_at(tether, side)
-    f_eq = np.zeros(size)
-    f_eq[idx] = force_x
-    tolerance = max(1e-9 * float(np.max(eq.tension_at(s))), 1e-10 * float(np.max(ea)))
-    return _frame_modes(
-        tether,
+    tolerance = max(1e-9 * float(np.max(eq.tension_at(s))), 1e-10 * float(np.max(line.ea)))
+    return _orbiting_frame_modes(
+        case,
         elements,
+        n_modes,
+        om,
+        stiff,
+        force_x,
         q_eq,
-        tip_fixed=True,
-        tip_mass=model.upper_mass,
-        scalar_mass=scalar_mass,
-        spin_rate=om,
-        stiffness=-jac,
-        force=f_eq - jac @ q_eq,
-        absolute_tolerance=tolerance,
-        what="orbiting",
-        n_modes=n_modes,
-        moved_from=q_eq,
-        sectioned=(layout, rho, ea, ei, masses, correction),
+        scalar_mass,
+        tolerance,
+        (line, correction),
     )
 
 
@@ -486,6 +544,33 @@ def _frame_index(elements: int) -> np.ndarray:
     add k = 0, 1, 2 for the x, y, z component.
     """
     return np.array([6 * (a // 2) + 3 * (a % 2) for a in range(2 * elements + 2)])
+
+
+def add_cables(mbs, nodes, connect, cables) -> None:
+    """One 3-D ANCF cable (``ObjectANCFCable``) per element.
+
+    Parameters
+    ----------
+    mbs : exudyn MainSystem
+    nodes : sequence of int
+        Exudyn node numbers of the node list.
+    connect : sequence of (int, int)
+        Each element's (left, right) node-list indices.
+    cables : sequence of (float, float, float, float)
+        Each element's (length [m], mass per length [kg/m], EI [N m^2], EA [N]).
+    """
+    from exudyn.itemInterface import ObjectANCFCable
+
+    for (left, right), (le, rho_e, ei_e, ea_e) in zip(connect, cables, strict=True):
+        mbs.AddObject(
+            ObjectANCFCable(
+                length=le,
+                massPerLength=rho_e,
+                bendingStiffness=ei_e,
+                axialStiffness=ea_e,
+                nodeNumbers=[nodes[left], nodes[right]],
+            )
+        )
 
 
 def _frame_modes(
@@ -514,7 +599,9 @@ def _frame_modes(
     body forces enter through one ``ObjectGenericODE2``: ``stiffness`` [N/m], ``force``
     [N] and the Coriolis damping matrix of the consistent mass ``scalar_mass`` (one scalar
     Hermite field, tip mass included) at ``spin_rate`` [rad/s]. ``moved_from`` gives the
-    recorded distance of the static solution from it (0 when None).
+    recorded distance of the static solution from it (0 when None). ``sectioned``: a
+    non-uniform line, (:class:`_SectionedLine`, the tapers' correction mass over the
+    layout's scalar dofs [kg]); its layout's nodes replace the equal elements.
     """
     import exudyn as exu
     from exudyn.itemInterface import (
@@ -522,7 +609,6 @@ def _frame_modes(
         MarkerNodeCoordinate,
         NodePointGround,
         NodePointSlope1,
-        ObjectANCFCable,
         ObjectGenericODE2,
         ObjectMassPoint,
     )
@@ -543,12 +629,9 @@ def _frame_modes(
         ] * elements
         point_masses = {elements: tip_mass} if tip_mass > 0.0 else {}
     else:
-        layout, rho, ea, ei, point_masses, correction = sectioned
+        line, correction = sectioned
+        layout, point_masses, cables = line.layout, line.masses, line.cables
         s, node_s, connect = layout.s, layout.node_s(), layout.connect
-        cables = [
-            (float(s[e + 1] - s[e]), float(rho[e]), float(ei[e]), float(ea[e]))
-            for e in range(s.size - 1)
-        ]
     nodes = [
         mbs.AddNode(
             NodePointSlope1(
@@ -561,22 +644,8 @@ def _frame_modes(
     if sectioned is not None:
         for primary, twin in layout.twins.items():
             ties[nodes[twin]] = nodes[primary]
-            for c in range(3):
-                markers = [
-                    mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=c))
-                    for n in (nodes[primary], nodes[twin])
-                ]
-                mbs.AddObject(CoordinateConstraint(markerNumbers=markers))
-    for (left, right), (le, rho_e, ei_e, ea_e) in zip(connect, cables, strict=True):
-        mbs.AddObject(
-            ObjectANCFCable(
-                length=le,
-                massPerLength=rho_e,
-                bendingStiffness=ei_e,
-                axialStiffness=ea_e,
-                nodeNumbers=[nodes[left], nodes[right]],
-            )
-        )
+            tie_twin(mbs, nodes[primary], nodes[twin], 3)
+    add_cables(mbs, nodes, connect, cables)
     tip = nodes[s.size - 1]
     held = [(nodes[0], c) for c in range(3)]
     if tip_fixed:
@@ -596,8 +665,7 @@ def _frame_modes(
     gyro[np.ix_(idx + 1, idx)] = 2.0 * spin_rate * scalar_mass
     extra_mass = np.zeros((size, size))
     if sectioned is not None:  # the tapers' within-element density (the cables hold means)
-        for k in range(3):
-            extra_mass[np.ix_(idx + k, idx + k)] = correction
+        extra_mass = _on_components((correction,) * 3, node_s.size)
     mbs.AddObject(
         ObjectGenericODE2(
             nodeNumbers=list(nodes),

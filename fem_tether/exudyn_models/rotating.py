@@ -9,6 +9,8 @@ import numpy as np
 
 from fem_tether.errors import SolveError
 from fem_tether.exudyn_models.engine import solve_dynamic
+from fem_tether.exudyn_models.frames import add_cables
+from fem_tether.exudyn_models.sectioned import tie_twin
 from fem_tether.exudyn_models.transients import linear_amplitude
 from fem_tether.model import Case
 
@@ -108,19 +110,13 @@ def _line(case: Case, elements: int) -> _Line:
             float(np.mean(eq.tension)),
         )
     from fem_tether.exudyn_models.engine import hermite_density_correction
-    from fem_tether.exudyn_models.frames import _sectioned_layout
-    from fem_tether.profile import axial_stiffness_at, bending_stiffness_at, mass_per_length_at
+    from fem_tether.exudyn_models.frames import _node_strain, _sectioned_line
+    from fem_tether.profile import mass_per_length_at
     from fem_tether.tension import equilibrium
 
-    layout = _sectioned_layout(tether, elements)
+    sectioned = _sectioned_line(tether, elements, model.end_mass)
+    layout, rho = sectioned.layout, sectioned.rho
     s = layout.s
-    mid = 0.5 * (s[:-1] + s[1:])
-    rho = mass_per_length_at(tether, mid)
-    ea = axial_stiffness_at(tether, mid)
-    ei = bending_stiffness_at(tether, mid)
-    masses = {int(np.argmin(np.abs(s - pm.position))): float(pm.mass) for pm in tether.point_masses}
-    if model.end_mass > 0.0:
-        masses[s.size - 1] = masses.get(s.size - 1, 0.0) + float(model.end_mass)
     # per element (left, right, 12 x 12 mass over their coordinates): one small
     # ObjectGenericODE2 each keeps the system sparse (one dense matrix over every node
     # made a step 10x dearer: 24 ms at 20 elements)
@@ -139,32 +135,17 @@ def _line(case: Case, elements: int) -> _Line:
         correction.append((left, right, block))
     eq = equilibrium(tether, model)
     node_s = layout.node_s()
-    # each side of a point mass (the tension jumps there): primaries the left value,
-    # twins the right one
-    tiny = 1e-9 * tether.length
-    side = np.concatenate(
-        [
-            np.clip(s - tiny, 0.0, tether.length),
-            np.clip(node_s[s.size :] + tiny, 0.0, tether.length),
-        ]
-    )
-    side[0] = 0.0
-    slope = 1.0 + eq.tension_at(side) / axial_stiffness_at(tether, side)
-    cables = tuple(
-        (float(s[e + 1] - s[e]), float(rho[e]), float(ei[e]), float(ea[e]))
-        for e in range(s.size - 1)
-    )
     return _Line(
         node_s,
         eq.position_at(node_s),
-        slope,
+        1.0 + _node_strain(tether, layout, eq),
         layout.connect,
-        cables,
+        sectioned.cables,
         dict(layout.twins),
-        masses,
+        sectioned.masses,
         s.size - 1,
         correction,
-        float(np.max(ea)),
+        float(np.max(sectioned.ea)),
         float(np.mean(eq.tension_at(s))),
     )
 
@@ -237,7 +218,6 @@ def simulate_rotating(
         MarkerNodeCoordinates,
         NodePointGround,
         NodePointSlope1,
-        ObjectANCFCable,
         ObjectConnectorCoordinateVector,
         ObjectGenericODE2,
         ObjectMassPoint,
@@ -291,22 +271,8 @@ def simulate_rotating(
             )
         )
     for primary, twin in line.twins.items():  # a point mass: the slope may kink there
-        for coordinate in range(3):
-            markers = [
-                mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[n], coordinate=coordinate))
-                for n in (primary, twin)
-            ]
-            mbs.AddObject(CoordinateConstraint(markerNumbers=markers))
-    for (left, right), (le, rho_e, ei_e, ea_e) in zip(line.connect, line.cables, strict=True):
-        mbs.AddObject(
-            ObjectANCFCable(
-                length=le,
-                massPerLength=rho_e,
-                bendingStiffness=ei_e,
-                axialStiffness=ea_e,
-                nodeNumbers=[nodes[left], nodes[right]],
-            )
-        )
+        tie_twin(mbs, nodes[primary], nodes[twin], 3)
+    add_cables(mbs, nodes, line.connect, line.cables)
     zero = np.zeros((12, 12))
     for left, right, block in line.correction:  # the tapers' within-element density
         mbs.AddObject(

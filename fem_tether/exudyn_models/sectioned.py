@@ -37,7 +37,14 @@ from fem_tether.exudyn_models.engine import hermite_density_correction, quiet
 from fem_tether.model import Case
 from fem_tether.profile import axial_stiffness_at, bending_stiffness_at, mass_per_length_at
 
-__all__ = ["SectionedMesh", "build_sectioned", "kinks", "sectioned_mesh", "simulate_sectioned"]
+__all__ = [
+    "SectionedMesh",
+    "build_sectioned",
+    "kinks",
+    "sectioned_mesh",
+    "simulate_sectioned",
+    "tie_twin",
+]
 
 
 def kinks(tether, position: float) -> bool:
@@ -48,6 +55,32 @@ def kinks(tether, position: float) -> bool:
     tiny = 1e-9 * tether.length
     sides = np.clip([position - tiny, position + tiny], 0.0, tether.length)
     return bool(np.all(bending_stiffness_at(tether, sides) == 0.0))
+
+
+def tie_twin(mbs, node: int, twin: int, dim: int) -> None:
+    """Tie a twin node's position to its node's, so that the line may kink there.
+
+    A doubled node where the slope may jump (a point mass on a string, a point force):
+    one ``CoordinateConstraint`` per position coordinate makes the two share their
+    position [m], while each keeps its own slope [-] (the element on the right starts on
+    the twin).
+
+    Parameters
+    ----------
+    mbs : exudyn MainSystem
+    node, twin : int
+        Exudyn node numbers (slope nodes of the same reference position).
+    dim : {2, 3}
+        Position coordinates per node (2: planar cable nodes).
+    """
+    from exudyn.itemInterface import CoordinateConstraint, MarkerNodeCoordinate
+
+    for coordinate in range(dim):
+        markers = [
+            mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=coordinate))
+            for n in (node, twin)
+        ]
+        mbs.AddObject(CoordinateConstraint(markerNumbers=markers))
 
 
 @dataclass(frozen=True)
@@ -193,12 +226,7 @@ def build_sectioned(
             continue  # a beam: slope continuous at the mass, one shared C1 node
         twin = add_node(mesh.x[index])
         twins[nodes[index]] = twin
-        for coordinate in range(dim):
-            markers = [
-                mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=coordinate))
-                for n in (nodes[index], twin)
-            ]
-            mbs.AddObject(CoordinateConstraint(markerNumbers=markers))
+        tie_twin(mbs, nodes[index], twin, dim)
     cable = ObjectANCFCable2D if dim == 2 else ObjectANCFCable
     for i in range(len(nodes) - 1):
         mbs.AddObject(
