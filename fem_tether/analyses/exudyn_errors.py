@@ -132,6 +132,39 @@ def describe(parts: dict) -> str:
     return " + ".join(f"{k} {v:.2g}" for k, v in items)
 
 
+def budget_check(name: str, value: float, reference: float, parts: dict, overrides, detail: str):
+    """A verification check whose tolerance is :data:`SAFETY` times the sum of the error
+    model's named ``parts`` (relative errors [-], :func:`describe`), ``detail`` the rest
+    of its error model (the reference and the run)."""
+    from fem_tether.checks import make_check
+
+    return make_check(
+        name,
+        "verification",
+        value,
+        reference,
+        SAFETY * sum(parts.values()),
+        overrides,
+        error_model=f"{SAFETY:g} x ({describe(parts)}); " + detail,
+    )
+
+
+def frame_eigen_error(n, elements: int, tether, mean_tension: float, conditioning=None):
+    """:func:`eigen_error` [-] of the turning-frame and inertial-frame models of a rotating
+    or orbiting tether (no safety): :data:`FRAME_CONSTANT` (the tension varies along the
+    line), the mean tension ``mean_tension`` [N] and the tether's EA [N] and EI [N m^2]."""
+    return eigen_error(
+        n,
+        elements,
+        length=tether.length,
+        tension=mean_tension,
+        axial_stiffness=tether.axial_stiffness,
+        bending_stiffness=tether.bending_stiffness,
+        constant=FRAME_CONSTANT,
+        conditioning=conditioning,
+    )
+
+
 #: Roache's grid-convergence-index safety factors: three levels (observed order), two
 #: levels (assumed order).
 GCI_SAFETY_THREE = 1.25

@@ -129,23 +129,15 @@ def _exact_reference(case: Case, n_modes: int, stations: np.ndarray) -> Referenc
             "e^(i a s) sin(n pi s/L)); the reported real part after a phase turn "
             "has no independent reference",
         )
-    if tether.bending_stiffness > 0.0:
+    if tether.bending_stiffness > 0.0 or model.boundary == "fixed":  # sine shapes, both
+        beam = tether.bending_stiffness > 0.0
         return Reference(
             "vs_exact",
             omega,
             few_eps,
             exact.sine_shapes(n_modes, stations, length),
             16 * _EPS,
-            "exact pinned tensioned beam",
-        )
-    if model.boundary == "fixed":
-        return Reference(
-            "vs_exact",
-            omega,
-            few_eps,
-            exact.sine_shapes(n_modes, stations, length),
-            16 * _EPS,
-            "exact taut string",
+            "exact pinned tensioned beam" if beam else "exact taut string",
         )
     shapes = exact.end_mass_string_shapes(
         n_modes, stations, length, tether.mass_per_length, model.end_mass

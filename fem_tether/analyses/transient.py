@@ -103,6 +103,21 @@ def release_amplitude(case: Case) -> float:
     return math.hypot(tr.initial_midspan, tr.initial_midspan_out)
 
 
+def _exact_flow_omega(params: FlowParameters, k: int) -> float:
+    """omega_k [rad/s] of the exact pinned string with steady flow, gyroscopic term
+    included (:func:`fem_tether.exact.fluid_string_omega`), on the Galerkin model's line."""
+    return float(
+        exact.fluid_string_omega(
+            k,
+            params.length,
+            params.tension,
+            params.tether_mass_per_length,
+            params.fluid_mass_per_length,
+            params.velocity,
+        )
+    )
+
+
 def _steady_frequency_checks(params: FlowParameters, omega: np.ndarray, tol) -> list:
     """The model's steady-flow frequencies against the exact string (a-priori bound)."""
     n = omega.size
@@ -120,16 +135,7 @@ def _steady_frequency_checks(params: FlowParameters, omega: np.ndarray, tol) -> 
     k_max = max(1, n // 4)
     gamma = params.gyroscopic_parameter
     for k in range(1, k_max + 1):
-        reference = float(
-            exact.fluid_string_omega(
-                k,
-                params.length,
-                params.tension,
-                params.tether_mass_per_length,
-                params.fluid_mass_per_length,
-                params.velocity,
-            )
-        )
+        reference = _exact_flow_omega(params, k)
         bound = frequency_truncation_bound(params, n, k)
         roundoff = 100.0 * EPS * (omega[-1] / omega[k - 1]) ** 2
         items.append(
@@ -355,16 +361,7 @@ def _bending(case: Case, params: FlowParameters, omega: np.ndarray, tol) -> tupl
     )
     items: list = []
     if omega.size >= 2:
-        exact1 = float(
-            exact.fluid_string_omega(
-                1,
-                params.length,
-                params.tension,
-                params.tether_mass_per_length,
-                params.fluid_mass_per_length,
-                params.velocity,
-            )
-        )
+        exact1 = _exact_flow_omega(params, 1)
         bound = frequency_truncation_bound(params, omega.size, 1)
         g2 = params.gyroscopic_parameter**2
         layer = (

@@ -128,21 +128,16 @@ def _modal_checks(
         ]
     checks: list = []
     if reference is not None:
-        flexible = reference[reference > 0.0]
-        scale = float(flexible[0]) if flexible.size else None
-        for i, (value, ref) in enumerate(zip(modes.omega, reference, strict=True)):
-            checks.append(
-                make_check(
-                    f"modal.{plane}.exudyn.omega_{i + 1}.vs_exact",
-                    "verification",
-                    value,
-                    ref,
-                    tolerance[i],
-                    tol,
-                    error_model=models[i],
-                    scale=scale if ref == 0.0 else None,
-                )
-            )
+        checks += _frequency_checks(
+            f"modal.{plane}.exudyn.omega_{{}}.vs_exact",
+            "verification",
+            modes.omega,
+            reference,
+            tolerance,
+            tol,
+            models,
+            strict=True,
+        )
     # without a closed form the FEM is the independent reference (verification); with
     # one it is the same model discretised twice (consistency), if the modal analysis ran
     fem = None
@@ -160,24 +155,42 @@ def _modal_checks(
     elif previous.get("modal") is not None and previous["modal"].data is not None:
         fem = getattr(previous["modal"].data, plane)
     if fem is not None:
-        kind = "verification" if reference is None else "consistency"
-        fem_omega = np.asarray(fem.omega)
-        flexible = fem_omega[fem_omega > 0.0]
-        scale = float(flexible[0]) if flexible.size else None
-        for i, (value, ref) in enumerate(zip(modes.omega, fem_omega, strict=False)):
-            checks.append(
-                make_check(
-                    f"modal.{plane}.exudyn.omega_{i + 1}.vs_fem",
-                    kind,
-                    value,
-                    ref,
-                    tolerance[i] + FEM_ACCURACY,
-                    tol,
-                    error_model=models[i] + f" + the FEM's default-mesh accuracy {FEM_ACCURACY:g}",
-                    scale=scale if ref == 0.0 else None,
-                )
-            )
+        checks += _frequency_checks(
+            f"modal.{plane}.exudyn.omega_{{}}.vs_fem",
+            "verification" if reference is None else "consistency",
+            modes.omega,
+            np.asarray(fem.omega),
+            tolerance + FEM_ACCURACY,
+            tol,
+            [text + f" + the FEM's default-mesh accuracy {FEM_ACCURACY:g}" for text in models],
+            strict=False,
+        )
     return checks, tolerance
+
+
+def _frequency_checks(
+    name: str, kind: str, omega, reference, tolerance, overrides, models, *, strict: bool
+) -> list:
+    """One check per mode: ``omega`` [rad/s] against ``reference`` [rad/s] with
+    ``tolerance`` [-] and the error model ``models`` of each mode; ``name`` takes the mode
+    number (``str.format``). A rigid reference mode (0 rad/s) is judged on the scale of
+    the lowest flexible reference frequency [rad/s]. ``strict``: both lists as long."""
+    reference = np.asarray(reference)
+    flexible = reference[reference > 0.0]
+    scale = float(flexible[0]) if flexible.size else None
+    return [
+        make_check(
+            name.format(i + 1),
+            kind,
+            value,
+            ref,
+            tolerance[i],
+            overrides,
+            error_model=models[i],
+            scale=scale if ref == 0.0 else None,
+        )
+        for i, (value, ref) in enumerate(zip(omega, reference, strict=strict))
+    ]
 
 
 def _refinement(coarse, fine) -> np.ndarray:

@@ -11,7 +11,7 @@ from fem_tether.analyses import exudyn_errors as err
 from fem_tether.analyses.exudyn.eigen import _fem_solution, exact_omega
 from fem_tether.analyses.exudyn.targets import FIT_RESIDUAL_LIMIT, KIRCHHOFF_GAP
 from fem_tether.analysis import AnalysisOutput
-from fem_tether.checks import NotVerified, make_check
+from fem_tether.checks import NotVerified
 from fem_tether.exudyn_models import (
     damping_coefficient,
     duffing_shift,
@@ -134,14 +134,13 @@ def end_mass_transient_check(case: Case, previous: Mapping[str, AnalysisOutput] 
     if reason:
         return exu, [NotVerified(name, reason)]
     return exu, [
-        make_check(
+        err.budget_check(
             name,
-            "verification",
             omega,
             reference,
-            err.SAFETY * sum(parts.values()),
+            parts,
             tol,
-            error_model=f"{err.SAFETY:g} x ({err.describe(parts)}); reference "
+            "reference "
             + (
                 f"{target:.9g} rad/s (linear; end masses: shift between 0 and {shift:.3g})"
                 if free

@@ -83,16 +83,7 @@ def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput], start: float)
         base = np.where(omega > 0.0, omega, flexible[0] if flexible.size else 1.0)
         kappa = (top / base) ** 2 if top else None
         k = np.arange(1, omega.size + 1) if count is None else count
-        return err.SAFETY * err.eigen_error(
-            k,
-            frame.elements,
-            length=tether.length,
-            tension=mean_tension,
-            axial_stiffness=tether.axial_stiffness,
-            bending_stiffness=tether.bending_stiffness,
-            constant=err.FRAME_CONSTANT,
-            conditioning=kappa,
-        )
+        return err.SAFETY * err.frame_eigen_error(k, frame.elements, tether, mean_tension, kappa)
 
     model = (
         f"{err.SAFETY:g} x cubic ANCF discretisation {err.FRAME_CONSTANT:g} (n/"
@@ -198,29 +189,12 @@ def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput], start: float)
             )
     if orbiting:  # eigenvalues only: the body-force field is linearised
         data = ExudynCrossCheck({}, {}, rotating_frame=frame)
-        return AnalysisOutput(
-            "exudyn",
-            fragment,
-            tuple(checks),
-            time.perf_counter() - start,
-            data,
-            not_verified=tuple(not_verified),
-        )
-    omegas, rot, more = rotating_cross_check(case, frame.coriolis_axial)
-    checks += more
-    notes = () if rot is not None else ("the inertial-frame transient was " + more[0].reason,)
-    for plane, omega in omegas.items():
-        fragment["modal"][plane]["exudyn_transient"] = {
-            "omega": [float(w) for w in omega],
-            "elements": rot.elements,
-            "step_size": rot.step_size,
-            "duration": float(rot.t[-1]),
-            "amplitude": rot.amplitude,
-            "spectral_radius": rot.spectral_radius,
-        }
-    data = ExudynCrossCheck(
-        {}, {}, None, None, 0, rotating=rot, rotating_omega=omegas, rotating_frame=frame
-    )
+        notes = ()
+    else:
+        data, more, notes, entries = _inertial_transient(case, frame)
+        checks += more
+        for plane, entry in entries.items():
+            fragment["modal"][plane]["exudyn_transient"] = entry
     return AnalysisOutput(
         "exudyn",
         fragment,
@@ -230,3 +204,27 @@ def _run_frame(case: Case, previous: Mapping[str, AnalysisOutput], start: float)
         not_verified=tuple(not_verified),
         notes=notes,
     )
+
+
+def _inertial_transient(case: Case, frame):
+    """The rotating case's inertial-frame transient (:func:`rotating_cross_check`, the
+    frame model's axial modes left out of its fit): (:class:`ExudynCrossCheck`, its
+    checks, notes, results.json ``modal.<plane>.exudyn_transient`` by plane: fitted
+    ``omega`` [rad/s], ``step_size`` [s], ``duration`` [s], ``amplitude`` [m], ...)."""
+    omegas, rot, checks = rotating_cross_check(case, frame.coriolis_axial)
+    notes = () if rot is not None else ("the inertial-frame transient was " + checks[0].reason,)
+    entries = {
+        plane: {
+            "omega": [float(w) for w in omega],
+            "elements": rot.elements,
+            "step_size": rot.step_size,
+            "duration": float(rot.t[-1]),
+            "amplitude": rot.amplitude,
+            "spectral_radius": rot.spectral_radius,
+        }
+        for plane, omega in omegas.items()
+    }
+    data = ExudynCrossCheck(
+        {}, {}, None, None, 0, rotating=rot, rotating_omega=omegas, rotating_frame=frame
+    )
+    return data, checks, notes, entries

@@ -21,7 +21,7 @@ from fem_tether.analyses.exudyn.targets import (
     ROTATING_STEP_TARGET,
     ROTATING_STEPS_PER_PERIOD,
 )
-from fem_tether.checks import NotVerified, make_check
+from fem_tether.checks import NotVerified
 from fem_tether.errors import SolveError
 from fem_tether.exudyn_models import (
     stretching_shift,
@@ -242,15 +242,7 @@ def rotating_cross_check(case: Case, axial: np.ndarray | None = None):
         # with as many elements against the FEM (measured 3.7e-8 for mode 1 of a
         # 100 km tether with 16 elements, where the a-priori constant gives 5e-9), or
         # the a-priori model if larger
-        spatial = err.eigen_error(
-            n_mode,
-            run_.elements,
-            length=tether.length,
-            tension=mean_tension,
-            axial_stiffness=tether.axial_stiffness,
-            bending_stiffness=tether.bending_stiffness,
-            constant=err.FRAME_CONSTANT,
-        )
+        spatial = err.frame_eigen_error(n_mode, run_.elements, tether, mean_tension)
         if coarse is not None:
             same = np.asarray(
                 coarse.out_of_plane if plane == "out_of_plane" else coarse.in_plane_coriolis
@@ -265,16 +257,14 @@ def rotating_cross_check(case: Case, axial: np.ndarray | None = None):
                 "Newton": newton,
             }
             checks.append(
-                make_check(
+                err.budget_check(
                     names[k],
-                    "verification",
                     value,
                     ref,
-                    err.SAFETY * sum(parts.values()),
+                    parts,
                     tol,
-                    error_model=f"{err.SAFETY:g} x ({err.describe(parts)}); h = {h:.4g} s, "
-                    f"record {plan.duration:.4g} s, {run_.elements} elements, generalized-alpha "
-                    f"rho = {rho:g}",
+                    f"h = {h:.4g} s, record {plan.duration:.4g} s, {run_.elements} elements, "
+                    f"generalized-alpha rho = {rho:g}",
                 )
             )
     return omegas, run_, checks

@@ -12,7 +12,7 @@ from fem_tether.analyses.exudyn.eigen import _fem_solution, modal_elements
 from fem_tether.analyses.exudyn.end_mass_transient import _fit_problem
 from fem_tether.analyses.exudyn.targets import FEM_ACCURACY, NONLINEAR_FACTOR
 from fem_tether.analysis import AnalysisOutput
-from fem_tether.checks import NotVerified, make_check
+from fem_tether.checks import NotVerified
 from fem_tether.exudyn_models import (
     ExudynModes,
     stretching_shift,
@@ -136,15 +136,13 @@ def sectioned_release_check(
             "Newton": newton,
         }
         checks.append(
-            make_check(
+            err.budget_check(
                 names[k],
-                "verification",
                 float(value),
                 float(ref),
-                err.SAFETY * sum(parts.values()),
+                parts,
                 tol,
-                error_model=f"{err.SAFETY:g} x ({err.describe(parts)}); spatial: "
-                f"{spatial_what}"
+                f"spatial: {spatial_what}"
                 + (f" + the FEM's accuracy {FEM_ACCURACY:g}" if extra else "")
                 + f"; release a = {amplitude:.3g} m (3 string shapes), h = "
                 f"{run_.step_size:.4g} s (trapezoidal period error removed exactly), record "
