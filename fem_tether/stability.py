@@ -127,9 +127,14 @@ def _plane_parts(model: GalerkinModel):
     return a0, ac, acc, acd
 
 
-def _plane_matrix(model: GalerkinModel, amplitude, frequency: float, phase) -> np.ndarray:
-    """A(phase) for arrays of amplitudes (P,) -> (P, 2N, 2N) [1/s]."""
-    a0, ac, acc, acd = _plane_parts(model)
+def _plane_matrix(
+    model: GalerkinModel, amplitude, frequency: float, phase, parts=None
+) -> np.ndarray:
+    """A(phase) for arrays of amplitudes (P,) -> (P, 2N, 2N) [1/s].
+
+    ``parts``: the model's :func:`_plane_parts` when the caller has them (built once).
+    """
+    a0, ac, acc, acd = _plane_parts(model) if parts is None else parts
     c0 = model.params.velocity
     mu = np.asarray(amplitude, dtype=float)[:, None, None]
     c = c0 * (1.0 + mu * np.cos(phase))
@@ -137,19 +142,77 @@ def _plane_matrix(model: GalerkinModel, amplitude, frequency: float, phase) -> n
     return a0 + c * ac + c * c * acc + cdot * acd
 
 
-def spectral_bound(model: GalerkinModel, amplitude: float, frequency: float) -> float:
-    """Largest |eigenvalue| of A(t) over 16 phases of one period [1/s]."""
-    phases = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
-    mats = np.concatenate(
-        [_plane_matrix(model, [amplitude], frequency, ph) for ph in phases], axis=0
+#: Phases of one period at which :func:`spectral_bounds` samples A(t).
+BOUND_PHASES = 16
+
+
+def spectral_bounds(model: GalerkinModel, amplitudes, frequencies) -> np.ndarray:
+    """Largest |eigenvalue| of A(t) over 16 phases of one period, per point [1/s].
+
+    One eigenvalue call over the stack of every point's 16 matrices (the model's parts
+    built once); a point's value does not depend on the others (the same operations on
+    its own matrices as :func:`spectral_bound`).
+
+    Parameters
+    ----------
+    model : GalerkinModel
+        Supplies the matrices and c_0 (its own mu and lambda are ignored).
+    amplitudes : array (P,) or float [-]
+        mu of each point.
+    frequencies : array (P,) or float [rad/s]
+        lambda of each point (broadcast against ``amplitudes``).
+
+    Returns
+    -------
+    ndarray (P,)
+    """
+    parts = _plane_parts(model)
+    mus, lams = np.broadcast_arrays(
+        np.asarray(amplitudes, dtype=float), np.asarray(frequencies, dtype=float)
     )
-    return float(np.max(np.abs(np.linalg.eigvals(mats))))
+    mus, lams = mus.ravel(), lams.ravel()
+    if not mus.size:
+        return np.empty(0)
+    phases = np.linspace(0.0, 2.0 * np.pi, BOUND_PHASES, endpoint=False)
+    mats = np.empty((mus.size, phases.size) + parts[0].shape)
+    for k, phase in enumerate(phases):
+        mats[:, k] = _plane_matrix(model, mus, lams[:, None, None], phase, parts)
+    return np.max(np.abs(np.linalg.eigvals(mats)), axis=(1, 2))
+
+
+def spectral_bound(model: GalerkinModel, amplitude: float, frequency: float) -> float:
+    """Largest |eigenvalue| of A(t) over 16 phases of one period [1/s] (one point of
+    :func:`spectral_bounds`)."""
+    return float(spectral_bounds(model, amplitude, frequency)[0])
+
+
+def rk4_step_counts(model: GalerkinModel, amplitudes, frequencies) -> np.ndarray:
+    """RK4 steps per period of each point: h * max|eig A(t)| <= STEP_TARGET, at least 64.
+
+    Parameters
+    ----------
+    model : GalerkinModel
+    amplitudes : array (P,) or float [-]
+    frequencies : array (P,) or float [rad/s]
+        lambda > 0 (broadcast against ``amplitudes``).
+
+    Returns
+    -------
+    ndarray (P,) of int
+        The :func:`rk4_steps` of each point (one :func:`spectral_bounds` call).
+    """
+    mus, lams = np.broadcast_arrays(
+        np.asarray(amplitudes, dtype=float), np.asarray(frequencies, dtype=float)
+    )
+    mus, lams = mus.ravel(), lams.ravel()
+    period = 2.0 * np.pi / lams
+    bound = spectral_bounds(model, mus, lams)
+    return np.maximum(64, np.ceil(period * bound / STEP_TARGET).astype(int))
 
 
 def rk4_steps(model: GalerkinModel, amplitude: float, frequency: float) -> int:
     """RK4 steps per period: h * max|eig A(t)| <= STEP_TARGET, at least 64."""
-    period = 2.0 * np.pi / frequency
-    return max(64, math.ceil(period * spectral_bound(model, amplitude, frequency) / STEP_TARGET))
+    return int(rk4_step_counts(model, amplitude, frequency)[0])
 
 
 #: Memory for the A(tau) matrices of one chunk of steps of :func:`monodromy_points` [bytes].
@@ -268,9 +331,10 @@ def monodromy_reference(
     """Monodromy matrix by adaptive DOP853 on the time-domain system (independent check)."""
     n2 = 2 * model.modes
     period = 2.0 * np.pi / frequency
+    parts = _plane_parts(model)  # once, not per right-hand side
 
     def fun(t, y):
-        a = _plane_matrix(model, [amplitude], frequency, frequency * t)[0]
+        a = _plane_matrix(model, [amplitude], frequency, frequency * t, parts)[0]
         return (a @ y.reshape(n2, n2)).ravel()
 
     sol = solve_ivp(fun, (0.0, period), np.eye(n2).ravel(), method="DOP853", rtol=rtol, atol=atol)
@@ -554,7 +618,7 @@ def floquet_chart(
     n2 = 2 * model.modes
     if steps is None:
         top = float(np.max(mus[ok])) if np.any(ok) else 0.0
-        cols = np.array([rk4_steps(model, top, lam) for lam in lams], dtype=int)
+        cols = rk4_step_counts(model, top, lams)
     else:
         cols = np.broadcast_to(np.asarray(steps, dtype=int), lams.shape).copy()
     if not np.any(ok):

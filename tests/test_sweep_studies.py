@@ -88,8 +88,9 @@ def test_bundled_chart_sweep_is_the_analysis_chart_grid():
     omega1 = float(fluid_string_omega(1, 100.0, 40.0, 0.5, 0.3, 5.0))
     assert_allclose(np.array(lams) / omega1, np.linspace(0.5, 4.5, 40), rtol=1e-15, atol=0)
     assert_allclose(mus, np.linspace(0.0, 0.8, 40), rtol=0, atol=0)
+    # one line at one c_0: the whole chart is one group (one batched integration)
     groups = EXECUTOR.groups(plan.points)
-    assert len(groups) == 40 and all(len(g) == 40 for g in groups)
+    assert len(groups) == 1 and len(groups[0]) == 1600
     tables = plan.points[0].tables
     assert tables["transient"]["modes"] == 4 and tables["fluid"]["velocity"] == 5.0
 

@@ -13,8 +13,8 @@ round-off; ``tests/test_sweep_batch.py`` holds it to that. Any point it cannot t
 analysis       batch executor
 =============  ===============================================================
 ``stability``  :mod:`fem_tether.sweep.batch_stability`: the Floquet multipliers
-               of the points that differ only in the pulsation amplitude mu,
-               one batched RK4 monodromy per step count (the chart's batching)
+               of the points that differ only in the pulsation (mu, lambda),
+               one batched RK4 monodromy (the chart's batching)
 =============  ===============================================================
 """
 

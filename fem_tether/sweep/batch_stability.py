@@ -6,17 +6,20 @@ the one-mode Mathieu verification and a 40 x 40 chart at its c_0 -- a chart per 
 A sweep over (lambda, mu) *is* a chart, so this executor computes per point only what
 the rows hold:
 
-- points are grouped by everything but the pulsation amplitude mu (one group: one
-  lambda column of a chart);
-- in a group, each pulsating point gets the RK4 step count the point path gives it
-  (:func:`fem_tether.stability.rk4_steps` at its own mu), and the points of one step
-  count share one batched RK4 monodromy (:func:`fem_tether.stability.monodromy_batch`,
-  all their mu at once; the matrices do not depend on mu): the multipliers are those of
-  the point path to round-off;
+- points are grouped by everything but the pulsation (mu, lambda) (one group: one line
+  at one c_0, a whole chart); the group's Galerkin model, omega_1 and tolerances are
+  built once (the matrices do not depend on the pulsation);
+- each pulsating point gets the RK4 step count the point path gives it
+  (:func:`fem_tether.stability.rk4_steps` at its own mu and lambda; all of them from one
+  stacked eigenvalue call, :func:`fem_tether.stability.rk4_step_counts`), and all the
+  group's pulsating points share one batched RK4 monodromy
+  (:func:`fem_tether.stability.monodromy_points`, each point with its own lambda and
+  steps): a point's arithmetic does not depend on the batch, so its multipliers are
+  those of the point path bit for bit;
 - a steady point (mu = 0) is the analysis's steady result (eigenvalues of the steady
   system, period 2 pi / omega_1) and its exact-string verification check;
 - the one-mode Mathieu verification does not depend on mu or lambda (it picks its own
-  at the group's c_0): it runs once per group and decides the exit code of the group's
+  at the line's c_0): it runs once per group and decides the exit code of the group's
   pulsating points, as it does for each point on the point path. The DOP853 check is a
   consistency check (no exit code) and the chart a not-verified diagnostic: left out.
 
@@ -29,6 +32,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -56,12 +60,17 @@ KEYS = (
 OUTPUTS = tuple(f"stability.{key}" for key in KEYS)
 
 
+#: The keys that vary inside a group: the pulsation (mu, lambda) of one line.
+PULSATION_KEYS = ("pulsation_amplitude", "pulsation_frequency")
+
+
 def group_key(point: SweepPoint) -> str:
-    """The point's tables without ``fluid.pulsation_amplitude`` (one lambda column)."""
-    tables = json.loads(json.dumps(point.tables))
+    """The point's tables without ``fluid.pulsation_amplitude`` and
+    ``fluid.pulsation_frequency`` (one line at one c_0: a whole chart)."""
+    tables = dict(point.tables)  # shallow: only the fluid table changes
     fluid = tables.get("fluid")
     if isinstance(fluid, dict):
-        fluid.pop("pulsation_amplitude", None)
+        tables["fluid"] = {k: v for k, v in fluid.items() if k not in PULSATION_KEYS}
     return json.dumps(tables, sort_keys=True)
 
 
@@ -71,12 +80,29 @@ def floquet_column(model, amplitudes, frequency: float, steps: int) -> list:
     The same monodromy and multipliers as :func:`fem_tether.stability.floquet_multipliers`
     with ``steps`` given, batched over mu.
     """
-    from fem_tether.stability import _result, monodromy_batch
+    return floquet_points(model, amplitudes, frequency, steps)
 
-    # monodromy_batch is the batched RK4 kernel of fem_tether.stability (the one the 40 x 40
-    # chart uses, monodromy_points): every mu of the column in one stacked integration
-    phis = monodromy_batch(model, amplitudes, frequency, steps)
-    return [_result(phi, frequency, steps) for phi in phis]
+
+def floquet_points(model, amplitudes, frequencies, steps) -> list:
+    """Floquet results of several (mu, lambda) points, each with its own RK4 steps.
+
+    One batched RK4 monodromy over all the points (:func:`fem_tether.stability.
+    monodromy_points`, the kernel of the 40 x 40 chart): point p is
+    :func:`fem_tether.stability.floquet_multipliers` at (mu_p, lambda_p) with
+    ``steps[p]`` given (the same arithmetic).
+    """
+    from fem_tether.stability import _result, monodromy_points
+
+    mus, lams, counts = np.broadcast_arrays(
+        np.asarray(amplitudes, dtype=float),
+        np.asarray(frequencies, dtype=float),
+        np.asarray(steps, dtype=int),
+    )
+    phis = monodromy_points(model, mus, lams, counts)
+    return [
+        _result(phi, float(lam), int(n))
+        for phi, lam, n in zip(phis, lams.ravel(), counts.ravel(), strict=True)
+    ]
 
 
 def _fragment(res, model, params, omega1: float, steady: bool) -> dict:
@@ -112,6 +138,17 @@ def _outcome(point: SweepPoint, checks: list, results: dict, outputs) -> PointOu
     )
 
 
+@dataclass(frozen=True)
+class _Line:
+    """What the points of one :func:`group_key` share whatever their (mu, lambda): the
+    Galerkin model (its matrices do not depend on the pulsation), omega_1 and the
+    tolerances (built once, not per point)."""
+
+    model: object
+    omega1: float
+    tolerances: object
+
+
 def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOutcome]:
     """One group of :func:`group_key` (module docstring): the points' outcomes."""
     from fem_tether.analyses.stability import _mathieu_check, _steady_check, _steady_result
@@ -119,11 +156,11 @@ def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOut
     from fem_tether.checks import Check
     from fem_tether.exact import fluid_string_omega
     from fem_tether.galerkin import FlowParameters, GalerkinModel, check_divergence
-    from fem_tether.stability import rk4_steps
+    from fem_tether.stability import rk4_step_counts
 
     out: list[PointOutcome] = []
-    pulsating: dict[int, list] = {}  # RK4 steps -> [(point, case, params, model)]
-    mathieu = None
+    lines: dict[str, _Line] = {}  # group_key -> the line (any points may be passed)
+    pulsating: dict[str, list] = {}  # group_key -> [(point, params)]
     for point in points:
         try:
             case = parse_case(point.tables, source=point.source)
@@ -132,40 +169,42 @@ def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOut
         except (CaseError, SolveError):
             out.append(solve_point(point, outputs))  # its message, as `run` words it
             continue
-        model = GalerkinModel.from_case(case)
-        omega1 = float(
-            fluid_string_omega(
-                1,
-                params.length,
-                params.tension,
-                params.tether_mass_per_length,
-                params.fluid_mass_per_length,
-                params.velocity,
+        key = group_key(point)
+        line = lines.get(key)
+        if line is None:
+            omega1 = float(
+                fluid_string_omega(
+                    1,
+                    params.length,
+                    params.tension,
+                    params.tether_mass_per_length,
+                    params.fluid_mass_per_length,
+                    params.velocity,
+                )
             )
-        )
+            line = lines[key] = _Line(GalerkinModel.from_case(case), omega1, case.tolerances)
         if params.pulsation_amplitude == 0.0 or params.pulsation_frequency == 0.0:
-            res = _steady_result(model, omega1)
+            res = _steady_result(line.model, line.omega1)
             checks = [
-                c for c in [_steady_check(model, res, case.tolerances)] if isinstance(c, Check)
+                c for c in [_steady_check(line.model, res, line.tolerances)] if isinstance(c, Check)
             ]
-            out.append(
-                _outcome(point, checks, _fragment(res, model, params, omega1, True), outputs)
-            )
+            fragment = _fragment(res, line.model, params, line.omega1, True)
+            out.append(_outcome(point, checks, fragment, outputs))
             continue
-        if mathieu is None:
-            mathieu = _mathieu_check(model, case.tolerances)
-        steps = rk4_steps(model, params.pulsation_amplitude, params.pulsation_frequency)
-        pulsating.setdefault(steps, []).append((point, params, model, omega1))
-    checks = [mathieu] if isinstance(mathieu, Check) else []
-    for steps, members in pulsating.items():
-        _, params, model, _ = members[0]
-        amplitudes = [p.pulsation_amplitude for _, p, _, _ in members]
-        for (point, p, m, omega1), res in zip(
-            members,
-            floquet_column(model, amplitudes, params.pulsation_frequency, steps),
-            strict=True,
-        ):
-            out.append(_outcome(point, checks, _fragment(res, m, p, omega1, False), outputs))
+        pulsating.setdefault(key, []).append((point, params))
+    for key, members in pulsating.items():
+        line = lines[key]
+        # the Mathieu check picks its own (mu, lambda) at the line's c_0: once per line
+        mathieu = _mathieu_check(line.model, line.tolerances)
+        checks = [mathieu] if isinstance(mathieu, Check) else []
+        amplitudes = np.array([p.pulsation_amplitude for _, p in members])
+        frequencies = np.array([p.pulsation_frequency for _, p in members])
+        # each point's own steps (rk4_steps at its mu and lambda), all in one batch
+        steps = rk4_step_counts(line.model, amplitudes, frequencies)
+        results = floquet_points(line.model, amplitudes, frequencies, steps)
+        for (point, params), res in zip(members, results, strict=True):
+            fragment = _fragment(res, line.model, params, line.omega1, False)
+            out.append(_outcome(point, checks, fragment, outputs))
     return sorted(out, key=lambda o: o.index)
 
 
@@ -238,8 +277,10 @@ __all__ = [
     "OUTPUTS",
     "EXECUTOR",
     "CHART_PARAMETERS",
+    "PULSATION_KEYS",
     "group_key",
     "floquet_column",
+    "floquet_points",
     "solve",
     "is_chart",
     "chart_from_rows",
