@@ -215,6 +215,21 @@ def rk4_steps(model: GalerkinModel, amplitude: float, frequency: float) -> int:
     return int(rk4_step_counts(model, amplitude, frequency)[0])
 
 
+def _entry_terms(parts) -> list[tuple[tuple[int, ...], np.ndarray]]:
+    """The nonzero entries of A(tau) grouped by which parts (A_0, A_c, A_cc, A_cdot) are
+    nonzero there: [(parts, flat entry indices)].
+
+    An entry's value (A_0 + c A_c + c^2 A_cc + c_dot A_cdot) / lambda is the same (bit for
+    bit) with its zero parts left out: a term 0 x c is +-0, and x + (+-0) = x. The
+    monodromy builds only these entries (about half of A, a quarter of the terms).
+    """
+    nonzero = np.stack([np.ravel(part) != 0.0 for part in parts])  # (4, (2N)^2)
+    groups: dict[tuple[int, ...], list[int]] = {}
+    for entry in np.flatnonzero(nonzero.any(axis=0)):
+        groups.setdefault(tuple(np.flatnonzero(nonzero[:, entry])), []).append(int(entry))
+    return [(terms, np.array(entries)) for terms, entries in groups.items()]
+
+
 #: Memory for the A(tau) matrices of one chunk of steps of :func:`monodromy_points` [bytes].
 CHUNK_BYTES = 16 * 2**20
 
@@ -266,6 +281,8 @@ def monodromy_points(
     order = np.argsort(-counts, kind="stable")
     mus, lams, counts = mus[order], lams[order], counts[order]
     n2 = a0.shape[0]
+    flat = [np.ravel(part) for part in (a0, ac, acc, acd)]
+    entries = _entry_terms((a0, ac, acc, acd))
     state = np.broadcast_to(np.eye(n2), (counts.size, n2, n2)).copy()
     # running[k]: the points with more than k steps (a leading block: counts decrease)
     total = int(counts[0]) if counts.size else 0
@@ -283,7 +300,20 @@ def monodromy_points(
         tau = (first + 0.5 * np.arange(2 * count + 1))[:, None, None, None] * h
         c = c0 * (1.0 + mu * np.cos(tau))
         cdot = -c0 * mu * frequency * np.sin(tau)
-        a = (a0 + c * ac + (c * c) * acc + cdot * acd) * scale
+        # a = (a0 + c * ac + (c * c) * acc + cdot * acd) * scale, entry by entry without
+        # its zero terms (_entry_terms: the same values), the zero entries left zero
+        shape = (2 * count + 1, p)
+        factors = [None, c.reshape(shape + (1,)), None, cdot.reshape(shape + (1,))]
+        factors[2] = factors[1] * factors[1]
+        a = np.zeros(shape + (n2 * n2,))
+        for terms, idx in entries:
+            value = None
+            for term in terms:
+                part = flat[term][idx]
+                x = part if term == 0 else factors[term] * part
+                value = x if value is None else value + x
+            a[:, :, idx] = value * scale.reshape(p, 1)
+        a = a.reshape(shape + (n2, n2))
         for k in range(count):
             q = int(running[first + k])
             phi, hq = state[:q], h[:q]
