@@ -39,7 +39,13 @@ import numpy as np
 from fem_tether.errors import CaseError, SolveError
 from fem_tether.sweep.batch import BatchExecutor
 from fem_tether.sweep.expand import SweepPoint
-from fem_tether.sweep.point import PointOutcome, failure_reason, output_values, solve_point
+from fem_tether.sweep.point import (
+    PointOutcome,
+    failure_reason,
+    output_values,
+    point_case,
+    solve_point,
+)
 from fem_tether.vocabulary import EXIT_CHECK_FAILED, EXIT_OK
 
 #: The analysis's results.json keys this executor produces (``stability.<key>``).
@@ -152,7 +158,6 @@ class _Line:
 def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOutcome]:
     """One group of :func:`group_key` (module docstring): the points' outcomes."""
     from fem_tether.analyses.stability import _mathieu_check, _steady_check, _steady_result
-    from fem_tether.cases import parse_case
     from fem_tether.checks import Check
     from fem_tether.exact import fluid_string_omega
     from fem_tether.galerkin import FlowParameters, GalerkinModel, check_divergence
@@ -161,9 +166,10 @@ def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOut
     out: list[PointOutcome] = []
     lines: dict[str, _Line] = {}  # group_key -> the line (any points may be passed)
     pulsating: dict[str, list] = {}  # group_key -> [(point, params)]
+    steady: dict[str, tuple] = {}  # group_key -> (steady result, its checks)
     for point in points:
         try:
-            case = parse_case(point.tables, source=point.source)
+            case = point_case(point)  # validated once, when the sweep was expanded
             params = FlowParameters.from_case(case)
             check_divergence(params)
         except (CaseError, SolveError):
@@ -184,10 +190,11 @@ def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOut
             )
             line = lines[key] = _Line(GalerkinModel.from_case(case), omega1, case.tolerances)
         if params.pulsation_amplitude == 0.0 or params.pulsation_frequency == 0.0:
-            res = _steady_result(line.model, line.omega1)
-            checks = [
-                c for c in [_steady_check(line.model, res, line.tolerances)] if isinstance(c, Check)
-            ]
+            if key not in steady:  # the steady line's result: the same at every lambda
+                res = _steady_result(line.model, line.omega1)
+                check = _steady_check(line.model, res, line.tolerances)
+                steady[key] = (res, [check] if isinstance(check, Check) else [])
+            res, checks = steady[key]
             fragment = _fragment(res, line.model, params, line.omega1, True)
             out.append(_outcome(point, checks, fragment, outputs))
             continue

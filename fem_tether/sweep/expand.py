@@ -91,6 +91,10 @@ class SweepPoint:
         skips a point whose key is already done.
     source : str
         The name used in the point's messages: file and point.
+    case : Case or None
+        The point's case as the validator built it when the sweep was expanded
+        (``parse_case(tables, source=source)``; not part of the key); None: parse
+        ``tables`` when solving.
     """
 
     index: int
@@ -98,6 +102,7 @@ class SweepPoint:
     tables: dict
     key: str
     source: str
+    case: Any = field(default=None, repr=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -490,11 +495,13 @@ def parse_sweep(data: Mapping, source: str = "<sweep>") -> SweepPlan:
             _set(tables, key, value)
         label = _label(values)
         where = f"{source} [sweep point {index}]"
+        case = None
         try:
-            parse_case(tables, source=where)
+            case = parse_case(tables, source=where)
         except CaseError as exc:
             problems += [(index, label, m.removeprefix(f"{where}: ")) for m in exc.problems]
-        points.append(SweepPoint(index, dict(values), tables, point_key(tables, outputs), where))
+        key = point_key(tables, outputs)
+        points.append(SweepPoint(index, dict(values), tables, key, where, case))
     if problems:
         raise CaseError(_group(problems, len(combos), source))
     name = base.get("case", {}).get("name", "sweep")

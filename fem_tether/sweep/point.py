@@ -243,6 +243,16 @@ def failure_reason(failed: Sequence[str]) -> str:
     return f"{len(failed)} verification check(s) failed: {shown}"
 
 
+def point_case(point: SweepPoint):
+    """The point's :class:`fem_tether.model.Case`: the one validated when the sweep was
+    expanded, else ``parse_case`` of its tables (raises CaseError)."""
+    if point.case is not None:
+        return point.case
+    from fem_tether.cases import parse_case
+
+    return parse_case(point.tables, source=point.source)
+
+
 def solve_point(point: SweepPoint, outputs: Sequence[str]) -> PointOutcome:
     """Solve one point as ``fem-tether run`` solves a case; never raises (but Ctrl-C).
 
@@ -256,11 +266,10 @@ def solve_point(point: SweepPoint, outputs: Sequence[str]) -> PointOutcome:
     -------
     PointOutcome
     """
-    from fem_tether.cases import parse_case
     from fem_tether.pipeline import solve_case
 
     try:
-        case = parse_case(point.tables, source=point.source)
+        case = point_case(point)
         result = solve_case(case)
         if not result.solved:
             return PointOutcome(point.index, point.key, result.exit_code, result.message)
