@@ -142,6 +142,9 @@ def _plane_matrix(
     return a0 + c * ac + c * c * acc + cdot * acd
 
 
+#: Memory for the A(tau) matrices of one chunk of steps of :func:`monodromy_points`, and
+#: of one eigenvalue call of :func:`spectral_bounds` [bytes].
+CHUNK_BYTES = 16 * 2**20
 #: Phases of one period at which :func:`spectral_bounds` samples A(t).
 BOUND_PHASES = 16
 
@@ -174,10 +177,16 @@ def spectral_bounds(model: GalerkinModel, amplitudes, frequencies) -> np.ndarray
     if not mus.size:
         return np.empty(0)
     phases = np.linspace(0.0, 2.0 * np.pi, BOUND_PHASES, endpoint=False)
-    mats = np.empty((mus.size, phases.size) + parts[0].shape)
-    for k, phase in enumerate(phases):
-        mats[:, k] = _plane_matrix(model, mus, lams[:, None, None], phase, parts)
-    return np.max(np.abs(np.linalg.eigvals(mats)), axis=(1, 2))
+    out = np.empty(mus.size)
+    # points per eigenvalue call: the stacked A(t) within CHUNK_BYTES
+    block = max(1, CHUNK_BYTES // (8 * phases.size * parts[0].size))
+    for start in range(0, mus.size, block):
+        mu, lam = mus[start : start + block], lams[start : start + block]
+        mats = np.empty((mu.size, phases.size) + parts[0].shape)
+        for k, phase in enumerate(phases):
+            mats[:, k] = _plane_matrix(model, mu, lam[:, None, None], phase, parts)
+        out[start : start + mu.size] = np.max(np.abs(np.linalg.eigvals(mats)), axis=(1, 2))
+    return out
 
 
 def spectral_bound(model: GalerkinModel, amplitude: float, frequency: float) -> float:
@@ -228,10 +237,6 @@ def _entry_terms(parts) -> list[tuple[tuple[int, ...], np.ndarray]]:
     for entry in np.flatnonzero(nonzero.any(axis=0)):
         groups.setdefault(tuple(np.flatnonzero(nonzero[:, entry])), []).append(int(entry))
     return [(terms, np.array(entries)) for terms, entries in groups.items()]
-
-
-#: Memory for the A(tau) matrices of one chunk of steps of :func:`monodromy_points` [bytes].
-CHUNK_BYTES = 16 * 2**20
 
 
 def monodromy_points(
