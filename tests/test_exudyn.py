@@ -418,3 +418,52 @@ def test_rigid_threshold_is_relative_to_the_reported_modes():
     assert np.all(modes.omega > 0.0)
     # bending-dominated cubic Hermite: order 4, ~0.07 (n/N)^4 = 1.1e-6 for mode 6
     assert_allclose(modes.omega, ref, rtol=2.5e-6, atol=0)
+
+
+@pytest.mark.exudyn
+def test_symbolic_flow_speed_gives_the_python_callback_history():
+    """The ALE speed c(t) of eq. (28) runs as an Exudyn symbolic user function (C++): the
+    same doubles as the Python callback it replaces, at every time and in the history
+    (a short pulsating run, both ways, compared bit for bit)."""
+    import exudyn as exu
+    from exudyn.itemInterface import SensorNode
+
+    from fem_tether.exudyn_models.cable import _speed_function, build_uniform, cable_map
+    from fem_tether.exudyn_models.engine import solve_dynamic
+
+    fluid = Fluid(0.5, 8.0, 0.4, 0.7)
+    case = Case(name="p", tether=Tether(L, RHO, EA), tension=UniformTension(T), fluid=fluid)
+    speed = exudyn_models.flow_speed(fluid)
+    probe = exu.SystemContainer().AddSystem()
+    symbolic = _speed_function(probe, speed, 1.0 + 1e-3)
+    times = np.linspace(0.0, 240.0, 2001)
+    values = np.array([symbolic.Evaluate(probe, t, 0, 0.0) for t in times])
+    assert np.array_equal(values, np.array([(1.0 + 1e-3) * speed(t) for t in times]))
+    assert np.ptp(values) > 6.0  # it pulsates: 8 (1 +- 0.4) m/s
+
+    histories = []
+    for flow in (speed, lambda t: speed(t)):  # the second is a plain Python callback
+        model = build_uniform(
+            case, cable_map(case, "galerkin"), 8, 2, flow=flow, initial_midspan=0.001
+        )
+        sensor = model.mbs.AddSensor(
+            SensorNode(
+                nodeNumber=model.nodes[4],
+                storeInternal=True,
+                writeToFile=False,
+                outputVariableType=exu.OutputVariableType.Displacement,
+            )
+        )
+        solve_dynamic(
+            model.mbs,
+            steps=400,
+            duration=40.0,
+            spectral_radius=1.0,
+            amplitude=0.001,
+            length=L,
+            what="test",
+            elements=8,
+        )
+        histories.append(model.mbs.GetSensorStoredData(sensor))
+    assert np.array_equal(histories[0], histories[1])
+    assert np.max(np.abs(histories[0][:, 2])) > 5e-4  # the midspan moves

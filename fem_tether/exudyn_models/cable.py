@@ -336,14 +336,14 @@ def build_uniform(
         m_ale = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ale_node, coordinate=0))
         factor = cmap.speed_factor
 
-        def speed(mbs_, t, item, offset):  # noqa: ARG001 (Exudyn signature)
-            return factor * flow(t)
-
+        speed = _speed_function(mbs, flow, factor)
         mbs.AddObject(
             CoordinateConstraint(
                 markerNumbers=[m_ground, m_ale], velocityLevel=True, offsetUserFunction_t=speed
             )
         )
+        # the symbolic function holds its expression tree: it must live as long as mbs
+        mbs.variables["fem_tether_speed"] = speed
 
     if damping > 0.0:
         n_node = 2 * dim
@@ -368,6 +368,35 @@ def build_uniform(
     with quiet():
         mbs.Assemble()
     return CableModel(sc, mbs, nodes, dim, ale_node, constrained, s, twins)
+
+
+def _speed_function(mbs, flow, factor: float):
+    """The ALE coordinate's rate factor c(t) [m/s] as ``offsetUserFunction_t``.
+
+    Eq. (28)'s :class:`FlowSpeed` becomes an Exudyn symbolic user function, evaluated in
+    C++ (a Python callback costs a call per Newton iteration); any other c(t) stays a
+    Python callback.
+    """
+    if isinstance(flow, FlowSpeed):
+        import exudyn as exu
+        from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+        cos = exu.symbolic.cos
+
+        def symbolic_speed(mbs_, t, item, offset):  # noqa: ARG001 (Exudyn signature)
+            return factor * flow(t, cos=cos)
+
+        return CreateSymbolicUserFunction(
+            mbs,
+            symbolic_speed,
+            "offsetUserFunction_t",
+            itemTypeName="ObjectConnectorCoordinate",
+        )
+
+    def speed(mbs_, t, item, offset):  # noqa: ARG001 (Exudyn signature)
+        return factor * flow(t)
+
+    return speed
 
 
 def cable_mass_matrix(length: float, mass_per_length: float, dim: int) -> np.ndarray:
@@ -413,14 +442,28 @@ def transverse_indices(model: CableModel, plane: Plane) -> tuple[list[int], list
     return keep, positions
 
 
-def flow_speed(fluid: Fluid):
+@dataclass(frozen=True)
+class FlowSpeed:
+    """c(t) = c_0 (1 + mu cos(lambda t)) [m/s], eq. (28): callable at t [s].
+
+    ``cos`` is the cosine the formula is built with: ``math.cos`` for a value, Exudyn's
+    ``symbolic.cos`` for an expression tree that Exudyn evaluates in C++ (the same
+    operations in the same order: the same doubles, without a Python call per Newton
+    iteration).
+    """
+
+    velocity: float
+    pulsation_amplitude: float = 0.0
+    pulsation_frequency: float = 0.0
+
+    def __call__(self, t, cos=math.cos):
+        mu, lam = self.pulsation_amplitude, self.pulsation_frequency
+        return self.velocity * (1.0 + mu * cos(lam * t))
+
+
+def flow_speed(fluid: Fluid) -> FlowSpeed:
     """c(t) = c_0 (1 + mu cos(lambda t)) [m/s], eq. (28)."""
-    c0, mu, lam = fluid.velocity, fluid.pulsation_amplitude, fluid.pulsation_frequency
-
-    def c(t):
-        return c0 * (1.0 + mu * math.cos(lam * t))
-
-    return c
+    return FlowSpeed(fluid.velocity, fluid.pulsation_amplitude, fluid.pulsation_frequency)
 
 
 def damping_coefficient(case: Case) -> float:
