@@ -189,6 +189,10 @@ def solve_dynamic(
     if modified_newton:
         ss.timeIntegration.newton.useModifiedNewton = True
     ss.timeIntegration.adaptiveStep = False
+    # Eigen's sparse LU: the cable's Jacobian is banded (a dense LU costs n^3/3 per update
+    # and n^2 per Newton iteration; measured 1.45x faster on the 16-element spinning
+    # tether, 102 coordinates)
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     newton_tolerance = set_newton_increment_test(ss, amplitude, length)
     ss.solution.sensors.writePeriod = step_size
     start = time.perf_counter()

@@ -300,8 +300,11 @@ def simulate_rotating(
                 return [-sn * q_t[0] + c * q_t[1] - om * (c * q[0] + sn * q[1])]
             return [-sn * q[0] + c * q[1]]
 
+        # d/dq of the constraint, one row: filled in place at each call (Exudyn copies it;
+        # a new array per Newton iteration was a third of the callbacks' cost)
+        jac = np.zeros((1, 6))
+
         def radial_jacobian(mbs_, t, item, q, q_t, velocity_level):  # noqa: ARG001
-            jac = np.zeros((1, len(q)))
             jac[0, 0], jac[0, 1] = -math.sin(om * t), math.cos(om * t)
             return jac
 
