@@ -65,7 +65,9 @@ def bode(case: Case, output: AnalysisOutput, directory: Path, plane: str) -> Pat
         if data.settings.excitation == "point_force"
         else "support motion at s = 0"
     )
-    magnitude.set_title(f"{case.name}: {plane.replace('_', '-')} response to a {what}")
+    magnitude.set_title(
+        f"{case.name}: {plane.replace('_', '-')} response to a {what}", fontsize=10
+    )  # a long title: 10 pt fits 7 in
     for ax in (magnitude, phase):
         ax.grid(True, alpha=0.3)
     magnitude.legend(fontsize=7, loc="best", framealpha=0.8)

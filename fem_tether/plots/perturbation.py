@@ -69,7 +69,8 @@ def shape_comparison(case: Case, output: AnalysisOutput, directory: Path, plane:
         )
     axes[0, 0].set_title(
         f"{case.name}: {plane.replace('_', '-')} mode shapes, "
-        f"mass ratio {output.data.mass_ratio:.3g}"
+        f"mass ratio {output.data.mass_ratio:.3g}",
+        fontsize=10,  # a long title: 10 pt fits 6.5 in
     )
     axes[0, 0].legend(fontsize=7, loc="lower left")
     return save_figure(fig, Path(directory) / f"perturbation_shapes_{plane}.png")
@@ -181,7 +182,7 @@ def accuracy_map_figure(path: Path, mass_ratio, modes, errors: dict, title: str)
     cbar = fig.colorbar(mesh, ax=axes[0].tolist(), shrink=0.9)
     cbar.set_label("|omega_pert / omega_exact - 1| [-]")
     fig.suptitle(title + "  (white: 1 % solid, 0.1 % dashed)", fontsize=10)
-    return save_figure(fig, path, tight=False)
+    return save_figure(fig, path, layout=False)
 
 
 def table1_figure(path: Path, mass_ratios, series: dict, title: str) -> Path:
