@@ -335,38 +335,58 @@ def direct_response(system: DirectSystem, omega: np.ndarray) -> np.ndarray:
 
     Undamped: banded LU (``scipy.linalg.solve_banded``) of the dynamic stiffness after a
     reverse Cuthill-McKee ordering (the coupled axial + in-plane problem is banded only
-    when its DOFs are interleaved); with the (full) modal damping matrix: dense LU.
+    when its DOFs are interleaved); with the (full) modal damping matrix: dense LU with
+    partial pivoting, :data:`DIRECT_BATCH` frequencies per LAPACK call (one
+    ``numpy.linalg.solve`` of the stacked matrices; the same factorisation per
+    frequency as a loop, without its Python overhead per point).
     """
     omega = np.asarray(omega, dtype=float)
-    k, m, g, c = system.stiffness, system.mass, system.gyroscopic, system.damping
     out = np.empty((system.rows.shape[0], omega.size), dtype=complex)
-    banded = c is None
-    if banded:
-        order, (lower, upper), (kb, mb, gb) = _banded(k, m, g)
-        # LAPACK's gbsv directly (solve_banded's checks cost more than the solve here);
-        # its storage has `lower` extra rows on top for the fill-in of the pivoting
-        gbsv = scipy.linalg.get_lapack_funcs("gbsv", dtype=complex)
-        work = np.zeros((2 * lower + upper + 1, k.shape[0]), dtype=complex)
+    if system.damping is not None:
+        _dense_responses(system, omega, out)
+        return out
+    k, m, g = system.stiffness, system.mass, system.gyroscopic
+    order, (lower, upper), (kb, mb, gb) = _banded(k, m, g)
+    # LAPACK's gbsv directly (solve_banded's checks cost more than the solve here);
+    # its storage has `lower` extra rows on top for the fill-in of the pivoting
+    gbsv = scipy.linalg.get_lapack_funcs("gbsv", dtype=complex)
+    work = np.zeros((2 * lower + upper + 1, k.shape[0]), dtype=complex)
     for i, w in enumerate(omega):
         rhs = harmonic_load(system, w)
-        if banded:
-            x = np.empty(rhs.size, dtype=complex)
-            work[lower:] = kb - (w * w) * mb + (1j * w) * gb
-            _, _, solution, info = gbsv(lower, upper, work, rhs[order], overwrite_ab=True)
-            if info != 0:  # info > 0: an exactly singular pivot, a resonance on the grid
-                raise SolveError(
-                    f"direct harmonic solve at omega = {w:.9g} rad/s: LAPACK "
-                    f"gbsv info = {info} (an undamped resonance on the frequency "
-                    "grid; move the grid or add tether.damping_ratio)"
-                )
-            x[order] = solution
-        else:
-            z = k - (w * w) * m + (1j * w) * (g + c)
-            x = scipy.linalg.lu_solve(
-                scipy.linalg.lu_factor(z, check_finite=False), rhs, check_finite=False
+        x = np.empty(rhs.size, dtype=complex)
+        work[lower:] = kb - (w * w) * mb + (1j * w) * gb
+        _, _, solution, info = gbsv(lower, upper, work, rhs[order], overwrite_ab=True)
+        if info != 0:  # info > 0: an exactly singular pivot, a resonance on the grid
+            raise SolveError(
+                f"direct harmonic solve at omega = {w:.9g} rad/s: LAPACK "
+                f"gbsv info = {info} (an undamped resonance on the frequency "
+                "grid; move the grid or add tether.damping_ratio)"
             )
+        x[order] = solution
         out[:, i] = system.rows @ x + system.offset
     return out
+
+
+#: Frequencies per batched dense solve of :func:`direct_response` (bounds the stacked
+#: matrices: 32 x 200^2 complex is 20 MB).
+DIRECT_BATCH = 32
+
+
+def _dense_responses(system: DirectSystem, omega: np.ndarray, out: np.ndarray) -> None:
+    """The damped (H1)/(H2) at every frequency into ``out`` (n_r, n_omega), batched."""
+    k, m = system.stiffness, system.mass
+    d = system.gyroscopic + system.damping
+    for start in range(0, omega.size, DIRECT_BATCH):
+        w = omega[start : start + DIRECT_BATCH]
+        z = k - (w * w)[:, None, None] * m + (1j * w)[:, None, None] * d
+        rhs = np.stack([harmonic_load(system, wi) for wi in w])
+        try:
+            x = np.linalg.solve(z, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError as exc:  # an exactly singular pivot
+            raise SolveError(
+                f"direct harmonic solve for omega in [{w[0]:.9g}, {w[-1]:.9g}] rad/s: {exc}"
+            ) from exc
+        out[:, start : start + w.size] = system.rows @ x.T + system.offset[:, None]
 
 
 def _banded(*matrices: np.ndarray) -> tuple[np.ndarray, tuple[int, int], list]:
@@ -468,7 +488,7 @@ def time_domain_response(
     history[:, 0] = system.rows @ u + system.offset
     for step in range(1, n_steps + 1):
         rhs = load(t[step]) + m @ ((4.0 / h**2) * u + (4.0 / h) * v + a) + d @ ((2.0 / h) * u + v)
-        u_new = scipy.linalg.lu_solve(effective, rhs)
+        u_new = scipy.linalg.lu_solve(effective, rhs, check_finite=False)
         v_new = (2.0 / h) * (u_new - u) - v
         a = (4.0 / h**2) * (u_new - u) - (4.0 / h) * v - a
         u, v = u_new, v_new
