@@ -460,7 +460,27 @@ def mathieu_limit(params: FlowParameters, amplitude: float) -> MathieuLimit:
     return MathieuLimit(mu, eps, 2.0 * omega_d, growth, growth - 0.5 * d)
 
 
-def _result(phi: np.ndarray, frequency: float, steps: int) -> FloquetResult:
+def floquet_result(phi: np.ndarray, frequency: float, steps: int) -> FloquetResult:
+    """The Floquet multipliers, stability verdict and exponent of one monodromy matrix.
+
+    The one place a monodromy becomes a :class:`FloquetResult` (the analysis, the
+    chart and the sweep's batch executor all call it, so their rows cannot drift).
+
+    Parameters
+    ----------
+    phi : ndarray, shape (2n, 2n)
+        Monodromy matrix over one pulsation period.
+    frequency : float [rad/s]
+        Pulsation frequency lambda (period 2 pi / lambda).
+    steps : int
+        RK4 steps of the period integration (recorded).
+
+    Returns
+    -------
+    FloquetResult
+        Multipliers sorted by decreasing modulus; stable when the largest is at most
+        1 + :data:`MARGINAL`; exponent log|multiplier_max| / period [1/s].
+    """
     mult = np.linalg.eigvals(phi)
     mult = mult[np.argsort(-np.abs(mult), kind="stable")]
     max_abs = float(np.abs(mult[0]))
@@ -526,7 +546,7 @@ def floquet_multipliers(
         steps = 0
     else:
         raise CaseError(f"Floquet method {method!r}: unknown. Supported: ['DOP853', 'rk4']")
-    return _result(phi, lam, steps)
+    return floquet_result(phi, lam, steps)
 
 
 @dataclass(frozen=True)
@@ -594,7 +614,7 @@ class FloquetChart:
         """
         if self.divergent[i, j]:
             raise ValueError(f"chart point ({i}, {j}) is at or beyond divergence")
-        return _result(self.monodromy[i, j], float(self.frequencies[j]), int(self.steps[j]))
+        return floquet_result(self.monodromy[i, j], float(self.frequencies[j]), int(self.steps[j]))
 
 
 def floquet_chart(

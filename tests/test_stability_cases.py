@@ -185,6 +185,6 @@ def test_a_mean_flow_whose_dynamic_pressure_underflows_is_not_verified_not_a_cra
     case = bundled("flow-fig6-growing")
     fluid = dataclasses.replace(case.fluid, velocity=4.4501477170139e-310)
     model = GalerkinModel.from_case(dataclasses.replace(case, fluid=fluid))
-    outcome = stability_analysis._mathieu_check(model, {})
+    outcome = stability_analysis.mathieu_check(model, {})
     assert not hasattr(outcome, "passed"), outcome  # NotVerified, not a check
     assert "no parametric modulation" in outcome.reason

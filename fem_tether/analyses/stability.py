@@ -119,7 +119,24 @@ def chart_to_json(chart: StabilityChart) -> dict:
     }
 
 
-def _steady_result(model: GalerkinModel, omega1: float) -> FloquetResult:
+def steady_result(model: GalerkinModel, omega1: float) -> FloquetResult:
+    """Steady flow (no pulsation): the multipliers over the period 2 pi / omega_1.
+
+    exp(s T) of the eigenvalues s of the steady first-order system, T = 2 pi / omega_1:
+    what the analysis reports for a steady case and the sweep's batch executor for a
+    steady point (one function: their rows cannot drift).
+
+    Parameters
+    ----------
+    model : GalerkinModel
+    omega1 : float [rad/s]
+        First frequency of the exact string with flow (sets the period).
+
+    Returns
+    -------
+    FloquetResult
+        ``monodromy`` = expm(A T), ``steps`` = 0 (no period integration).
+    """
     a = linear_steady_matrix(model)
     period = 2.0 * np.pi / omega1
     mult = np.exp(np.linalg.eigvals(a) * period)
@@ -136,8 +153,22 @@ def _steady_result(model: GalerkinModel, omega1: float) -> FloquetResult:
     )
 
 
-def _steady_check(model: GalerkinModel, res: FloquetResult, tol) -> Check | NotVerified:
-    """Steady flow: the largest multiplier against the exact damped string with flow."""
+def steady_check(model: GalerkinModel, res: FloquetResult, tol) -> Check | NotVerified:
+    """Steady flow: the largest multiplier against the exact damped string with flow.
+
+    Parameters
+    ----------
+    model : GalerkinModel
+    res : FloquetResult
+        :func:`steady_result` of ``model``.
+    tol : mapping
+        The case's tolerance overrides (``case.tolerances``).
+
+    Returns
+    -------
+    Check or NotVerified
+        ``stability.floquet.max_multiplier.vs_exact`` (verification).
+    """
     name = "stability.floquet.max_multiplier.vs_exact"
     params = model.params
     a = linear_steady_matrix(model)
@@ -235,7 +266,7 @@ MATHIEU_MAX_AMPLITUDE = 0.3
 def _mathieu_amplitude(params: FlowParameters) -> float:
     """mu giving eps = MATHIEU_EPSILON (at most MATHIEU_MAX_AMPLITUDE, below divergence)."""
     rf, c0 = params.fluid_mass_per_length, params.velocity
-    q = rf * c0**2  # > 0: _mathieu_check refuses rho_F c_0^2 = 0 first
+    q = rf * c0**2  # > 0: mathieu_check refuses rho_F c_0^2 = 0 first
     # eps = 2 mu q / (T - q (1 + mu^2/2)): q eps mu^2 / 2 + 2 q mu - eps (T - q) = 0
     e = MATHIEU_EPSILON
     mu = (-2.0 * q + math.sqrt(4.0 * q * q + 2.0 * q * e * e * (params.tension - q))) / (q * e)
@@ -243,8 +274,23 @@ def _mathieu_amplitude(params: FlowParameters) -> float:
     return min(mu, MATHIEU_MAX_AMPLITUDE, mu_div)
 
 
-def _mathieu_check(model: GalerkinModel, tol) -> Check | NotVerified:
-    """Pulsating flow: the one-mode reduction against the first-order Mathieu tongue."""
+def mathieu_check(model: GalerkinModel, tol) -> Check | NotVerified:
+    """Pulsating flow: the one-mode reduction against the first-order Mathieu tongue.
+
+    Independent of the case's own mu and lambda (it picks its own amplitude at the
+    model's c_0), so the sweep's batch executor runs it once per group of points.
+
+    Parameters
+    ----------
+    model : GalerkinModel
+    tol : mapping
+        The case's tolerance overrides (``case.tolerances``).
+
+    Returns
+    -------
+    Check or NotVerified
+        ``stability.floquet.one_mode_mathieu.exponent`` (verification).
+    """
     name = "stability.floquet.one_mode_mathieu.exponent"
     params = model.params
     # the modulation is rho_F c_0^2, not c_0: a c_0 of 1e-300 m/s underflows it to 0
@@ -408,15 +454,15 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
         )
     )
     if steady:
-        res = _steady_result(model, omega1_exact)
-        items.append(_steady_check(model, res, tol))
+        res = steady_result(model, omega1_exact)
+        items.append(steady_check(model, res, tol))
         ratio = 0.0
     else:
         res = floquet_multipliers(model)
         checks, dop_notes = _dop853_check(model, res, tol)
         items += checks
         notes += dop_notes
-        items.append(_mathieu_check(model, tol))
+        items.append(mathieu_check(model, tol))
         items.append(
             NotVerified(
                 "stability.max_floquet_multiplier",

@@ -97,7 +97,7 @@ def floquet_points(model, amplitudes, frequencies, steps) -> list:
     :func:`fem_tether.stability.floquet_multipliers` at (mu_p, lambda_p) with
     ``steps[p]`` given (the same arithmetic).
     """
-    from fem_tether.stability import _result, monodromy_points
+    from fem_tether.stability import floquet_result, monodromy_points
 
     mus, lams, counts = np.broadcast_arrays(
         np.asarray(amplitudes, dtype=float),
@@ -106,7 +106,7 @@ def floquet_points(model, amplitudes, frequencies, steps) -> list:
     )
     phis = monodromy_points(model, mus, lams, counts)
     return [
-        _result(phi, float(lam), int(n))
+        floquet_result(phi, float(lam), int(n))
         for phi, lam, n in zip(phis, lams.ravel(), counts.ravel(), strict=True)
     ]
 
@@ -157,7 +157,7 @@ class _Line:
 
 def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOutcome]:
     """One group of :func:`group_key` (module docstring): the points' outcomes."""
-    from fem_tether.analyses.stability import _mathieu_check, _steady_check, _steady_result
+    from fem_tether.analyses.stability import mathieu_check, steady_check, steady_result
     from fem_tether.checks import Check
     from fem_tether.exact import fluid_string_omega
     from fem_tether.galerkin import FlowParameters, GalerkinModel, check_divergence
@@ -191,8 +191,8 @@ def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOut
             line = lines[key] = _Line(GalerkinModel.from_case(case), omega1, case.tolerances)
         if params.pulsation_amplitude == 0.0 or params.pulsation_frequency == 0.0:
             if key not in steady:  # the steady line's result: the same at every lambda
-                res = _steady_result(line.model, line.omega1)
-                check = _steady_check(line.model, res, line.tolerances)
+                res = steady_result(line.model, line.omega1)
+                check = steady_check(line.model, res, line.tolerances)
                 steady[key] = (res, [check] if isinstance(check, Check) else [])
             res, checks = steady[key]
             fragment = _fragment(res, line.model, params, line.omega1, True)
@@ -202,7 +202,7 @@ def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOut
     for key, members in pulsating.items():
         line = lines[key]
         # the Mathieu check picks its own (mu, lambda) at the line's c_0: once per line
-        mathieu = _mathieu_check(line.model, line.tolerances)
+        mathieu = mathieu_check(line.model, line.tolerances)
         checks = [mathieu] if isinstance(mathieu, Check) else []
         amplitudes = np.array([p.pulsation_amplitude for _, p in members])
         frequencies = np.array([p.pulsation_frequency for _, p in members])
