@@ -20,6 +20,7 @@ from fem_tether.model import (
     GravityGradientTension,
     RotatingTension,
     Solver,
+    StabilitySettings,
     Tether,
     Transient,
     UniformTension,
@@ -64,8 +65,9 @@ def _table(value: Any, expected: tuple[type, ...]) -> dict | None:
 def case_tables(case: Case) -> dict:
     """The TOML tables of a :class:`Case` (the inverse of :func:`parse_case`).
 
-    Optional values that are None are left out (TOML has no null); ``[exudyn]`` is
-    written only when it differs from the defaults, ``[tolerances]`` only when not empty.
+    Optional values that are None are left out (TOML has no null); ``[exudyn]`` and
+    ``[stability]`` are written only when they differ from the defaults,
+    ``[tolerances]`` only when not empty.
 
     Parameters
     ----------
@@ -140,6 +142,11 @@ def case_tables(case: Case) -> dict:
         exudyn = table("exudyn", case.exudyn, (ExudynSettings,), "an ExudynSettings")
         if exudyn is not None:
             tables["exudyn"] = exudyn
+    stability = getattr(case, "stability", StabilitySettings())
+    if stability != StabilitySettings():
+        got = table("stability", stability, (StabilitySettings,), "a StabilitySettings")
+        if got is not None:
+            tables["stability"] = got
     forced = getattr(case, "forced", None)
     if forced is not None:
         got = table("forced", forced, (Forced,), "a Forced or None")

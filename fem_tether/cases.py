@@ -50,6 +50,7 @@ from fem_tether.model import (
     RotatingTension,
     Section,
     Solver,
+    StabilitySettings,
     Tether,
     Transient,
     UniformTension,
@@ -68,6 +69,8 @@ from fem_tether.vocabulary import (
 MAX_GALERKIN_MODES = 64
 MAX_EXUDYN_ELEMENTS = 1_000
 MAX_STEPS_PER_CYCLE = 1_000_000
+#: Points per axis of a case's stability chart (``stability.chart_points``).
+MAX_CHART_POINTS = 200
 #: Frequencies of a forced-response grid (``forced.points``).
 MIN_FORCED_POINTS, MAX_FORCED_POINTS = 10, 20_000
 #: Response stations of a forced response (``forced.response_positions``).
@@ -213,6 +216,14 @@ _EXUDYN_KEYS = {
     ),
     "step_size": _Key("float", "s", _pos, "> 0"),
 }
+_STABILITY_KEYS = {
+    "chart_points": _Key(
+        "int",
+        "-",
+        lambda x: x == 0 or 2 <= x <= MAX_CHART_POINTS,
+        f"0 (no chart) or 2..{MAX_CHART_POINTS} points per axis",
+    ),
+}
 _FORCED_KEYS = {
     "excitation": _Key("str", "-", choices=EXCITATIONS),
     "force_position": _Key("float", "m", _nonneg, ">= 0"),
@@ -242,6 +253,7 @@ _TABLES = (
     "solver",
     "tolerances",
     "exudyn",
+    "stability",
     "forced",
 )
 
@@ -632,6 +644,9 @@ def parse_case(data: dict, source: str = "<case>", sha256: str | None = None) ->
     exudyn = ExudynSettings(**_read_table(col, data, "exudyn", _EXUDYN_KEYS))
     if "exudyn" in data and "exudyn" not in analyses:
         col.error("[exudyn]", "the [exudyn] table needs 'exudyn' in case.analyses")
+    stability = StabilitySettings(**_read_table(col, data, "stability", _STABILITY_KEYS))
+    if "stability" in data and "stability" not in analyses:
+        col.error("[stability]", "the [stability] table needs 'stability' in case.analyses")
     forced = _read_forced(col, data, analyses, tether_t, tension)
     if forced is not None and solver.elements is not None:
         order = solver.order if solver.order is not None else DEFAULT_ORDER
@@ -680,6 +695,7 @@ def parse_case(data: dict, source: str = "<case>", sha256: str | None = None) ->
         transient=transient,
         solver=solver,
         exudyn=exudyn,
+        stability=stability,
         forced=forced,
         tolerances=Overrides(tolerances, case_t.get("tolerances_reason", "")),
         source=source,

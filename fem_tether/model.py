@@ -313,6 +313,22 @@ class ExudynSettings:
 
 
 @dataclass(frozen=True)
+class StabilitySettings:
+    """Settings of the ``stability`` analysis (``[stability]`` table, all optional).
+
+    Parameters
+    ----------
+    chart_points : int
+        Points per axis of the stability chart at the case's c_0 (lambda / omega_1 in
+        [0.5, 4.5] x mu in [0, 0.8], ``chart_points`` x ``chart_points`` Floquet
+        monodromies); 0: no chart (the case's own multipliers and checks only: a sweep
+        whose points make up a chart, or a report drawing the chart from its sweep).
+    """
+
+    chart_points: int = 40
+
+
+@dataclass(frozen=True)
 class Forced:
     """Settings of the forced-response analysis (``[forced]`` table).
 
@@ -370,6 +386,8 @@ class Case:
     transient : Transient or None
     solver : Solver
     exudyn : ExudynSettings
+    stability : StabilitySettings
+        The ``[stability]`` table (the ``stability`` analysis's chart).
     forced : Forced or None
         The ``[forced]`` table (the ``forced`` analysis).
     tolerances : Overrides
@@ -395,6 +413,7 @@ class Case:
     transient: Transient | None = None
     solver: Solver = field(default_factory=Solver)
     exudyn: ExudynSettings = field(default_factory=ExudynSettings)
+    stability: StabilitySettings = field(default_factory=StabilitySettings)
     forced: Forced | None = None
     tolerances: Overrides = field(default_factory=_no_overrides)
     source: str | None = None

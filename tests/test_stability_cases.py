@@ -11,10 +11,10 @@ from numpy.testing import assert_allclose
 from fem_tether.analyses import stability as stability_analysis
 from fem_tether.analyses import transient as transient_analysis
 from fem_tether.cases import load_case
-from fem_tether.errors import SolveError
+from fem_tether.errors import CaseError, SolveError
 from fem_tether.exact import fluid_string_omega
 from fem_tether.galerkin import FlowParameters, GalerkinModel, steady_flow_omega
-from fem_tether.model import Fluid
+from fem_tether.model import Fluid, StabilitySettings
 from fem_tether.pipeline import EXIT_NO_SOLUTION, solve_case
 from fem_tether.plots.flow import write_figures
 from fem_tether.resources import cases_dir
@@ -101,7 +101,8 @@ def test_steady_case_checks_pass_and_the_frequency_is_the_exact_one():
 
 
 def test_stability_analysis_results_and_chart(tmp_path):
-    case = bundled("flow-fig6-growing")
+    # the bundled case leaves its chart to the report's sweep (chart_points = 0)
+    case = dataclasses.replace(bundled("flow-fig6-growing"), stability=StabilitySettings())
     out = stability_analysis.run(case, {})
     st = out.results["stability"]
     assert st["stable"] is False and st["max_floquet_multiplier"] >= 1.02
@@ -188,3 +189,47 @@ def test_a_mean_flow_whose_dynamic_pressure_underflows_is_not_verified_not_a_cra
     outcome = stability_analysis.mathieu_check(model, {})
     assert not hasattr(outcome, "passed"), outcome  # NotVerified, not a check
     assert "no parametric modulation" in outcome.reason
+
+
+def test_chart_points_sets_the_chart_grid_and_zero_leaves_it_out(tmp_path):
+    from fem_tether.case_tables import case_tables
+
+    base = bundled("flow-fig6-growing")
+    assert base.stability.chart_points == 0  # the report draws its chart from the sweep
+    none = stability_analysis.run(base, {})
+    assert "chart" not in none.results["stability"]
+    assert "stability.chart" not in {c.name for c in none.checks}
+    assert write_figures(base, none, tmp_path) == []
+    small = dataclasses.replace(base, stability=StabilitySettings(chart_points=3))
+    out = stability_analysis.run(small, {})
+    chart = out.results["stability"]["chart"]
+    assert chart["frequency_ratio"] == [0.5, 2.5, 4.5] and chart["amplitude"] == [0.0, 0.4, 0.8]
+    assert [len(row) for row in chart["max_multiplier"]] == [3, 3, 3]
+    # the chart does not change the case's own multipliers
+    assert (
+        out.results["stability"]["max_floquet_multiplier"]
+        == (none.results["stability"]["max_floquet_multiplier"])
+    )
+    assert case_tables(small)["stability"] == {"chart_points": 3}  # Python case -> tables
+
+
+@pytest.mark.parametrize("value", ["1", "-1", "201", "2.5", '"many"'])
+def test_chart_points_out_of_range_is_bad_input_naming_the_key(tmp_path, value):
+    original = (cases_dir() / "flow-fig6-growing.toml").read_text(encoding="utf-8")
+    path = tmp_path / "bad.toml"
+    path.write_text(original.replace("chart_points = 0", f"chart_points = {value}"), "utf-8")
+    with pytest.raises(CaseError, match="chart_points"):
+        load_case(path)
+
+
+def test_a_stability_table_without_the_stability_analysis_is_bad_input(tmp_path):
+    original = (cases_dir() / "flow-fig6-growing.toml").read_text(encoding="utf-8")
+    path = tmp_path / "bad.toml"
+    path.write_text(
+        original.replace(
+            'analyses = ["modal", "transient", "stability"]', 'analyses = ["modal", "transient"]'
+        ),
+        "utf-8",
+    )
+    with pytest.raises(CaseError, match=r"\[stability\]"):
+        load_case(path)

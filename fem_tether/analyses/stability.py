@@ -5,9 +5,10 @@ results.json fragment: ``stability`` with the contract keys ``max_floquet_multip
 ``floquet_exponent`` [1/s] (ln max|multiplier| / period: the growth rate of the
 linearised amplitude), ``period`` [s], ``modes``, ``rk4_steps``, ``divergence_speed``
 and ``max_speed`` [m/s], ``omega1`` [rad/s] (exact steady-flow fundamental at c_0),
-``frequency_ratio`` (lambda / omega1) and ``chart`` (largest multiplier over a 40 x 40
-lambda/omega1 x mu grid at c_0 with at most ``CHART_MODES`` = 4 modes per plane, for
-speed; null where c_0 (1 + mu) reaches divergence).
+``frequency_ratio`` (lambda / omega1) and ``chart`` (largest multiplier over an n x n
+lambda/omega1 x mu grid at c_0, n = ``stability.chart_points`` of the case, default 40,
+with at most ``CHART_MODES`` = 4 modes per plane, for speed; null where c_0 (1 + mu)
+reaches divergence; left out with ``chart_points = 0``).
 
 Steady flow (mu = 0 or lambda = 0): the "period" is 2 pi / omega1 (no pulsation), the
 multipliers are exp(s 2 pi / omega1) of the eigenvalues s of the steady system.
@@ -79,7 +80,8 @@ from fem_tether.stability import (
 
 EPS = float(np.finfo(float).eps)
 
-#: Default chart grid: lambda / omega_1 and mu.
+#: Chart grid: lambda / omega_1 and mu (ends, default points per axis; the case's
+#: ``stability.chart_points`` sets the points, 0 none).
 CHART_RATIOS = (0.5, 4.5, 40)
 CHART_AMPLITUDES = (0.0, 0.8, 40)
 #: Modes per plane of the chart (at most; the case's point itself uses all its modes).
@@ -473,17 +475,19 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
         )
         ratio = params.pulsation_frequency / omega1_exact
     chart = None
+    points = case.stability.chart_points  # 0: no chart (stability.chart_points)
     try:
-        lo, hi, n = CHART_RATIOS
-        mu_lo, mu_hi, n_mu = CHART_AMPLITUDES
-        chart_model = GalerkinModel.from_params(
-            replace(params, pulsation_amplitude=0.0), min(model.modes, CHART_MODES)
-        )
-        chart = stability_chart(
-            chart_model,
-            frequency_ratios=np.linspace(lo, hi, n),
-            amplitudes=np.linspace(mu_lo, mu_hi, n_mu),
-        )
+        if points:
+            lo, hi, _ = CHART_RATIOS
+            mu_lo, mu_hi, _ = CHART_AMPLITUDES
+            chart_model = GalerkinModel.from_params(
+                replace(params, pulsation_amplitude=0.0), min(model.modes, CHART_MODES)
+            )
+            chart = stability_chart(
+                chart_model,
+                frequency_ratios=np.linspace(lo, hi, points),
+                amplitudes=np.linspace(mu_lo, mu_hi, points),
+            )
     except SolveError as exc:
         notes.append(f"the stability chart could not be computed (diagnostic): {exc}")
     elapsed = time.perf_counter() - t0

@@ -162,9 +162,9 @@ _CHART_SOURCE = (
     "(lambda, mu), each the stability analysis of `fem-tether run` at that point, solved "
     "by its batch executor; `fem-tether sweep "
     f"{study.CHART_SWEEP} --out DIR` writes its table and this figure). Each point "
-    "takes its own RK4 step count, as `run` does there; the case's own chart (its "
-    "results.json) takes one per lambda column: the two differ by the RK4 error, "
-    "below 1e-7."
+    "takes its own RK4 step count, as `run` does there (a case's own chart, "
+    "`stability.chart_points`, takes one per lambda column: the two differ by the "
+    "RK4 error, below 1e-7)."
 )
 
 
@@ -209,7 +209,8 @@ def _figures_section(flows: list, figure_dir: Path, charts: dict | None = None) 
         left_out = _model_notes(r)
         if left_out:
             blocks.append(Paragraph(f"**Note** ({name}) " + "; ".join(left_out)))
-        if st is not None and "chart" in st:
+        swept = charts.get(name)
+        if st is not None and ("chart" in st or swept is not None):
             points = []
             if not st.get("steady_flow"):
                 points.append(
@@ -219,7 +220,6 @@ def _figures_section(flows: list, figure_dir: Path, charts: dict | None = None) 
                         f"{name} ({st['max_floquet_multiplier']:.3f})",
                     )
                 )
-            swept = charts.get(name)
             if swept is not None:
                 chart, source = chart_to_json(swept), _CHART_SOURCE
                 path = stability_map(
