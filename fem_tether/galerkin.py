@@ -47,6 +47,7 @@ import numpy as np
 from scipy import integrate
 
 from fem_tether.errors import CaseError, ConvergenceError, SolveError
+from fem_tether.exact import fluid_string_omega
 from fem_tether.model import Transient
 from fem_tether.signals import phase_frequency
 
@@ -89,6 +90,21 @@ class FlowParameters:
     pulsation_amplitude: float = 0.0
     pulsation_frequency: float = 0.0
     damping_ratio: float = 0.0
+
+    def exact_omega(self, n=1, velocity: float | None = None):
+        """omega_n [rad/s] of the exact pinned string with steady flow on this line.
+
+        The gyroscopic term included, no stretching (:func:`fem_tether.exact.fluid_string_omega`);
+        ``n`` an int or an array of mode numbers, ``velocity`` [m/s] defaults to c_0.
+        """
+        return fluid_string_omega(
+            n,
+            self.length,
+            self.tension,
+            self.tether_mass_per_length,
+            self.fluid_mass_per_length,
+            self.velocity if velocity is None else velocity,
+        )
 
     @classmethod
     def from_case(cls, case) -> FlowParameters:

@@ -32,7 +32,6 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from fem_tether.errors import CaseError, ConvergenceError
-from fem_tether.exact import fluid_string_omega
 from fem_tether.galerkin import FlowParameters, GalerkinModel, check_divergence
 
 #: Target RK4 step size times the largest instantaneous |eigenvalue| of A(t).
@@ -766,16 +765,7 @@ def stability_chart(
     del workers  # one batched integration: no processes
     params = model.params
     check_divergence(replace(params, pulsation_amplitude=0.0))
-    omega1 = float(
-        fluid_string_omega(
-            1,
-            params.length,
-            params.tension,
-            params.tether_mass_per_length,
-            params.fluid_mass_per_length,
-            params.velocity,
-        )
-    )
+    omega1 = float(params.exact_omega(1))
     ratios = (
         np.linspace(0.5, 4.5, 40)
         if frequency_ratios is None

@@ -55,7 +55,6 @@ from scipy.linalg import expm
 from fem_tether.analysis import AnalysisOutput
 from fem_tether.checks import Check, NotVerified, make_check
 from fem_tether.errors import SolveError
-from fem_tether.exact import fluid_string_omega
 from fem_tether.galerkin import (
     FlowParameters,
     GalerkinModel,
@@ -445,16 +444,7 @@ def run(case: Case, previous: Mapping[str, AnalysisOutput]) -> AnalysisOutput:
     tol = case.tolerances
     items: list = []
     notes: list[str] = []
-    omega1_exact = float(
-        fluid_string_omega(
-            1,
-            params.length,
-            params.tension,
-            params.tether_mass_per_length,
-            params.fluid_mass_per_length,
-            params.velocity,
-        )
-    )
+    omega1_exact = float(params.exact_omega(1))
     if steady:
         res = steady_result(model, omega1_exact)
         items.append(steady_check(model, res, tol))

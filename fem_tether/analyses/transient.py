@@ -106,16 +106,7 @@ def release_amplitude(case: Case) -> float:
 def _exact_flow_omega(params: FlowParameters, k: int) -> float:
     """omega_k [rad/s] of the exact pinned string with steady flow, gyroscopic term
     included (:func:`fem_tether.exact.fluid_string_omega`), on the Galerkin model's line."""
-    return float(
-        exact.fluid_string_omega(
-            k,
-            params.length,
-            params.tension,
-            params.tether_mass_per_length,
-            params.fluid_mass_per_length,
-            params.velocity,
-        )
-    )
+    return float(params.exact_omega(k))
 
 
 def _steady_frequency_checks(params: FlowParameters, omega: np.ndarray, tol) -> list:

@@ -70,10 +70,7 @@ SPEEDS = (0.0, 1.0, 2.0, 5.0, 8.0, 10.0, 11.0)
 
 def exact_omega(p: FlowParameters, n, velocity=None) -> np.ndarray:
     """Exact pinned-pinned string with flow, mode(s) ``n`` [rad/s] (speed default p's)."""
-    c = p.velocity if velocity is None else velocity
-    return exact.fluid_string_omega(
-        n, p.length, p.tension, p.tether_mass_per_length, p.fluid_mass_per_length, c
-    )
+    return p.exact_omega(n, velocity)
 
 
 def eq30_omega(p: FlowParameters, n, velocity=None) -> np.ndarray:

@@ -159,7 +159,6 @@ def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOut
     """One group of :func:`group_key` (module docstring): the points' outcomes."""
     from fem_tether.analyses.stability import mathieu_check, steady_check, steady_result
     from fem_tether.checks import Check
-    from fem_tether.exact import fluid_string_omega
     from fem_tether.galerkin import FlowParameters, GalerkinModel, check_divergence
     from fem_tether.stability import rk4_step_counts
 
@@ -178,16 +177,7 @@ def solve(points: Sequence[SweepPoint], outputs: Sequence[str]) -> list[PointOut
         key = group_key(point)
         line = lines.get(key)
         if line is None:
-            omega1 = float(
-                fluid_string_omega(
-                    1,
-                    params.length,
-                    params.tension,
-                    params.tether_mass_per_length,
-                    params.fluid_mass_per_length,
-                    params.velocity,
-                )
-            )
+            omega1 = float(params.exact_omega(1))
             line = lines[key] = _Line(GalerkinModel.from_case(case), omega1, case.tolerances)
         if params.pulsation_amplitude == 0.0 or params.pulsation_frequency == 0.0:
             if key not in steady:  # the steady line's result: the same at every lambda
