@@ -451,9 +451,19 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
     }
 
 
+def _sigint_default() -> None:
+    """In the child before exec: SIGINT as a terminal's shell leaves it (default), whatever
+    this test run inherited (a suite started in the background of a non-interactive shell
+    has SIGINT ignored, and Python then installs no KeyboardInterrupt handler)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _interrupt_when(command: list[str], marker: str) -> tuple[int, str]:
     """Start ``command``; on the first stderr line holding ``marker`` send Ctrl-C (SIGINT
-    to its process group, as a terminal does); return (exit code, stderr)."""
+    to its process group, as a terminal does); return (exit code, stderr). A run that
+    never prints ``marker`` is killed after 300 s (the test then fails, never hangs)."""
+    import threading
+
     lines = []
     with subprocess.Popen(
         command,
@@ -461,7 +471,10 @@ def _interrupt_when(command: list[str], marker: str) -> tuple[int, str]:
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        preexec_fn=_sigint_default,
     ) as proc:
+        watchdog = threading.Timer(300.0, os.killpg, (proc.pid, signal.SIGKILL))
+        watchdog.start()
         try:
             for line in proc.stderr:
                 lines.append(line)
@@ -471,6 +484,7 @@ def _interrupt_when(command: list[str], marker: str) -> tuple[int, str]:
             lines.append(proc.stderr.read())
             code = proc.wait(timeout=120)
         finally:
+            watchdog.cancel()
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait()
@@ -785,11 +799,15 @@ def test_ctrl_c_inside_a_folder_swap_waits_for_the_swap(tmp_path):
     new.mkdir()
     (new / "results.json").write_text("new")
     done = []
-    with pytest.raises(KeyboardInterrupt):
-        with interrupts_deferred():
-            os.kill(os.getpid(), signal.SIGINT)  # held back until the block is done
-            replace_dir(new, final)
-            done.append(True)
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with interrupts_deferred():
+                os.kill(os.getpid(), signal.SIGINT)  # held back until the block is done
+                replace_dir(new, final)
+                done.append(True)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, inherited)
     assert done == [True]
     assert (final / "results.json").read_text() == "new" and not _hidden(tmp_path)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

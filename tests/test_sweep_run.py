@@ -290,6 +290,9 @@ def test_ctrl_c_leaves_the_table_of_finished_points_and_a_rerun_goes_on(tmp_path
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # SIGINT as a terminal leaves it, whatever this run inherited (ignored when the
+        # suite was started in the background of a non-interactive shell)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     records = out / "taut-sweep" / "points"
     deadline = time.monotonic() + 300
